@@ -1,0 +1,85 @@
+"""The C-space bitmap CB and the SpeedUp rule (paper, Algorithm 1 line 1 and Algorithm 3).
+
+Each cell is UNKNOWN (not checked yet; segmentation counts it as free, as the paper
+initialises ``CB`` to true), FREE (its centre was checked collision-free) or BLOCKED
+(its centre collides, checked directly or implied by SpeedUp). Only BLOCKED cells
+can separate start from goal, and a cell is only BLOCKED when its centre truly
+collides, so a separation in this bitmap is a separation in the fully-known one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .grid import BLOCKED, FREE, UNKNOWN, Grid
+
+__all__ = ["Bitmap", "UNKNOWN", "FREE", "BLOCKED"]
+
+
+class Bitmap:
+    """Cell states of a :class:`~nopath.grid.Grid`, with counters.
+
+    Attributes:
+        state: ``uint8`` array of the grid's shape.
+        unknown: Number of UNKNOWN cells.
+        speedup_blocked: Cells blocked by SpeedUp without a collision check of their own.
+    """
+
+    BYTES_PER_CELL = 1
+
+    def __init__(self, grid: Grid):
+        grid.check_fits(self.BYTES_PER_CELL)
+        self.grid = grid
+        self.state = np.zeros(grid.shape, dtype=np.uint8)
+        self.unknown = grid.size
+        self.speedup_blocked = 0
+        self._boxes: set[tuple] = set()
+
+    @property
+    def blocked_mask(self) -> np.ndarray:
+        return self.state == BLOCKED
+
+    def passable(self) -> np.ndarray:
+        """Cells segmentation treats as free: FREE or UNKNOWN."""
+        return self.state != BLOCKED
+
+    def set_free(self, flat: np.ndarray) -> None:
+        """Mark cells (flat indices) whose centres were checked collision-free."""
+        view = self.state.reshape(-1)
+        flat = flat[view[flat] == UNKNOWN]
+        view[flat] = FREE
+        self.unknown -= int(flat.size)
+
+    def set_blocked(self, flat: np.ndarray) -> None:
+        """Mark cells (flat indices) whose centres were checked in collision."""
+        view = self.state.reshape(-1)
+        flat = flat[view[flat] == UNKNOWN]
+        view[flat] = BLOCKED
+        self.unknown -= int(flat.size)
+
+    def block_box(self, cell: np.ndarray, axes: tuple[int, ...]) -> int:
+        """SpeedUp (Algorithm 3): block every cell that shares ``cell``'s values on ``axes``.
+
+        For a serial arm whose link ``j`` collides, ``axes`` are the first ``j`` joints;
+        for a self-collision of links ``i`` and ``j``, the joints between them; for the
+        rotation-axis rule of a mobile robot, ``(x, y)``.
+
+        Returns:
+            The number of cells newly blocked, besides ``cell`` itself.
+        """
+        if len(axes) == self.grid.ndim:
+            return 0
+        key = (axes, tuple(int(cell[a]) for a in axes))
+        if key in self._boxes:
+            return 0
+        self._boxes.add(key)
+        index = tuple(int(cell[i]) if i in axes else slice(None) for i in range(self.grid.ndim))
+        box = self.state[index]
+        unknown = box == UNKNOWN
+        new = int(np.count_nonzero(unknown))
+        box[unknown] = BLOCKED
+        # FREE cells in the box keep their checked result: a grazing self-contact may
+        # differ by round-off between two cells, and a passable cell is always safe.
+        self.unknown -= new
+        self.speedup_blocked += new
+        return new

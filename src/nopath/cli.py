@@ -1,0 +1,165 @@
+"""The ``nopath`` command line: ``check``, ``plot`` and ``bench``.
+
+Exit codes: 0 a verdict was reached (infeasible or feasible), 3 unknown (time ran
+out, or the grid is too coarse), 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+import time
+from pathlib import Path
+
+from .detector import STRATEGIES, Detector, Options, Result
+from .exceptions import NopathError
+
+__all__ = ["main"]
+
+EXIT_DECIDED, EXIT_BAD_INPUT, EXIT_UNKNOWN = 0, 2, 3
+
+
+class _Progress:
+    """One status line on stderr, rewritten in place on a terminal."""
+
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self.tty = sys.stderr.isatty()
+        self._last = 0.0
+
+    def __call__(self, res: Result) -> None:
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if not self.tty and now - self._last < 1.0:
+            return
+        self._last = now
+        line = (f"iteration {res.iterations}: {res.collision_checks:,} checks, "
+                f"{res.time_s:.2f} s (segmentation {res.segmentation_time_s:.2f} s)")
+        sys.stderr.write(("\r" + line + "\033[K") if self.tty else line + "\n")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled and self.tty:
+            sys.stderr.write("\n")
+
+
+def _add_grid_args(p: argparse.ArgumentParser) -> None:
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--resolution", type=int, metavar="N", help="cells per active joint (overrides the scene)")
+    g.add_argument("--step", type=float, metavar="DEG", help="cell width of revolute joints in degrees")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="nopath", description="Prove that a motion plan does not exist, or find one.")
+    p.add_argument("-v", "--verbose", action="store_true", help="log what the library does")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    c = sub.add_parser("check", help="run the infeasibility detector (paper, Algorithm 1) on a scene")
+    c.add_argument("scene", help="scene YAML file")
+    _add_grid_args(c)
+    c.add_argument("--ns", type=int, default=100, help="C-obstacle samples per iteration (default 100)")
+    c.add_argument("--d", type=int, default=5, help="neighbours checked per colliding sample (default 5)")
+    c.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    c.add_argument("--timeout", type=float, default=60.0, metavar="SEC", help="time budget in s (default 60)")
+    c.add_argument("--strategy", choices=sorted(STRATEGIES), default="default", help="sampling/segmentation strategy")
+    c.add_argument("--threads", type=int, default=None, help="collision-check threads (default: all cores)")
+    c.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+
+    pl = sub.add_parser("plot", help="draw a scene: C-space (or a 2-D slice through the start) and workspace")
+    pl.add_argument("scene", help="scene YAML file")
+    pl.add_argument("--out", required=True, help="output PNG file")
+    _add_grid_args(pl)
+    pl.add_argument("--axes", type=int, nargs=2, default=(0, 1), metavar=("I", "J"),
+                    help="active joints of the C-space slice (default 0 1)")
+
+    b = sub.add_parser("bench", help="benchmark harness: tables side by side with the paper")
+    from .bench import add_arguments
+
+    add_arguments(b)
+    return p
+
+
+def _print_text(scene_path: str, res: Result) -> None:
+    dims = "x".join(str(c) for c in res.resolution)
+    print(f"{scene_path}: {res.verdict.upper()}")
+    print(f"  reason:           {res.reason}")
+    print(f"  grid:             {dims} = {res.cells:,} cells ({res.strategy} strategy, seed {res.seed})")
+    print(f"  iterations:       {res.iterations}")
+    print(f"  collision checks: {res.collision_checks:,} ({res.collision_checks / res.cells:.2%} of the cells)")
+    print(f"  SpeedUp blocked:  {res.speedup_blocked:,} cells")
+    print(f"  time:             {res.time_s:.3f} s (sampling {res.sampling_time_s:.3f} s, "
+          f"segmentation {res.segmentation_time_s:.3f} s)")
+    if res.path is not None:
+        print(f"  witness path:     {len(res.path)} configurations")
+
+
+def _check(args) -> int:
+    from .scene import load_scene
+
+    try:
+        options = Options(ns=args.ns, d=args.d, seed=args.seed, timeout=args.timeout,
+                          strategy=args.strategy, threads=args.threads)
+    except ValueError as exc:
+        raise NopathError(str(exc)) from exc
+    if args.threads is not None and args.threads < 1:
+        raise NopathError(f"--threads must be at least 1, got {args.threads}")
+    scene = load_scene(args.scene)
+    grid = scene.grid(args.resolution, args.step)
+    detector = Detector(scene.checker(args.threads), grid, scene.start, scene.goal, options)
+    progress = _Progress(enabled=not args.json)
+    try:
+        res = detector.run(progress)
+    finally:
+        progress.close()
+    if args.json:
+        print(json.dumps({"scene": args.scene, **res.to_dict()}))
+    else:
+        _print_text(args.scene, res)
+    return EXIT_DECIDED if res.decided else EXIT_UNKNOWN
+
+
+def _plot(args) -> int:
+    from .plot import plot_scene
+    from .scene import load_scene
+
+    scene = load_scene(args.scene)
+    grid = scene.grid(args.resolution, args.step)
+    out = Path(args.out)
+    if out.suffix.lower() != ".png":
+        raise NopathError(f"--out must name a .png file, got '{args.out}'")
+    for a in args.axes:
+        if not 0 <= a < grid.ndim:
+            raise NopathError(f"--axes {a} is not an active joint index; valid: 0..{grid.ndim - 1}")
+    if args.axes[0] == args.axes[1]:
+        raise NopathError("--axes needs two different joints")
+    plot_scene(scene, grid, out, axes=tuple(args.axes))
+    print(f"wrote {out}")
+    return EXIT_DECIDED
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``nopath`` console script."""
+    args = _parser().parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                        format="%(levelname)s %(name)s: %(message)s")
+    try:
+        if args.command == "check":
+            return _check(args)
+        if args.command == "plot":
+            return _plot(args)
+        from .bench import run as run_bench
+
+        return run_bench(args)
+    except NopathError as exc:
+        print(f"nopath: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("nopath: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,232 @@
+"""Motion-planning infeasibility detection (paper, Algorithm 1) and its result.
+
+:func:`check` builds the bitmap for a scene, alternates C-obstacle sampling
+(Algorithm 2) with a start/goal connectivity check (``SegmentCB`` /
+``SegmentCheck``), and stops with one of three verdicts:
+
+* ``infeasible`` — start and goal lie in different free components of the bitmap,
+  where unchecked cells count as free. Since a cell is only ever blocked when its
+  centre collides, no path of free cells joins them in the complete bitmap either:
+  the problem is infeasible at this resolution.
+* ``feasible`` — every cell is known and start and goal are connected; the result
+  carries the grid path as a witness.
+* ``unknown`` — the time budget ran out, or the grid is too coarse to hold the start
+  or goal (its cell's centre collides although the configuration itself does not).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .bitmap import BLOCKED, Bitmap
+from .collision import LinkwiseChecker
+from .exceptions import ConfigurationError
+from .grid import Grid
+from .sampling import CobstacleSampler
+from .segmentation import RunSegmenter, grid_path, scipy_connected
+
+__all__ = ["Options", "Result", "STRATEGIES", "check", "Detector"]
+
+log = logging.getLogger(__name__)
+
+#: Strategy name -> what it does.
+STRATEGIES = {
+    "default": "random C-obstacle sampling with SpeedUp; run-length union-find connectivity (numba)",
+    "paper": "the paper's Algorithms 1-3: random sampling, SpeedUp, full scipy relabel every iteration",
+}
+
+INFEASIBLE, FEASIBLE, UNKNOWN = "infeasible", "feasible", "unknown"
+
+
+@dataclass(frozen=True)
+class Options:
+    """Parameters of Algorithm 1.
+
+    Attributes:
+        ns: C-obstacle samples per iteration (paper: 100).
+        d: Random neighbours checked around each colliding sample (paper: 5).
+        seed: Seed of the ``numpy.random.Generator``.
+        timeout: Time budget (s); the verdict is ``unknown`` past it.
+        strategy: One of :data:`STRATEGIES`.
+        threads: Threads for batch collision checks (default: all cores).
+        speedup: Apply SpeedUp (Algorithm 3).
+    """
+
+    ns: int = 100
+    d: int = 5
+    seed: int = 0
+    timeout: float = 60.0
+    strategy: str = "default"
+    threads: int | None = None
+    speedup: bool = True
+
+    def __post_init__(self) -> None:
+        if int(self.ns) != self.ns or self.ns < 1:
+            raise ValueError(f"ns must be a positive integer, got {self.ns!r}")
+        if int(self.d) != self.d or self.d < 0:
+            raise ValueError(f"d must be a non-negative integer, got {self.d!r}")
+        if not self.timeout > 0:
+            raise ValueError(f"timeout must be positive (s), got {self.timeout!r}")
+        if self.strategy not in STRATEGIES:
+            raise ValueError(f"unknown strategy '{self.strategy}'; choose one of: {', '.join(STRATEGIES)}")
+
+
+@dataclass
+class Result:
+    """Outcome of one infeasibility check.
+
+    Attributes:
+        verdict: ``"infeasible"``, ``"feasible"`` or ``"unknown"``.
+        reason: One sentence saying why.
+        resolution: Cells per active joint.
+        cells: Cells in the bitmap.
+        collision_checks: Configurations checked for collision.
+        speedup_blocked: Cells blocked by SpeedUp without a check of their own.
+        blocked_cells: Cells known to collide at the end.
+        iterations: Iterations of Algorithm 1.
+        time_s: Total wall time (s).
+        sampling_time_s: Time in Algorithm 2, collision checks included (s).
+        segmentation_time_s: Time in SegmentCB / SegmentCheck, all iterations (s).
+        seed: Random seed used.
+        strategy: Strategy used.
+        start_cell: Cell that holds the start.
+        goal_cell: Cell that holds the goal.
+        path: For ``feasible``: the witness, cell-centre configurations (rad / m) from start to goal.
+    """
+
+    verdict: str
+    reason: str
+    resolution: tuple[int, ...]
+    cells: int
+    collision_checks: int = 0
+    speedup_blocked: int = 0
+    blocked_cells: int = 0
+    iterations: int = 0
+    time_s: float = 0.0
+    sampling_time_s: float = 0.0
+    segmentation_time_s: float = 0.0
+    seed: int = 0
+    strategy: str = "default"
+    start_cell: tuple[int, ...] = ()
+    goal_cell: tuple[int, ...] = ()
+    path: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def infeasible(self) -> bool:
+        return self.verdict == INFEASIBLE
+
+    @property
+    def decided(self) -> bool:
+        return self.verdict in (INFEASIBLE, FEASIBLE)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (the ``--json`` contract of ``nopath check``)."""
+        out = asdict(self)
+        out["resolution"] = list(self.resolution)
+        out["start_cell"] = list(self.start_cell)
+        out["goal_cell"] = list(self.goal_cell)
+        out["path"] = None if self.path is None else np.asarray(self.path).tolist()
+        return out
+
+
+class Detector:
+    """Algorithm 1 on one robot, obstacle set, start, goal and grid.
+
+    Args:
+        checker: Link-wise collision checker (robot and obstacles).
+        grid: The bitmap's grid.
+        start: Start configuration (rad / m, active-joint order).
+        goal: Goal configuration.
+        options: Parameters.
+
+    Raises:
+        ConfigurationError: Start or goal is out of limits or in collision.
+    """
+
+    def __init__(self, checker: LinkwiseChecker, grid: Grid, start, goal, options: Options = Options()):
+        self.checker = checker
+        self.grid = grid
+        self.options = options
+        self.start = np.asarray(start, dtype=float)
+        self.goal = np.asarray(goal, dtype=float)
+        self.start_cell = grid.cell_of(self.start, label="start")
+        self.goal_cell = grid.cell_of(self.goal, label="goal")
+        hits = checker.first_hits(np.stack([self.start, self.goal]))
+        for label, h in (("start", hits[0]), ("goal", hits[1])):
+            if h >= 0:
+                raise ConfigurationError(f"{label} configuration is in collision ({checker.describe(h)})")
+        per_cell = Bitmap.BYTES_PER_CELL + 1 + (4 if options.strategy == "paper" else 1)
+        grid.check_fits(per_cell)
+        self.bitmap = Bitmap(grid)
+        self.rng = np.random.default_rng(options.seed)
+        self.sampler = CobstacleSampler(self.bitmap, checker, self.rng, options.d, options.speedup)
+        self._segmenter = RunSegmenter(grid.shape, grid.wraps)
+
+    def connected(self) -> bool:
+        """SegmentCB + SegmentCheck: are start and goal in one component of the passable cells?"""
+        free = self.bitmap.passable()
+        if self.options.strategy == "paper":
+            return scipy_connected(free, self.grid.wraps, self.start_cell, self.goal_cell)
+        return self._segmenter.connected(free, self.start_cell, self.goal_cell)
+
+    def run(self, progress: Callable[[Result], None] | None = None) -> Result:
+        """Run Algorithm 1 to a verdict or the timeout."""
+        opts = self.options
+        t0 = time.perf_counter()
+        deadline = t0 + opts.timeout
+        checks0 = self.checker.checks
+        res = Result(UNKNOWN, "", self.grid.shape, self.grid.size, seed=opts.seed, strategy=opts.strategy,
+                     start_cell=self.start_cell, goal_cell=self.goal_cell)
+
+        def finish(verdict: str, reason: str) -> Result:
+            res.verdict, res.reason = verdict, reason
+            res.collision_checks = self.checker.checks - checks0
+            res.speedup_blocked = self.bitmap.speedup_blocked
+            res.blocked_cells = int(np.count_nonzero(self.bitmap.state == BLOCKED))
+            res.time_s = time.perf_counter() - t0
+            log.info("%s after %d iterations, %.3f s: %s", verdict, res.iterations, res.time_s, reason)
+            return res
+
+        ends = np.array([self.start_cell, self.goal_cell])
+        hits = self.sampler.check_cells(self.grid.ravel(ends))
+        ts = time.perf_counter()
+        res.sampling_time_s += ts - t0
+        for label, h in (("start", hits[0]), ("goal", hits[1])):
+            if h >= 0:
+                return finish(UNKNOWN, f"the centre of the {label} cell collides ({self.checker.describe(h)}): "
+                                       f"the grid is too coarse to represent the {label}; use more cells per joint")
+        while True:
+            res.iterations += 1
+            ts = time.perf_counter()
+            stats = self.sampler.sample(opts.ns, deadline)
+            tg = time.perf_counter()
+            res.sampling_time_s += tg - ts
+            connected = self.connected()
+            res.segmentation_time_s += time.perf_counter() - tg
+            res.collision_checks = self.checker.checks - checks0
+            res.time_s = time.perf_counter() - t0
+            if progress is not None:
+                progress(res)
+            if not connected:
+                return finish(INFEASIBLE, "start and goal lie in different free components of the C-space bitmap")
+            if self.bitmap.unknown == 0:
+                self._witness(res)
+                return finish(FEASIBLE, "every cell is known and a path of free cells joins start and goal")
+            if stats.timed_out or time.perf_counter() >= deadline:
+                return finish(UNKNOWN, f"time budget of {opts.timeout:g} s ran out before a verdict")
+
+    def _witness(self, res: Result) -> None:
+        free = self.bitmap.passable()
+        cells = grid_path(free, self.grid.wraps, self.start_cell, self.goal_cell)
+        res.path = np.vstack([self.start, self.grid.centres(cells[1:-1]), self.goal])
+
+
+def check(checker: LinkwiseChecker, grid: Grid, start, goal, options: Options = Options(),
+          progress: Callable[[Result], None] | None = None) -> Result:
+    """Run Algorithm 1 once; see :class:`Detector`."""
+    return Detector(checker, grid, start, goal, options).run(progress)

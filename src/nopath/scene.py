@@ -1,0 +1,379 @@
+"""Scenes: a robot, its active joints, obstacles, start, goal and resolution, from YAML.
+
+The format is documented in ``data/scenes/README.md``. Every value is in rad or m.
+Errors name the file, the field (a dotted path such as ``obstacles[2].size``), the
+value, and what would be valid.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .collision import LinkwiseChecker
+from .exceptions import NopathError, RobotError, SceneError
+from .grid import Grid
+from .obstacles import SHAPES, Obstacle
+from .robot import Robot
+from . import robot_models
+
+__all__ = ["Resolution", "Scene", "load_scene", "scene_from_dict", "ROBOT_TYPES"]
+
+ROBOT_TYPES = ("planar_chain", "planar_body", "example_robot_data", "urdf")
+_PLANAR_HEIGHT = 1.0  # z extent (m) of obstacles given in 2-D
+
+
+@dataclass(frozen=True)
+class Resolution:
+    """How finely to tile the active joints.
+
+    Exactly one of ``cells`` or ``step_deg`` is set. With ``step_deg``, revolute joints
+    get ``ceil(range / step)`` cells and prismatic joints ``ceil(range / step_m)``.
+
+    Attributes:
+        cells: Cells per joint, one value for all joints or one per joint.
+        step_deg: Target cell width of revolute joints (deg).
+        step_m: Target cell width of prismatic joints (m).
+    """
+
+    cells: tuple[int, ...] | None = None
+    step_deg: float | None = None
+    step_m: float | None = None
+
+
+@dataclass
+class Scene:
+    """A motion-planning query.
+
+    Attributes:
+        name: Scene name.
+        description: Why the scene is (in)feasible, in words.
+        robot: Robot with active and locked joints.
+        obstacles: Obstacles in the world frame.
+        start: Start configuration (rad / m, active-joint order).
+        goal: Goal configuration.
+        resolution: Default resolution.
+        source: File it came from, for messages.
+    """
+
+    name: str
+    description: str
+    robot: Robot
+    obstacles: tuple[Obstacle, ...]
+    start: np.ndarray
+    goal: np.ndarray
+    resolution: Resolution
+    source: str = "<scene>"
+
+    def grid(self, cells: int | tuple[int, ...] | None = None, step_deg: float | None = None) -> Grid:
+        """The bitmap grid at the scene's resolution, or at ``cells`` / ``step_deg``.
+
+        Raises:
+            SceneError: A non-positive or mis-sized resolution.
+        """
+        joints = self.robot.joints
+        res = self.resolution
+        if cells is not None:
+            res = Resolution(cells=_cells_tuple(cells, len(joints), self.source, "--resolution"))
+        elif step_deg is not None:
+            res = Resolution(step_deg=_positive(step_deg, self.source, "--step"), step_m=res.step_m)
+        if res.cells is not None:
+            counts = res.cells if len(res.cells) == len(joints) else res.cells * len(joints)
+        else:
+            counts = []
+            for j in joints:
+                if j.prismatic:
+                    if res.step_m is None:
+                        raise SceneError(
+                            f"joint '{j.name}' is prismatic, so a step in degrees does not apply; "
+                            f"give resolution.step_m (m) or cells per joint",
+                            source=self.source, field="resolution",
+                        )
+                    step = res.step_m
+                else:
+                    step = math.radians(res.step_deg)
+                counts.append(max(1, math.ceil((j.upper - j.lower) / step - 1e-9)))
+        try:
+            return Grid(
+                names=tuple(j.name for j in joints),
+                lower=tuple(j.lower for j in joints),
+                upper=tuple(j.upper for j in joints),
+                cells=tuple(int(c) for c in counts),
+                wraps=tuple(j.wraps for j in joints),
+            )
+        except ValueError as exc:
+            raise SceneError(str(exc), source=self.source, field="resolution") from exc
+
+    def checker(self, threads: int | None = None) -> LinkwiseChecker:
+        """A link-wise collision checker for this robot and these obstacles."""
+        return LinkwiseChecker(self.robot, self.obstacles, threads)
+
+    def with_obstacles(self, obstacles) -> "Scene":
+        """A copy with another obstacle list."""
+        return replace(self, obstacles=tuple(obstacles))
+
+
+# -- parsing helpers --------------------------------------------------------------------------
+def _require(d: dict, key: str, source: str, prefix: str) -> Any:
+    if key not in d:
+        raise SceneError(f"is missing", source=source, field=f"{prefix}{key}")
+    return d[key]
+
+
+def _mapping(v: Any, source: str, field: str) -> dict:
+    if not isinstance(v, dict):
+        raise SceneError(f"must be a mapping, got {v!r}", source=source, field=field)
+    return v
+
+
+def _number(v: Any, source: str, field: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise SceneError(f"must be a finite number, got {v!r}", source=source, field=field)
+    return float(v)
+
+
+def _positive(v: Any, source: str, field: str) -> float:
+    x = _number(v, source, field)
+    if x <= 0:
+        raise SceneError(f"must be positive, got {v!r}", source=source, field=field)
+    return x
+
+
+def _vector(v: Any, source: str, field: str, lengths: tuple[int, ...]) -> tuple[float, ...]:
+    if not isinstance(v, (list, tuple)) or len(v) not in lengths:
+        want = " or ".join(str(n) for n in lengths)
+        raise SceneError(f"must be a list of {want} numbers, got {v!r}", source=source, field=field)
+    return tuple(_number(x, source, f"{field}[{i}]") for i, x in enumerate(v))
+
+
+def _cells_tuple(v: Any, n: int, source: str, field: str) -> tuple[int, ...]:
+    vals = list(v) if isinstance(v, (list, tuple)) else [v]
+    if len(vals) not in (1, n):
+        raise SceneError(f"needs 1 or {n} values (one per active joint), got {v!r}", source=source, field=field)
+    out = []
+    for x in vals:
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or int(x) != x or x < 1:
+            raise SceneError(f"cells per joint must be positive integers, got {v!r}", source=source, field=field)
+        out.append(int(x))
+    return tuple(out)
+
+
+def _names(v: Any, source: str, field: str) -> list[str]:
+    if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
+        raise SceneError(f"must be a list of joint names, got {v!r}", source=source, field=field)
+    return v
+
+
+def _resolve_path(p: Any, base: Path, source: str, field: str) -> Path:
+    if not isinstance(p, str):
+        raise SceneError(f"must be a file path, got {p!r}", source=source, field=field)
+    path = Path(p)
+    if not path.is_absolute():
+        path = base / path
+    if not path.is_file():
+        raise SceneError(f"file '{p}' does not exist (looked for {path})", source=source, field=field)
+    return path
+
+
+def _parse_obstacle(i: int, d: Any, base: Path, source: str) -> Obstacle:
+    f = f"obstacles[{i}]"
+    d = _mapping(d, source, f)
+    known = {"name", "shape", "size", "radius", "length", "file", "scale", "position", "rpy", "yaw"}
+    extra = set(d) - known
+    if extra:
+        raise SceneError(f"unknown key(s) {sorted(extra)}; valid keys: {sorted(known)}", source=source, field=f)
+    shape = _require(d, "shape", source, f + ".")
+    if shape not in SHAPES:
+        raise SceneError(f"unknown shape {shape!r}; valid: {', '.join(SHAPES)}", source=source, field=f + ".shape")
+    name = str(d.get("name", f"{shape}{i}"))
+    pos = _vector(d.get("position", [0, 0, 0]), source, f + ".position", (2, 3))
+    planar = len(pos) == 2
+    pos = pos + (0.0,) if planar else pos
+    if "rpy" in d and "yaw" in d:
+        raise SceneError("give either rpy or yaw, not both", source=source, field=f)
+    rpy = (0.0, 0.0, _number(d["yaw"], source, f + ".yaw")) if "yaw" in d else _vector(d.get("rpy", [0, 0, 0]), source, f + ".rpy", (3,))
+    kw: dict[str, Any] = {}
+    if shape == "box":
+        size = _vector(_require(d, "size", source, f + "."), source, f + ".size", (2, 3))
+        if len(size) == 2:
+            size = size + (_PLANAR_HEIGHT,)
+        for k, s in enumerate(size):
+            if s <= 0:
+                raise SceneError(f"box edge lengths must be positive (m), got {list(size)}", source=source, field=f"{f}.size")
+        kw["size"] = size
+    elif shape == "sphere":
+        kw["radius"] = _positive(_require(d, "radius", source, f + "."), source, f + ".radius")
+    elif shape in ("cylinder", "capsule"):
+        kw["radius"] = _positive(_require(d, "radius", source, f + "."), source, f + ".radius")
+        default_len = _PLANAR_HEIGHT if planar else None
+        length = d.get("length", default_len)
+        if length is None:
+            raise SceneError("is missing", source=source, field=f + ".length")
+        kw["length"] = _positive(length, source, f + ".length")
+    elif shape == "mesh":
+        kw["file"] = str(_resolve_path(_require(d, "file", source, f + "."), base, source, f + ".file"))
+        scale = d.get("scale", [1, 1, 1])
+        kw["scale"] = _vector([scale] * 3 if isinstance(scale, (int, float)) else scale, source, f + ".scale", (3,))
+    obstacle = Obstacle(name=name, shape=shape, position=pos, rpy=rpy, **kw)
+    try:
+        obstacle.collision_geometry()
+    except Exception as exc:  # coal / assimp errors
+        raise SceneError(f"could not build the geometry: {exc}", source=source, field=f) from exc
+    return obstacle
+
+
+def _joint_spec(d: dict, source: str) -> tuple[list[str] | None, dict[str, float], dict[str, tuple[float, float]]]:
+    j = _mapping(d.get("joints", {}) or {}, source, "joints")
+    extra = set(j) - {"active", "locked", "bounds"}
+    if extra:
+        raise SceneError(f"unknown key(s) {sorted(extra)}; valid: active, locked, bounds", source=source, field="joints")
+    active = _names(j["active"], source, "joints.active") if "active" in j else None
+    locked = {str(k): _number(v, source, f"joints.locked.{k}") for k, v in _mapping(j.get("locked", {}) or {}, source, "joints.locked").items()}
+    bounds = {}
+    for k, v in _mapping(j.get("bounds", {}) or {}, source, "joints.bounds").items():
+        lo, hi = _vector(v, source, f"joints.bounds.{k}", (2,))
+        if not hi > lo:
+            raise SceneError(f"upper bound must exceed lower bound, got {list(v)}", source=source, field=f"joints.bounds.{k}")
+        bounds[str(k)] = (lo, hi)
+    return active, locked, bounds
+
+
+def _parse_robot(d: Any, joints: tuple, base: Path, source: str) -> Robot:
+    d = _mapping(d, source, "robot")
+    kind = _require(d, "type", source, "robot.")
+    active, locked, bounds = joints
+    if kind == "planar_chain":
+        links_raw = _require(d, "links", source, "robot.")
+        if not isinstance(links_raw, list) or not links_raw:
+            raise SceneError(f"must be a non-empty list of links, got {links_raw!r}", source=source, field="robot.links")
+        links = []
+        for i, l in enumerate(links_raw):
+            l = _mapping(l, source, f"robot.links[{i}]")
+            shape = l.get("shape", "box")
+            if shape not in ("box", "capsule"):
+                raise SceneError(f"unknown link shape {shape!r}; valid: box, capsule", source=source, field=f"robot.links[{i}].shape")
+            links.append(robot_models.LinkSpec(
+                _positive(_require(l, "length", source, f"robot.links[{i}]."), source, f"robot.links[{i}].length"),
+                _positive(_require(l, "width", source, f"robot.links[{i}]."), source, f"robot.links[{i}].width"),
+                shape,
+            ))
+        return robot_models.planar_chain(
+            links,
+            base=_vector(d.get("base", [0, 0]), source, "robot.base", (2,)),
+            base_angle=_number(d.get("base_angle", 0.0), source, "robot.base_angle"),
+            height=_positive(d.get("height", 0.1), source, "robot.height"),
+            self_collision=bool(d.get("self_collision", False)),
+            bounds=bounds, locked=locked, active=active,
+        )
+    if kind == "planar_body":
+        return robot_models.planar_body(
+            _positive(_require(d, "length", source, "robot."), source, "robot.length"),
+            _positive(_require(d, "width", source, "robot."), source, "robot.width"),
+            bounds=bounds,
+            height=_positive(d.get("height", 0.1), source, "robot.height"),
+        )
+    if kind == "example_robot_data":
+        name = _require(d, "name", source, "robot.")
+        return robot_models.example_robot(str(name), active=active, locked=locked, bounds=bounds)
+    if kind == "urdf":
+        urdf = _resolve_path(_require(d, "urdf", source, "robot."), base, source, "robot.urdf")
+        srdf = _resolve_path(d["srdf"], base, source, "robot.srdf") if d.get("srdf") else None
+        dirs = [base / p for p in d.get("package_dirs", [])]
+        return robot_models.urdf_robot(urdf, srdf=srdf, package_dirs=dirs, active=active, locked=locked, bounds=bounds)
+    raise SceneError(f"unknown robot type {kind!r}; valid: {', '.join(ROBOT_TYPES)}", source=source, field="robot.type")
+
+
+def _parse_resolution(v: Any, source: str) -> Resolution:
+    if isinstance(v, dict):
+        extra = set(v) - {"cells", "step_deg", "step_m"}
+        if extra:
+            raise SceneError(f"unknown key(s) {sorted(extra)}; valid: cells, step_deg, step_m", source=source, field="resolution")
+        if ("cells" in v) == ("step_deg" in v):
+            raise SceneError("give exactly one of 'cells' or 'step_deg'", source=source, field="resolution")
+        if "cells" in v:
+            return Resolution(cells=_cells_tuple(v["cells"], len(v["cells"]) if isinstance(v["cells"], list) else 1, source, "resolution.cells"))
+        return Resolution(
+            step_deg=_positive(v["step_deg"], source, "resolution.step_deg"),
+            step_m=_positive(v["step_m"], source, "resolution.step_m") if "step_m" in v else None,
+        )
+    n = len(v) if isinstance(v, list) else 1
+    return Resolution(cells=_cells_tuple(v, n, source, "resolution"))
+
+
+def scene_from_dict(d: Any, *, source: str = "<scene>", base: Path | None = None) -> Scene:
+    """Build a :class:`Scene` from a parsed YAML mapping.
+
+    Args:
+        d: The mapping.
+        source: File name for messages.
+        base: Folder that relative file paths (URDF, meshes) start from.
+
+    Raises:
+        SceneError: Any malformed field, or a robot that cannot be built.
+    """
+    base = base or Path.cwd()
+    d = _mapping(d, source, "(top level)")
+    known = {"name", "description", "robot", "joints", "obstacles", "start", "goal", "resolution"}
+    extra = set(d) - known
+    if extra:
+        raise SceneError(f"unknown key(s) {sorted(extra)}; valid keys: {sorted(known)}", source=source, field="(top level)")
+    joints = _joint_spec(d, source)
+    try:
+        robot = _parse_robot(_require(d, "robot", source, ""), joints, base, source)
+    except RobotError as exc:
+        raise SceneError(str(exc), source=source, field="robot") from exc
+    obstacles_raw = d.get("obstacles", []) or []
+    if not isinstance(obstacles_raw, list):
+        raise SceneError(f"must be a list, got {obstacles_raw!r}", source=source, field="obstacles")
+    obstacles = tuple(_parse_obstacle(i, o, base, source) for i, o in enumerate(obstacles_raw))
+    names = [o.name for o in obstacles]
+    dup = {n for n in names if names.count(n) > 1}
+    if dup:
+        raise SceneError(f"obstacle names must be unique; repeated: {sorted(dup)}", source=source, field="obstacles")
+    n = robot.ndim
+    start = np.array(_vector(_require(d, "start", source, ""), source, "start", (n,)))
+    goal = np.array(_vector(_require(d, "goal", source, ""), source, "goal", (n,)))
+    resolution = _parse_resolution(d.get("resolution", 36), source)
+    if resolution.cells is not None and len(resolution.cells) not in (1, n):
+        raise SceneError(f"needs 1 or {n} values (one per active joint), got {list(resolution.cells)}", source=source, field="resolution")
+    return Scene(
+        name=str(d.get("name", Path(source).stem)),
+        description=str(d.get("description", "")).strip(),
+        robot=robot,
+        obstacles=obstacles,
+        start=start,
+        goal=goal,
+        resolution=resolution,
+        source=source,
+    )
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Load a scene from a YAML file.
+
+    Raises:
+        SceneError: The file is missing, is not valid YAML, or has a malformed field.
+    """
+    path = Path(path)
+    source = str(path)
+    if not path.is_file():
+        raise SceneError("file does not exist", source=source)
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise SceneError(f"is not valid YAML{where}: {getattr(exc, 'problem', exc)}", source=source) from exc
+    except UnicodeDecodeError as exc:
+        raise SceneError(f"is not UTF-8 text: {exc}", source=source) from exc
+    try:
+        return scene_from_dict(data, source=source, base=path.parent)
+    except SceneError:
+        raise
+    except NopathError as exc:
+        raise SceneError(str(exc), source=source) from exc
