@@ -30,6 +30,8 @@ __all__ = ["CheckGroup", "LinkwiseChecker", "default_threads"]
 
 log = logging.getLogger(__name__)
 
+_PARALLEL_MIN_BATCH = 256
+
 
 def default_threads() -> int:
     """Threads for batch collision checks: every core this process may use."""
@@ -156,7 +158,10 @@ class LinkwiseChecker:
             if remaining.size == 0:
                 break
             qs = q if remaining.size == m else np.asfortranarray(q[:, remaining])
-            hit = np.asarray(pin.computeCollisionsInParallel(self.threads, pool, qs, True), dtype=bool)
+            # A parallel region costs tens of microseconds, and far more when another
+            # process holds a core: small batches run on one thread.
+            threads = self.threads if remaining.size >= _PARALLEL_MIN_BATCH else 1
+            hit = np.asarray(pin.computeCollisionsInParallel(threads, pool, qs, True), dtype=bool)
             out[remaining[hit]] = gi
             remaining = remaining[~hit]
         return out

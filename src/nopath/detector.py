@@ -25,7 +25,7 @@ import numpy as np
 
 from .bitmap import BLOCKED, Bitmap
 from .collision import LinkwiseChecker
-from .exceptions import ConfigurationError
+from .exceptions import ConfigurationError, GridTooLargeError
 from .grid import Grid
 from .sampling import CobstacleSampler
 from .segmentation import RunSegmenter, grid_path, scipy_connected
@@ -221,6 +221,11 @@ class Detector:
                 return finish(UNKNOWN, f"time budget of {opts.timeout:g} s ran out before a verdict")
 
     def _witness(self, res: Result) -> None:
+        try:
+            self.grid.check_fits(Bitmap.BYTES_PER_CELL + 17, what="witness path search")
+        except GridTooLargeError as exc:
+            log.warning("feasible, but no witness path: %s", exc)
+            return
         free = self.bitmap.passable()
         cells = grid_path(free, self.grid.wraps, self.start_cell, self.goal_cell)
         res.path = np.vstack([self.start, self.grid.centres(cells[1:-1]), self.goal])
