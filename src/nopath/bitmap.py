@@ -27,11 +27,21 @@ class Bitmap:
 
     BYTES_PER_CELL = 1
 
-    def __init__(self, grid: Grid):
-        grid.check_fits(self.BYTES_PER_CELL)
+    def __init__(self, grid: Grid, state: np.ndarray | None = None):
+        """Args:
+            grid: The grid.
+            state: An existing ``uint8`` state array of the grid's shape to work on (for
+                example one in shared memory, or one an earlier query filled); a fresh
+                all-UNKNOWN array when ``None``.
+        """
         self.grid = grid
-        self.state = np.zeros(grid.shape, dtype=np.uint8)
-        self.unknown = grid.size
+        if state is None:
+            grid.check_fits(self.BYTES_PER_CELL)
+            state = np.zeros(grid.shape, dtype=np.uint8)
+        elif state.shape != grid.shape or state.dtype != np.uint8:
+            raise ValueError(f"state must be a uint8 array of shape {grid.shape}, got {state.dtype} {state.shape}")
+        self.state = state
+        self.unknown = int(np.count_nonzero(state == UNKNOWN))
         self.speedup_blocked = 0
         self._boxes: set[tuple] = set()
 

@@ -143,12 +143,17 @@ class Detector:
         start: Start configuration (rad / m, active-joint order).
         goal: Goal configuration.
         options: Parameters.
+        state: An existing bitmap state array to continue from (shared memory, or the
+            knowledge of earlier queries in the same scene); see :class:`~nopath.bitmap.Bitmap`.
+        hints: Source of cells to check ahead of random samples (see
+            :class:`~nopath.sampling.CobstacleSampler`).
 
     Raises:
         ConfigurationError: Start or goal is out of limits or in collision.
     """
 
-    def __init__(self, checker: LinkwiseChecker, grid: Grid, start, goal, options: Options = Options()):
+    def __init__(self, checker: LinkwiseChecker, grid: Grid, start, goal, options: Options = Options(), *,
+                 state: np.ndarray | None = None, hints: Callable[[], np.ndarray] | None = None):
         self.checker = checker
         self.grid = grid
         self.options = options
@@ -160,11 +165,11 @@ class Detector:
         for label, h in (("start", hits[0]), ("goal", hits[1])):
             if h >= 0:
                 raise ConfigurationError(f"{label} configuration is in collision ({checker.describe(h)})")
-        per_cell = Bitmap.BYTES_PER_CELL + 1 + (4 if options.strategy == "paper" else 1)
+        per_cell = (Bitmap.BYTES_PER_CELL if state is None else 0) + 1 + (4 if options.strategy == "paper" else 1)
         grid.check_fits(per_cell)
-        self.bitmap = Bitmap(grid)
+        self.bitmap = Bitmap(grid, state)
         self.rng = np.random.default_rng(options.seed)
-        self.sampler = CobstacleSampler(self.bitmap, checker, self.rng, options.d, options.speedup)
+        self.sampler = CobstacleSampler(self.bitmap, checker, self.rng, options.d, options.speedup, hints)
         self._segmenter = RunSegmenter(grid.shape, grid.wraps)
 
     def connected(self) -> bool:
@@ -174,8 +179,15 @@ class Detector:
             return scipy_connected(free, self.grid.wraps, self.start_cell, self.goal_cell)
         return self._segmenter.connected(free, self.start_cell, self.goal_cell)
 
-    def run(self, progress: Callable[[Result], None] | None = None) -> Result:
-        """Run Algorithm 1 to a verdict or the timeout."""
+    def run(self, progress: Callable[[Result], None] | None = None,
+            stop: Callable[[], bool] | None = None) -> Result:
+        """Run Algorithm 1 to a verdict, the timeout, or until ``stop()`` returns true.
+
+        Args:
+            progress: Called with the running result after every iteration.
+            stop: Polled between collision-check batches (about every 40 ms); a true
+                answer ends the run with verdict ``unknown``.
+        """
         opts = self.options
         t0 = time.perf_counter()
         deadline = t0 + opts.timeout
@@ -203,7 +215,7 @@ class Detector:
         while True:
             res.iterations += 1
             ts = time.perf_counter()
-            stats = self.sampler.sample(opts.ns, deadline)
+            stats = self.sampler.sample(opts.ns, deadline, stop)
             tg = time.perf_counter()
             res.sampling_time_s += tg - ts
             connected = self.connected()
@@ -217,6 +229,8 @@ class Detector:
             if self.bitmap.unknown == 0:
                 self._witness(res)
                 return finish(FEASIBLE, "every cell is known and a path of free cells joins start and goal")
+            if stats.stopped:
+                return finish(UNKNOWN, "stopped before a verdict")
             if stats.timed_out or time.perf_counter() >= deadline:
                 return finish(UNKNOWN, f"time budget of {opts.timeout:g} s ran out before a verdict")
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -35,6 +36,8 @@ class SampleStats:
     neighbour_checks: int = 0
     exhausted: bool = False
     timed_out: bool = False
+    stopped: bool = False
+    hinted: int = 0
 
 
 class CobstacleSampler:
@@ -46,10 +49,19 @@ class CobstacleSampler:
         rng: Seeded random generator.
         d: Neighbours checked around each colliding sample.
         speedup: Apply Algorithm 3 (disable only to measure its effect).
+        hints: Optional source of cells (flat indices) to check ahead of random
+            samples, e.g. the cells of configurations RRT-Connect found in collision.
     """
 
-    def __init__(self, bitmap: Bitmap, checker: LinkwiseChecker, rng: np.random.Generator, d: int, speedup: bool = True):
+    #: A batch is sized to take at most this long (s), so that a stop request is
+    #: answered within about this time.
+    BATCH_SECONDS = 0.04
+
+    def __init__(self, bitmap: Bitmap, checker: LinkwiseChecker, rng: np.random.Generator, d: int,
+                 speedup: bool = True, hints: Callable[[], np.ndarray] | None = None):
         self.bitmap = bitmap
+        self.hints = hints
+        self._sec_per_check = 2e-5
         self.grid = bitmap.grid
         self.checker = checker
         self.rng = rng
@@ -86,7 +98,11 @@ class CobstacleSampler:
         """
         grid = self.grid
         cells = grid.unravel(flat)
+        t = time.perf_counter()
         hits = self.checker.first_hits(grid.centres(cells))
+        if flat.size >= 16:
+            per = (time.perf_counter() - t) / flat.size
+            self._sec_per_check = 0.7 * self._sec_per_check + 0.3 * per
         coll = hits >= 0
         self.bitmap.set_free(flat[~coll])
         self.bitmap.set_blocked(flat[coll])
@@ -111,22 +127,40 @@ class CobstacleSampler:
         return nb[self.bitmap.state.reshape(-1)[nb] == UNKNOWN]
 
     # -- Algorithm 2 --------------------------------------------------------------------------
-    def sample(self, ns: int, deadline: float) -> SampleStats:
+    def _pending_hints(self) -> np.ndarray:
+        if self.hints is None:
+            return np.empty(0, dtype=np.int64)
+        flat = np.asarray(self.hints(), dtype=np.int64)
+        if flat.size == 0:
+            return flat
+        flat = flat[(flat >= 0) & (flat < self.grid.size)]
+        flat = np.unique(flat)
+        return flat[self.bitmap.state.reshape(-1)[flat] == UNKNOWN]
+
+    def sample(self, ns: int, deadline: float, stop: Callable[[], bool] | None = None) -> SampleStats:
         """Check cells until ``ns`` of them collide, the bitmap is complete, or ``deadline``.
 
         Args:
             ns: Colliding samples wanted (the paper's ``ns``).
             deadline: ``time.perf_counter()`` value at which to stop.
+            stop: Polled between batches; a true answer ends the call.
         """
         stats = SampleStats()
         while stats.hits < ns:
             if time.perf_counter() >= deadline:
                 stats.timed_out = True
                 break
+            if stop is not None and stop():
+                stats.stopped = True
+                break
             need = ns - stats.hits
             rate = self._hits / self._draws
-            batch = int(np.clip(np.ceil(1.3 * need / max(rate, 1e-4)), _MIN_BATCH, _MAX_BATCH))
-            flat = self.draw_unknown(batch)
+            cap = int(np.clip(self.BATCH_SECONDS / self._sec_per_check, _MIN_BATCH, _MAX_BATCH))
+            batch = int(np.clip(np.ceil(1.3 * need / max(rate, 1e-4)), _MIN_BATCH, cap))
+            flat = self._pending_hints()[:cap]
+            stats.hinted += flat.size
+            if flat.size == 0:
+                flat = self.draw_unknown(batch)
             if flat.size == 0:
                 stats.exhausted = True
                 break
