@@ -75,6 +75,8 @@ class LinkwiseChecker:
         self.threads = threads or default_threads()
         self.groups: list[CheckGroup] = self._make_groups()
         self._pools = [self._make_pool(g) for g in self.groups]
+        self._single = None
+        self._single_ids: dict[tuple[str, int], int] = {}
         self.checks = 0  # configurations checked so far
 
     # -- construction -----------------------------------------------------------------------
@@ -165,6 +167,33 @@ class LinkwiseChecker:
             out[remaining[hit]] = gi
             remaining = remaining[~hit]
         return out
+
+    def is_free(self, config: np.ndarray) -> bool:
+        """Whether one configuration is collision-free: one serial C++ call over every pair.
+
+        For callers that check one state at a time (OMPL's validity checker); batches
+        should use :meth:`first_hits`.
+        """
+        if self._single is None:
+            gm = pin.GeometryModel()
+            for group in self.groups:
+                for a, b in group.pairs:
+                    ia = self._single_index(gm, "r", a)
+                    ib = self._single_index(gm, "r" if group.kind == "self" else "o", b)
+                    gm.addCollisionPair(pin.CollisionPair(ia, ib))
+            self._single = (gm, self.robot.model.createData(), pin.GeometryData(gm))
+        gm, data, gdata = self._single
+        self.checks += 1
+        q = self.robot.to_q(np.asarray(config, dtype=float)[None])[:, 0]
+        return not pin.computeCollisions(self.robot.model, data, gm, gdata, q, True)
+
+    def _single_index(self, gm: pin.GeometryModel, kind: str, i: int) -> int:
+        key = (kind, i)
+        if key not in self._single_ids:
+            obj = (pin.GeometryObject(self.robot.geometry.geometryObjects[i]) if kind == "r"
+                   else self.obstacles[i].geometry_object())
+            self._single_ids[key] = gm.addGeometryObject(obj)
+        return self._single_ids[key]
 
     def in_collision(self, configs: np.ndarray) -> np.ndarray:
         """``(m,)`` bool: whether each configuration collides (with obstacles or itself)."""

@@ -22,7 +22,7 @@ from .obstacles import SHAPES, Obstacle
 from .robot import Robot
 from . import robot_models
 
-__all__ = ["Resolution", "Scene", "load_scene", "scene_from_dict", "ROBOT_TYPES"]
+__all__ = ["Resolution", "Scene", "load_scene", "rebuild_scene", "scene_from_dict", "ROBOT_TYPES"]
 
 ROBOT_TYPES = ("planar_chain", "planar_body", "example_robot_data", "urdf")
 _PLANAR_HEIGHT = 1.0  # z extent (m) of obstacles given in 2-D
@@ -59,6 +59,9 @@ class Scene:
         goal: Goal configuration.
         resolution: Default resolution.
         source: File it came from, for messages.
+        spec: The parsed mapping it was built from, so that another process can
+            rebuild it (robots hold C++ objects that do not pickle).
+        base: Folder that relative paths in ``spec`` start from.
     """
 
     name: str
@@ -69,6 +72,14 @@ class Scene:
     goal: np.ndarray
     resolution: Resolution
     source: str = "<scene>"
+    spec: dict | None = None
+    base: Path | None = None
+
+    def rebuild_args(self) -> tuple:
+        """Picklable ``(spec, base, source, obstacles)`` for :func:`rebuild_scene` in another process."""
+        if self.spec is None:
+            raise NopathError("this scene was not built from a mapping and cannot be rebuilt in another process")
+        return (self.spec, self.base, self.source, self.obstacles)
 
     def grid(self, cells: int | tuple[int, ...] | None = None, step_deg: float | None = None) -> Grid:
         """The bitmap grid at the scene's resolution, or at ``cells`` / ``step_deg``.
@@ -350,7 +361,14 @@ def scene_from_dict(d: Any, *, source: str = "<scene>", base: Path | None = None
         goal=goal,
         resolution=resolution,
         source=source,
+        spec=d,
+        base=base,
     )
+
+
+def rebuild_scene(spec: dict, base: Path | None, source: str, obstacles: tuple[Obstacle, ...]) -> Scene:
+    """Rebuild a scene from :meth:`Scene.rebuild_args` (in a worker process)."""
+    return scene_from_dict(spec, source=source, base=base).with_obstacles(obstacles)
 
 
 def load_scene(path: str | Path) -> Scene:

@@ -1,0 +1,198 @@
+"""nopath as an OMPL planner: :class:`InfeasibilityPlanner`.
+
+``solve(ptc)`` runs Algorithm 1 on the problem definition's start and goal until a
+verdict or until ``ptc`` fires, and answers with OMPL's statuses:
+
+========================  ==========================================================
+nopath verdict            ``PlannerStatus``
+========================  ==========================================================
+infeasible                ``INFEASIBLE``
+feasible                  ``EXACT_SOLUTION``, with the witness path (validated every
+                          half cell) added to the problem definition
+unknown (ptc fired)       ``TIMEOUT``
+start / goal in collision ``INVALID_START`` / ``INVALID_GOAL``
+========================  ==========================================================
+
+OMPL's ``PlannerStatus.asString()`` prints ``INFEASIBLE`` as "Unknown status" and
+Planner Arena does the same; :class:`BenchmarkRecorder` records nopath's own run
+properties (infeasibility proven, collision checks, bitmap cells, iterations) in a
+``tools.Benchmark`` log through :class:`BenchmarkRecorder`.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+from ompl import base as ob
+from ompl import util as ou
+
+from .collision import LinkwiseChecker
+from .detector import FEASIBLE, INFEASIBLE, Detector, Options, Result
+from .exceptions import ConfigurationError
+from .grid import Grid
+from .ompl_space import JointSpace
+
+__all__ = ["BenchmarkRecorder", "InfeasibilityPlanner", "STATUS_OF_VERDICT", "quiet_ompl", "run_properties"]
+
+log = logging.getLogger(__name__)
+
+PLANNER_NAME = "NoPath"
+
+#: nopath verdict -> OMPL status name.
+STATUS_OF_VERDICT = {
+    INFEASIBLE: "INFEASIBLE",
+    FEASIBLE: "EXACT_SOLUTION",
+    "unknown": "TIMEOUT",
+}
+
+
+def quiet_ompl() -> None:
+    """Silence OMPL's info messages (warnings and errors still print)."""
+    ou.setLogLevel(ou.LogLevel.LOG_WARN)
+
+
+def _status(name: str) -> ob.PlannerStatus:
+    return ob.PlannerStatus(getattr(ob.PlannerStatus, name))
+
+
+class InfeasibilityPlanner(ob.Planner):
+    """OMPL planner that proves infeasibility (or finds a grid path) with Algorithm 1.
+
+    Args:
+        si: Space information, from :meth:`nopath.ompl_space.JointSpace.space_information`
+            for the same grid.
+        joint_space: The :class:`~nopath.ompl_space.JointSpace` ``si`` was made from.
+        checker: Collision checker of the scene.
+        options: Algorithm 1 parameters; ``options.timeout`` bounds a run as well as ``ptc``.
+        name: Planner name in OMPL's logs and benchmarks.
+
+    Attributes:
+        last_result: The :class:`~nopath.detector.Result` of the latest ``solve``.
+    """
+
+    def __init__(self, si: ob.SpaceInformation, joint_space: JointSpace, checker: LinkwiseChecker,
+                 options: Options = Options(timeout=1e9), name: str = PLANNER_NAME):
+        super().__init__(si, name)
+        self.joint_space = joint_space
+        self.checker = checker
+        self.options = options
+        self.last_result: Result | None = None
+
+    @property
+    def grid(self) -> Grid:
+        return self.joint_space.grid
+
+    def _ends(self) -> tuple[np.ndarray, np.ndarray]:
+        pis = self.getPlannerInputStates()
+        pis.restart()  # a second solve() on a new query reads its start again
+        start = pis.nextStart()
+        if start is None:
+            raise ConfigurationError("the problem definition has no valid start state")
+        start = self.joint_space.to_array(start)
+        goal_state = self.getProblemDefinition().getGoal().getState()
+        return start, self.joint_space.to_array(goal_state)
+
+    def solve(self, ptc) -> ob.PlannerStatus:  # noqa: D401 - OMPL's signature
+        """Run Algorithm 1 until a verdict or until ``ptc`` fires."""
+        self.last_result = None
+        try:
+            start, goal = self._ends()
+        except ConfigurationError as exc:
+            log.warning("%s", exc)
+            return _status("INVALID_START")
+        except AttributeError:
+            log.warning("nopath needs a single goal state (GoalState)")
+            return _status("UNRECOGNIZED_GOAL_TYPE")
+        try:
+            detector = Detector(self.checker, self.grid, start, goal, self.options)
+        except ConfigurationError as exc:
+            log.warning("%s", exc)
+            return _status("INVALID_GOAL" if str(exc).startswith("goal") else "INVALID_START")
+        res = detector.run(stop=lambda: bool(ptc()))
+        self.last_result = res
+        if res.verdict == FEASIBLE and res.path is not None:
+            dense = self.joint_space.densify(res.path)
+            if self.checker.in_collision(dense).any():
+                # The grid path joins free cell centres, but a segment between two of them
+                # clips an obstacle: a witness at this resolution, not a valid motion.
+                log.warning("grid witness path collides between cell centres; reporting APPROXIMATE_SOLUTION")
+                self.getProblemDefinition().addSolutionPath(
+                    self.joint_space.path_from_array(self.getSpaceInformation(), res.path), True, -1.0, self.getName())
+                return _status("APPROXIMATE_SOLUTION")
+            path = self.joint_space.path_from_array(self.getSpaceInformation(), res.path)
+            self.getProblemDefinition().addSolutionPath(path, False, -1.0, self.getName())
+        return _status(STATUS_OF_VERDICT[res.verdict])
+
+
+def run_properties(res: Result | None) -> dict[str, str]:
+    """nopath's run properties for an OMPL benchmark log (name with type -> value)."""
+    props = {"infeasibility proven BOOLEAN": "1" if res is not None and res.verdict == INFEASIBLE else "0"}
+    if res is not None:
+        props.update({
+            "nopath verdict INTEGER": {"infeasible": "0", "feasible": "1", "unknown": "2"}[res.verdict],
+            "nopath collision checks INTEGER": str(res.collision_checks),
+            "nopath bitmap cells INTEGER": str(res.cells),
+            "nopath iterations INTEGER": str(res.iterations),
+            "nopath speedup blocked INTEGER": str(res.speedup_blocked),
+        })
+    return props
+
+
+class BenchmarkRecorder:
+    """Adds nopath's run properties to an ``ompl.tools.Benchmark`` log.
+
+    The Python bindings hand the post-run event a copy of the run's properties, so
+    what it writes there is lost. The recorder keeps each run's properties itself and
+    writes them into the log file after ``saveResultsToFile``::
+
+        recorder = BenchmarkRecorder()
+        benchmark.setPostRunEvent(recorder.post_run)
+        benchmark.benchmark(request)
+        recorder.save(benchmark, "runs.log")
+
+    Every planner's runs get ``infeasibility proven`` (0 for planners that cannot
+    prove it), so Planner Arena shows the column for all of them.
+    """
+
+    def __init__(self) -> None:
+        self.runs: dict[str, list[dict[str, str]]] = {}
+
+    def post_run(self, planner: ob.Planner, run) -> None:
+        self.runs.setdefault(planner.getName(), []).append(run_properties(getattr(planner, "last_result", None)))
+
+    def save(self, benchmark, filename: str) -> None:
+        """Save the benchmark's log to ``filename`` with nopath's properties added."""
+        if not benchmark.saveResultsToFile(filename):
+            raise OSError(f"OMPL could not write the benchmark log '{filename}'")
+        with open(filename, encoding="utf-8") as fh:
+            lines = fh.read().split("\n")
+        out, i = [], 0
+        while i < len(lines):
+            line = lines[i]
+            out.append(line)
+            name = line.split("_", 1)[1] if line.startswith(("geometric_", "control_")) else None
+            if name is None or name not in self.runs:
+                i += 1
+                continue
+            # <name>; K common properties; K lines; M properties for each run; M lines; R runs; R rows
+            i += 1
+            k = int(lines[i].split()[0])
+            out.extend(lines[i:i + 1 + k])
+            i += 1 + k
+            m = int(lines[i].split()[0])
+            names = lines[i + 1:i + 1 + m]
+            extra_all = sorted({key for r in self.runs[name] for key in r})
+            out.append(f"{m + len(extra_all)} properties for each run")
+            out.extend(names + extra_all)
+            i += 1 + m
+            r = int(lines[i].split()[0])
+            out.append(lines[i])
+            for j in range(r):
+                row = lines[i + 1 + j]
+                props = self.runs[name][j] if j < len(self.runs[name]) else {}
+                base = row.rstrip()
+                out.append((base + " " if base else "") + "".join(f"{props.get(key, '')}; " for key in extra_all))
+            i += 1 + r
+        with open(filename, "w", encoding="utf-8") as fh:
+            fh.write("\n".join(out))

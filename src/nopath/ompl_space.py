@@ -1,0 +1,156 @@
+"""OMPL state spaces and validity checking that match nopath's bitmap.
+
+Each active joint becomes one subspace of a ``CompoundStateSpace``: ``SO2`` for a
+joint without limits (it wraps over ``[-pi, pi)``, as the bitmap does) and a
+one-dimensional ``RealVector`` with the joint's bounds otherwise. The motion
+validator checks segments every half cell (the smallest cell width over the joints),
+so RRT-Connect never steps over a cell the bitmap would see.
+
+:class:`BitmapValidityChecker` checks states with the scene's Pinocchio/coal model.
+A state is rarely a cell centre, so its result never enters the bitmap as the
+result of a cell; instead, a state found in collision names its cell, and the
+detector checks that cell's centre next, ahead of random samples
+(:class:`~nopath.sampling.CobstacleSampler` ``hints``). This keeps the resolution
+guarantee: every cell's state comes from a check of its own centre.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+
+from .collision import LinkwiseChecker
+from .grid import Grid
+
+__all__ = ["JointSpace", "BitmapValidityChecker"]
+
+
+class JointSpace:
+    """The OMPL state space of a grid's active joints, with array conversions.
+
+    Args:
+        grid: The bitmap grid; its bounds and wrap-around define the space.
+    """
+
+    def __init__(self, grid: Grid):
+        self.grid = grid
+        self.space = ob.CompoundStateSpace()
+        self._subspaces = []  # keep the Python objects alive beside the compound
+        for name, lo, hi, wraps in zip(grid.names, grid.lower, grid.upper, grid.wraps):
+            if wraps:
+                sub = ob.SO2StateSpace()
+            else:
+                sub = ob.RealVectorStateSpace(1)
+                bounds = ob.RealVectorBounds(1)
+                bounds.setLow(float(lo))
+                bounds.setHigh(float(hi))
+                sub.setBounds(bounds)
+            sub.setName(name)
+            self._subspaces.append(sub)
+            self.space.addSubspace(sub, 1.0)
+        self._wraps = tuple(grid.wraps)
+        self._lower = np.asarray(grid.lower)
+        self._step = grid.step
+        self._shape = np.asarray(grid.shape)
+        self._strides = np.array([int(np.prod(grid.shape[i + 1:])) for i in range(grid.ndim)], dtype=np.int64)
+
+    # -- conversions --------------------------------------------------------------------------
+    def to_array(self, state: ob.State) -> np.ndarray:
+        """Joint values (rad / m, active-joint order) of an OMPL state."""
+        return np.array([state[i].value if w else state[i][0] for i, w in enumerate(self._wraps)])
+
+    def fill(self, state: ob.State, values) -> ob.State:
+        """Write joint values (rad / m) into an OMPL state; wrapping joints go to ``[-pi, pi)``."""
+        for i, (v, w) in enumerate(zip(values, self._wraps)):
+            if w:
+                state[i].value = float((v + np.pi) % (2 * np.pi) - np.pi)
+            else:
+                state[i][0] = float(v)
+        return state
+
+    def cell_index(self, values: np.ndarray) -> int:
+        """Flat bitmap index of the cell that holds ``values`` (clamped into the grid)."""
+        k = np.floor((values - self._lower) / self._step).astype(np.int64)
+        k = np.where(self._wraps, np.mod(k, self._shape), np.clip(k, 0, self._shape - 1))
+        return int(k @ self._strides)
+
+    # -- OMPL objects -------------------------------------------------------------------------
+    def space_information(self, checker: LinkwiseChecker,
+                          on_collision: Callable[[int], None] | None = None,
+                          ) -> tuple[ob.SpaceInformation, "BitmapValidityChecker"]:
+        """A set-up ``SpaceInformation`` with a :class:`BitmapValidityChecker`.
+
+        Args:
+            checker: Collision checker of the scene.
+            on_collision: Called with the flat cell index of every state found in collision.
+
+        Returns:
+            ``(si, validity)``. Keep ``validity`` referenced as long as ``si`` is used:
+            OMPL holds the C++ side only.
+        """
+        si = ob.SpaceInformation(self.space)
+        validity = BitmapValidityChecker(si, self, checker, on_collision)
+        si.setStateValidityChecker(validity)
+        si.setStateValidityCheckingResolution(self.motion_resolution())
+        si.setup()
+        return si, validity
+
+    def motion_resolution(self) -> float:
+        """Segment-check step as a fraction of the space's extent: half the smallest cell."""
+        return float(0.5 * np.min(self._step) / self.space.getMaximumExtent())
+
+    def path_from_array(self, si: ob.SpaceInformation, configs: np.ndarray) -> og.PathGeometric:
+        """An OMPL path through the given configurations."""
+        path = og.PathGeometric(si)
+        state = si.allocState()
+        for c in configs:
+            path.append(self.fill(state, c))  # append copies the state
+        return path
+
+    def path_to_array(self, path: og.PathGeometric) -> np.ndarray:
+        """``(k, n)`` configurations of an OMPL path."""
+        return np.array([self.to_array(path.getState(i)) for i in range(path.getStateCount())])
+
+    def densify(self, configs: np.ndarray) -> np.ndarray:
+        """Points along a path, every half cell at most, with wrap-around taken the short way."""
+        out = [configs[:1]]
+        half = 0.5 * self._step
+        for a, b in zip(configs[:-1], configs[1:]):
+            delta = b - a
+            delta = np.where(self._wraps, (delta + np.pi) % (2 * np.pi) - np.pi, delta)
+            steps = max(1, int(np.ceil(np.max(np.abs(delta) / half))))
+            t = np.linspace(0.0, 1.0, steps + 1)[1:, None]
+            pts = a + t * delta
+            out.append(np.where(self._wraps, (pts + np.pi) % (2 * np.pi) - np.pi, pts))
+        return np.vstack(out)
+
+
+class BitmapValidityChecker(ob.StateValidityChecker):
+    """OMPL validity checker on the scene's collision model that reports colliding cells.
+
+    Args:
+        si: The space information it belongs to.
+        space: Conversions between OMPL states and joint values.
+        checker: Collision checker of the scene.
+        on_collision: Called with the flat cell index of each state in collision.
+    """
+
+    def __init__(self, si: ob.SpaceInformation, space: JointSpace, checker: LinkwiseChecker,
+                 on_collision: Callable[[int], None] | None = None):
+        super().__init__(si)
+        self.joint_space = space
+        self.checker = checker
+        self.on_collision = on_collision
+        self.calls = 0
+
+    def isValid(self, state: ob.State) -> bool:  # noqa: N802 - OMPL's name
+        self.calls += 1
+        q = self.joint_space.to_array(state)
+        if self.checker.is_free(q):
+            return True
+        if self.on_collision is not None:
+            self.on_collision(self.joint_space.cell_index(q))
+        return False
