@@ -1,0 +1,177 @@
+"""A feasibility oracle for task-and-motion planning: many queries, one scene.
+
+:class:`Oracle` answers ``query(start, goal, time_limit)`` with a race of
+RRT-Connect against Algorithm 1 (:func:`nopath.race.race`), and keeps what it learns:
+
+* **the bitmap** — every cell whose centre was checked, or blocked by SpeedUp, keeps
+  its state for later queries with the same robot, obstacles and resolution. It lives
+  in the shared memory of one long-lived detector process.
+* **the components** — before racing, the oracle labels the passable cells (free or
+  not yet checked) of the current bitmap, once per change of the bitmap. Blocked
+  cells are known to collide, so start and goal in different labels is a proof of
+  infeasibility, answered without starting either planner.
+
+Changing the obstacles invalidates exactly this:
+
+=====================  =======================================================
+change                 what is forgotten
+=====================  =======================================================
+``add_obstacle``       cells known FREE become unknown (BLOCKED cells still collide)
+``remove_obstacle``    cells known BLOCKED become unknown (FREE cells stay free)
+``move_obstacle``      every cell becomes unknown (a move removes and adds)
+=====================  =======================================================
+
+and the component labels are always recomputed. No cell is ever reused across a
+change that could have altered its true state.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+
+from .bitmap import BLOCKED, FREE, UNKNOWN
+from .detector import INFEASIBLE, Options
+from .exceptions import ConfigurationError, NopathError
+from .grid import Grid
+from .obstacles import Obstacle
+from .race import RaceResult, race
+from .segmentation import RunSegmenter
+from .worker import DetectorWorker
+
+__all__ = ["CACHE", "Oracle"]
+
+log = logging.getLogger(__name__)
+
+CACHE = "cache"
+
+
+class Oracle:
+    """Answers feasibility queries in one scene, reusing what earlier queries learned.
+
+    Args:
+        scene: The scene (robot, obstacles, resolution); its own start and goal are not used.
+        grid: The bitmap grid (default: the scene's resolution).
+        options: Algorithm 1 parameters of the detector.
+        cache: Keep the bitmap and component labels between queries (``False`` answers
+            every query from scratch, for comparison).
+
+    Use it as a context manager, or call :meth:`close`, to end its detector process.
+    """
+
+    def __init__(self, scene, grid: Grid | None = None, options: Options = Options(), *, cache: bool = True):
+        self.scene = scene
+        self.grid = grid or scene.grid()
+        self.options = options
+        self.cache = cache
+        self._checker = scene.checker()
+        self._worker: DetectorWorker | None = None
+        self._labels: np.ndarray | None = None
+        self._labels_key: int | None = None
+        self._segmenter = RunSegmenter(self.grid.shape, self.grid.wraps)
+        self.queries = 0
+
+    # -- lifecycle ----------------------------------------------------------------------------
+    def _ensure_worker(self) -> DetectorWorker:
+        if self._worker is None:
+            self._worker = DetectorWorker(self.scene, self.grid, self.options)
+        return self._worker
+
+    def close(self) -> None:
+        """End the detector process and free its shared memory."""
+        if self._worker is not None:
+            self._worker.close()
+            self._worker = None
+
+    def __enter__(self) -> "Oracle":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # -- queries ------------------------------------------------------------------------------
+    @property
+    def state(self) -> np.ndarray | None:
+        """The shared bitmap state (``None`` before the first query)."""
+        return None if self._worker is None else self._worker.state
+
+    def _cached_separation(self, start_cell, goal_cell) -> bool:
+        """Start and goal lie in different components of the current passable cells."""
+        state = self.state
+        if state is None:
+            return False
+        key = int(np.count_nonzero(state == BLOCKED))
+        if self._labels is None or self._labels_key != key:
+            try:
+                self.grid.check_fits(5, what="oracle component labels")
+            except NopathError:
+                return False
+            self._labels, _ = self._segmenter.labels(state != BLOCKED)
+            self._labels_key = key
+        a, b = self._labels[start_cell], self._labels[goal_cell]
+        return bool(a and b and a != b)
+
+    def query(self, start, goal, time_limit: float = 10.0) -> RaceResult:
+        """Is there a path from ``start`` to ``goal`` (rad / m, active-joint order)?
+
+        Returns:
+            A :class:`~nopath.race.RaceResult`; ``winner`` is ``"cache"`` when the
+            oracle's component labels answered without planning.
+
+        Raises:
+            ConfigurationError: Start or goal is out of limits or in collision.
+        """
+        t0 = time.perf_counter()
+        self.queries += 1
+        start = np.asarray(start, dtype=float)
+        goal = np.asarray(goal, dtype=float)
+        sc = self.grid.cell_of(start, label="start")
+        gc = self.grid.cell_of(goal, label="goal")
+        for label, q in (("start", start), ("goal", goal)):
+            if not self._checker.is_free(q):
+                raise ConfigurationError(f"{label} configuration is in collision")
+        if not self.cache:
+            return race(self.scene, time_limit, grid=self.grid, options=self.options, start=start, goal=goal,
+                        checker=self._checker)
+        if self._cached_separation(sc, gc):
+            return RaceResult(INFEASIBLE, CACHE, time.perf_counter() - t0)
+        worker = self._ensure_worker()
+        return race(self.scene, time_limit, grid=self.grid, options=self.options, worker=worker,
+                    start=start, goal=goal, checker=self._checker)
+
+    # -- scene changes ------------------------------------------------------------------------
+    def _apply(self, obstacles: tuple[Obstacle, ...], forget: tuple[int, ...]) -> None:
+        self.scene = self.scene.with_obstacles(obstacles)
+        self._checker = self.scene.checker()
+        self._labels = None
+        if self._worker is not None:
+            self._worker.stop()
+            state = self._worker.state
+            for s in forget:
+                state[state == s] = UNKNOWN
+            self._worker.set_obstacles(obstacles)
+
+    def add_obstacle(self, obstacle: Obstacle) -> None:
+        """Add an obstacle: cells known free are forgotten, blocked ones are kept."""
+        if any(o.name == obstacle.name for o in self.scene.obstacles):
+            raise NopathError(f"an obstacle named '{obstacle.name}' already exists; names must be unique")
+        self._apply(self.scene.obstacles + (obstacle,), (FREE,))
+
+    def remove_obstacle(self, name: str) -> None:
+        """Remove an obstacle: cells known blocked are forgotten, free ones are kept."""
+        self._apply(tuple(o for o in self.scene.obstacles if o.name != self._known(name)), (BLOCKED,))
+
+    def move_obstacle(self, name: str, position=None, rpy=None) -> None:
+        """Move an obstacle to a new pose (m, rad): every cell is forgotten."""
+        self._known(name)
+        moved = tuple(o.moved(position, rpy) if o.name == name else o for o in self.scene.obstacles)
+        self._apply(moved, (FREE, BLOCKED))
+
+    def _known(self, name: str) -> str:
+        names = [o.name for o in self.scene.obstacles]
+        if name not in names:
+            raise NopathError(f"no obstacle named '{name}'; the scene has: {', '.join(names) or 'none'}")
+        return name
+

@@ -1,0 +1,384 @@
+"""A detector process that works on a bitmap in shared memory.
+
+OMPL's Python bindings never release the GIL, so RRT-Connect and Algorithm 1 only
+run in parallel in separate processes. :class:`DetectorWorker` starts one process
+(from a ``forkserver``: forking a process that has already run OpenMP code can hang
+the child) that rebuilds the scene, attaches to two shared-memory blocks the parent
+owns, and answers queries:
+
+* the bitmap state array (one byte per cell), which outlives the worker, so what it
+  learned serves later queries and survives a worker that had to be killed;
+* a ring buffer of hint cells, which the parent's OMPL validity checker fills with
+  the cells of states it found in collision; the worker checks their centres ahead
+  of random samples.
+
+The parent owns and unlinks both blocks. :meth:`DetectorWorker.close` ends the
+process and frees the memory on every path (normal, exception, Ctrl-C), and a
+finaliser does it if the object is dropped without ``close``.
+"""
+
+from __future__ import annotations
+
+import logging
+import mmap
+import multiprocessing as mp
+import os
+import time
+import weakref
+from multiprocessing import shared_memory
+
+import numpy as np
+
+from .detector import Options, Result
+from .grid import Grid
+
+__all__ = ["DetectorWorker", "HintRing", "warm_up"]
+
+log = logging.getLogger(__name__)
+
+_CONTEXT = None
+
+
+def warm_up() -> None:
+    """Start the fork server now (it imports nopath once; workers fork from it)."""
+    from multiprocessing import forkserver
+
+    _context()
+    forkserver.ensure_running()
+
+
+def _context():
+    global _CONTEXT
+    if _CONTEXT is None:
+        ctx = mp.get_context("forkserver")
+        ctx.set_forkserver_preload(["nopath.worker", "nopath.scene"])
+        _CONTEXT = ctx
+    return _CONTEXT
+
+
+class HintRing:
+    """Single-producer, single-consumer ring of flat cell indices in shared memory.
+
+    Slot 0 counts the cells ever written; slots ``1..capacity`` hold the last
+    ``capacity`` of them. A slow reader loses the oldest hints, which is harmless:
+    a hint only changes which cell is checked next.
+    """
+
+    CAPACITY = 1 << 15
+
+    def __init__(self, buf: memoryview):
+        self.array = np.ndarray((self.CAPACITY + 1,), dtype=np.int64, buffer=buf)
+        self._tail = int(self.array[0])
+
+    @classmethod
+    def nbytes(cls) -> int:
+        return 8 * (cls.CAPACITY + 1)
+
+    def push(self, cell: int) -> None:
+        head = int(self.array[0])
+        self.array[1 + head % self.CAPACITY] = cell
+        self.array[0] = head + 1
+
+    def pop_all(self) -> np.ndarray:
+        head = int(self.array[0])
+        tail = max(self._tail, head - self.CAPACITY)
+        self._tail = head
+        if head == tail:
+            return np.empty(0, dtype=np.int64)
+        idx = 1 + np.arange(tail, head) % self.CAPACITY
+        return self.array[idx].copy()
+
+
+class _Attached:
+    """A shared-memory block opened by name without telling the resource tracker.
+
+    ``SharedMemory(name=...)`` registers the block with the (shared) resource tracker,
+    which then reports it as leaked or unlinks it when this process ends. The parent
+    owns the block, so the worker maps it directly.
+    """
+
+    def __init__(self, name: str):
+        path = os.path.join("/dev/shm", name.lstrip("/"))
+        fd = os.open(path, os.O_RDWR)
+        try:
+            self._mmap = mmap.mmap(fd, os.fstat(fd).st_size)
+        finally:
+            os.close(fd)
+        self.buf = memoryview(self._mmap)
+
+    def close(self) -> None:
+        self.buf.release()
+        self._mmap.close()
+
+
+def _attach(name: str) -> _Attached:
+    return _Attached(name)
+
+
+def _worker_main(conn, rebuild_args, grid: Grid, options: Options, state_name: str, hints_name: str, stop) -> None:
+    """Body of the worker process: build the scene, then answer queries until told to quit."""
+    from .detector import Detector
+    from .exceptions import NopathError
+    from .scene import rebuild_scene
+
+    state_shm = _attach(state_name)
+    hints_shm = _attach(hints_name)
+    try:
+        state = np.ndarray(grid.shape, dtype=np.uint8, buffer=state_shm.buf)
+        ring = HintRing(hints_shm.buf)
+        scene = rebuild_scene(*rebuild_args)
+        checker = scene.checker(options.threads)
+        conn.send(("ready", 0, None))
+        while True:
+            msg = conn.recv()
+            if msg[0] == "quit":
+                break
+            if msg[0] == "obstacles":
+                scene = scene.with_obstacles(msg[2])
+                checker = scene.checker(options.threads)
+                conn.send(("ok", msg[1], None))
+                continue
+            if msg[0] == "fail":  # for tests: an exception inside the worker
+                raise RuntimeError("worker failure requested")
+            _, qid, start, goal, timeout = msg
+            opts = Options(ns=options.ns, d=options.d, seed=options.seed, timeout=timeout,
+                           strategy=options.strategy, threads=options.threads, speedup=options.speedup)
+            try:
+                det = Detector(checker, grid, start, goal, opts, state=state, hints=ring.pop_all)
+                res = det.run(stop=lambda: stop.value >= qid)
+                conn.send(("result", qid, res))
+            except NopathError as exc:
+                conn.send(("error", qid, exc))
+    except (EOFError, KeyboardInterrupt):
+        pass
+    finally:
+        state = ring = None  # drop the views before unmapping
+        for shm in (state_shm, hints_shm):
+            try:
+                shm.close()
+            except BufferError:  # pragma: no cover - a view is still alive; the OS unmaps at exit
+                pass
+
+
+def _cleanup(proc, shms, conn) -> None:
+    try:
+        if proc.is_alive():
+            try:
+                conn.send(("quit",))
+            except (OSError, ValueError):
+                pass
+            proc.join(0.2)
+        if proc.is_alive():
+            proc.terminate()
+            proc.join(1.0)
+        if proc.is_alive():  # pragma: no cover
+            proc.kill()
+            proc.join(1.0)
+    finally:
+        conn.close()
+        for shm in shms:
+            try:
+                shm.close()
+                shm.unlink()
+            except FileNotFoundError:
+                pass
+
+
+class DetectorWorker:
+    """Runs Algorithm 1 in a separate process on a shared bitmap.
+
+    Args:
+        scene: The scene (rebuilt in the worker from its file spec).
+        grid: The bitmap grid.
+        options: Algorithm 1 parameters (``threads`` defaults to 1 here, to leave a core
+            for RRT-Connect).
+        state: Initial bitmap state to copy into shared memory (default: all unknown).
+    """
+
+    def __init__(self, scene, grid: Grid, options: Options = Options(), state: np.ndarray | None = None):
+        if options.threads is None:
+            options = Options(ns=options.ns, d=options.d, seed=options.seed, timeout=options.timeout,
+                              strategy=options.strategy, threads=1, speedup=options.speedup)
+        grid.check_fits(2 + (4 if options.strategy == "paper" else 1), what="shared C-space bitmap")
+        self.grid = grid
+        self.options = options
+        self._rebuild_args = scene.rebuild_args()
+        self._state_shm = shared_memory.SharedMemory(create=True, size=max(1, grid.size))
+        self._hints_shm = shared_memory.SharedMemory(create=True, size=HintRing.nbytes())
+        self.state = np.ndarray(grid.shape, dtype=np.uint8, buffer=self._state_shm.buf)
+        self.state[...] = 0 if state is None else state
+        self.hints = HintRing(self._hints_shm.buf)
+        self.hints.array[:] = 0
+        self.hints_sent = 0
+        self._proc = None
+        self._start()
+
+    def _start(self) -> None:
+        ctx = _context()
+        self._conn, child = ctx.Pipe()
+        self._stop = ctx.Value("q", 0, lock=False)  # the worker stops query q once this reaches q
+        self._proc = ctx.Process(
+            target=_worker_main, name="nopath-detector", daemon=True,
+            args=(child, self._rebuild_args, self.grid, self.options, self._state_shm.name,
+                  self._hints_shm.name, self._stop),
+        )
+        self._proc.start()
+        child.close()
+        self._finalizer = weakref.finalize(self, _cleanup, self._proc, (self._state_shm, self._hints_shm), self._conn)
+        self._ready = False
+        self._busy = False
+        self._qid = 0
+        self._pending = None
+
+    @property
+    def pid(self) -> int | None:
+        return None if self._proc is None else self._proc.pid
+
+    @property
+    def shm_names(self) -> tuple[str, str]:
+        return self._state_shm.name, self._hints_shm.name
+
+    def _recv(self, timeout: float | None = None):
+        """The next message ``(kind, id, payload)``, or ``None`` after ``timeout`` s."""
+        if timeout is not None and not self._conn.poll(timeout):
+            return None
+        try:
+            return self._conn.recv()
+        except EOFError as exc:
+            raise RuntimeError("the detector worker died (its process exited)") from exc
+
+    def _poll(self, timeout: float = 0.0) -> bool:
+        """Whether the answer to the current request is waiting (stale messages are dropped)."""
+        deadline = time.perf_counter() + timeout
+        while True:
+            if self._pending is not None:
+                return True
+            left = max(0.0, deadline - time.perf_counter())
+            msg = self._recv(left)
+            if msg is None:
+                return False
+            kind, qid, payload = msg
+            if kind == "ready":
+                self._ready = True
+            elif qid == self._qid:
+                self._pending = (kind, payload)
+            else:
+                log.debug("dropping a stale %s message from the detector worker", kind)
+
+    def _take(self, timeout: float | None):
+        if not self._poll(1e9 if timeout is None else timeout):
+            return None
+        msg, self._pending = self._pending, None
+        self._busy = False
+        return msg
+
+    def push_hint(self, cell: int) -> None:
+        """Queue a cell whose centre the worker should check next."""
+        self.hints.push(cell)
+        self.hints_sent += 1
+
+    def submit(self, start, goal, timeout: float) -> None:
+        """Start a query without waiting (the worker may still be starting up).
+
+        :meth:`done` says when its answer is ready.
+        """
+        self._qid += 1
+        self._pending = None
+        self._conn.send(("query", self._qid, np.asarray(start, float), np.asarray(goal, float), float(timeout)))
+        self._busy = True
+
+    def done(self) -> bool:
+        """Whether the running query has an answer (cheap: polls a pipe).
+
+        Never raises (OMPL calls it from C++): a dead worker reads as not done, and
+        :meth:`result` then raises.
+        """
+        if not self._busy:
+            return False
+        try:
+            return self._poll()
+        except RuntimeError:
+            return False
+
+    def result(self, timeout: float | None = None) -> Result:
+        """The running query's :class:`~nopath.detector.Result` (blocks up to ``timeout`` s)."""
+        msg = self._take(timeout)
+        if msg is None:
+            raise TimeoutError("detector worker did not answer")
+        kind, payload = msg
+        if kind == "error":
+            raise payload
+        return payload
+
+    def stop(self, grace: float = 0.1) -> Result | None:
+        """Ask the running query to stop; kill the process if it does not within ``grace`` s.
+
+        Returns the stopped query's result, or ``None`` when the process was killed (the
+        shared bitmap keeps everything it had written; the process restarts on the
+        next query).
+        """
+        if not self._busy:
+            return None
+        self._stop.value = self._qid
+        if not self._ready:
+            # Still starting up: the query will stop at its first batch; its late answer
+            # is dropped as stale. Killing would only cost a restart.
+            self._busy = False
+            return None
+        msg = self._take(grace)
+        if msg is not None:
+            return msg[1] if msg[0] == "result" else None
+        log.debug("detector worker did not stop within %.0f ms: restarting it", grace * 1e3)
+        self._restart()
+        return None
+
+    def _restart(self) -> None:
+        self._finalizer.detach()
+        _cleanup_process_only(self._proc, self._conn)
+        self._start()
+
+    def set_obstacles(self, obstacles) -> None:
+        """Give the worker a new obstacle list (the caller resets the bitmap as needed)."""
+        self._rebuild_args = self._rebuild_args[:3] + (tuple(obstacles),)
+        if self._busy:
+            self.stop()
+        self._qid += 1
+        self._pending = None
+        self._conn.send(("obstacles", self._qid, tuple(obstacles)))
+        self._busy = True
+        msg = self._take(120.0)
+        if msg is None or msg[0] != "ok":  # pragma: no cover
+            raise RuntimeError(f"detector worker did not take the new obstacles: {msg}")
+
+    def alive(self) -> bool:
+        return self._proc is not None and self._proc.is_alive()
+
+    def close(self) -> None:
+        """End the process and free the shared memory (idempotent)."""
+        self._finalizer()
+
+    def __enter__(self) -> "DetectorWorker":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def _cleanup_process_only(proc, conn) -> None:
+    if proc.is_alive():
+        proc.terminate()
+        proc.join(1.0)
+    if proc.is_alive():  # pragma: no cover
+        proc.kill()
+        proc.join(1.0)
+    conn.close()
+
+
+def wait_until(predicate, timeout: float, period: float = 0.001) -> bool:
+    """Poll ``predicate`` until it is true or ``timeout`` s pass."""
+    end = time.perf_counter() + timeout
+    while time.perf_counter() < end:
+        if predicate():
+            return True
+        time.sleep(period)
+    return predicate()

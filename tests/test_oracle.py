@@ -1,0 +1,86 @@
+"""The feasibility oracle: cached answers equal fresh ones, before and after obstacles change."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ground_truth import brute_force_free, connected
+from nopath import Obstacle, load_scene
+from nopath.exceptions import ConfigurationError, NopathError
+from nopath.oracle import Oracle
+from nopath.worker import warm_up
+
+ROOT = Path(__file__).resolve().parents[1]
+TORUS = ROOT / "data" / "scenes" / "two_link_torus.yaml"
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _forkserver():
+    warm_up()
+
+
+def _queries(scene, grid, rng, k):
+    free = brute_force_free(scene.robot, scene.obstacles, grid)
+    cells = np.argwhere(free)
+    out = []
+    for _ in range(k):
+        a, b = cells[rng.choice(len(cells), 2, replace=False)]
+        out.append((grid.centres(a[None])[0], grid.centres(b[None])[0], connected(free, grid.wraps, tuple(a), tuple(b))))
+    return out
+
+
+def _check_agreement(cached, fresh, scene, grid, rng, k=6):
+    for start, goal, truth in _queries(scene, grid, rng, k):
+        a = cached.query(start, goal, 20.0)
+        b = fresh.query(start, goal, 20.0)
+        assert a.verdict == b.verdict == ("feasible" if truth else "infeasible"), (start, goal, a, b)
+
+
+def test_cached_and_fresh_answers_agree_also_after_obstacles_change():
+    scene = load_scene(TORUS)
+    grid = scene.grid()
+    rng = np.random.default_rng(0)
+    with Oracle(scene, grid) as cached, Oracle(scene, grid, cache=False) as fresh:
+        _check_agreement(cached, fresh, scene, grid, rng)
+        for o in (cached, fresh):
+            o.move_obstacle("post_120", position=(-0.9, 1.4, 0.0))  # out of link 1's reach
+        _check_agreement(cached, fresh, cached.scene, grid, rng)
+        for o in (cached, fresh):
+            o.add_obstacle(Obstacle("new_post", "box", position=(-0.45, 0.35, 0.0), size=(0.12, 0.12, 1.0)))
+        _check_agreement(cached, fresh, cached.scene, grid, rng)
+        for o in (cached, fresh):
+            o.remove_obstacle("post_0")
+        _check_agreement(cached, fresh, cached.scene, grid, rng)
+
+
+def test_repeat_query_is_answered_from_the_cache():
+    scene = load_scene(TORUS)
+    with Oracle(scene) as oracle:
+        first = oracle.query(scene.start, scene.goal, 20.0)
+        assert first.verdict == "infeasible" and first.winner == "nopath"
+        oracle.query(scene.start, scene.goal, 20.0)  # labels the bitmap once
+        again = oracle.query(scene.start, scene.goal, 20.0)
+        assert again.verdict == "infeasible" and again.winner == "cache"
+
+
+def test_moving_an_obstacle_forgets_every_cell():
+    scene = load_scene(TORUS)
+    with Oracle(scene) as oracle:
+        oracle.query(scene.start, scene.goal, 20.0)
+        assert np.count_nonzero(oracle.state) > 0
+        oracle.move_obstacle("far_post", position=(1.3, 1.3, 0.0))
+        assert np.count_nonzero(oracle.state) == 0
+
+
+def test_bad_changes_and_queries_are_refused():
+    scene = load_scene(TORUS)
+    with Oracle(scene) as oracle:
+        with pytest.raises(NopathError, match="no obstacle named 'nope'"):
+            oracle.remove_obstacle("nope")
+        with pytest.raises(NopathError, match="already exists"):
+            oracle.add_obstacle(Obstacle("post_0", "sphere", radius=0.1))
+        with pytest.raises(ConfigurationError, match="in collision"):
+            oracle.query([0.0, 0.0], scene.goal)
+        with pytest.raises(ConfigurationError, match="has 3 values"):
+            oracle.query([0.0, 0.0, 0.0], scene.goal)

@@ -1,0 +1,115 @@
+"""Algorithm 6: the race of RRT-Connect against the detector, and its clean-up."""
+
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nopath import load_scene
+from nopath import race as race_module
+from nopath.race import race
+from nopath.worker import DetectorWorker, warm_up
+
+ROOT = Path(__file__).resolve().parents[1]
+TORUS = ROOT / "data" / "scenes" / "two_link_torus.yaml"
+SAME_COMPONENT_GOAL = [1.2, -0.5]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _forkserver():
+    warm_up()
+
+
+def _gone(pid: int, timeout: float = 3.0) -> bool:
+    end = time.time() + timeout
+    while time.time() < end:
+        if not os.path.exists(f"/proc/{pid}"):
+            return True
+        try:
+            with open(f"/proc/{pid}/stat") as fh:
+                if fh.read().split()[2] == "Z":
+                    return True
+        except OSError:
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def _shm_gone(names) -> bool:
+    return not any(os.path.exists("/dev/shm/" + n.lstrip("/")) for n in names)
+
+
+def test_infeasible_scene_is_won_by_the_detector():
+    scene = load_scene(TORUS)
+    res = race(scene, 20.0)
+    assert res.verdict == "infeasible" and res.winner == "nopath"
+    assert res.rrt_status != "EXACT_SOLUTION"
+    assert res.detector is not None and res.detector.verdict == "infeasible"
+
+
+def test_feasible_scene_is_won_by_rrt_connect_with_a_checked_path():
+    scene = load_scene(TORUS)
+    checker = scene.checker()
+    res = race(scene, 20.0, goal=SAME_COMPONENT_GOAL)
+    assert res.verdict == "feasible" and res.winner == "rrt_connect"
+    assert np.allclose(res.path[0], scene.start) and np.allclose(res.path[-1], SAME_COMPONENT_GOAL)
+    assert not checker.in_collision(res.path).any()
+    assert res.stop_latency_s < 0.2
+
+
+def test_rrt_collisions_reach_the_detector_as_hints():
+    scene = load_scene(ROOT / "data" / "scenes" / "s2.yaml")
+    res = race(scene, 20.0)
+    assert res.verdict == "infeasible"
+    assert res.hints > 0
+
+
+def test_no_process_or_shared_memory_left_after_a_race():
+    scene = load_scene(TORUS)
+    worker = DetectorWorker(scene, scene.grid())
+    pid, names = worker.pid, worker.shm_names
+    race(scene, 10.0, worker=worker)
+    worker.close()
+    assert _gone(pid) and _shm_gone(names)
+
+
+def test_cleanup_after_an_exception_inside_the_detector():
+    scene = load_scene(TORUS)
+    worker = DetectorWorker(scene, scene.grid())
+    pid, names = worker.pid, worker.shm_names
+    worker._conn.send(("fail",))  # the worker raises and exits
+    with pytest.raises(RuntimeError, match="detector worker"):
+        race(scene, 1.0, worker=worker)
+    worker.close()
+    assert _gone(pid) and _shm_gone(names)
+
+
+def test_cleanup_after_an_exception_on_the_planning_side(monkeypatch):
+    scene = load_scene(TORUS)
+    made = []
+    real = race_module.DetectorWorker
+
+    def spy(*args, **kwargs):
+        w = real(*args, **kwargs)
+        made.append((w.pid, w.shm_names))
+        return w
+
+    def boom(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(race_module, "DetectorWorker", spy)
+    monkeypatch.setattr(race_module, "rrt_connect", boom)
+    with pytest.raises(KeyboardInterrupt):
+        race(scene, 5.0)
+    (pid, names), = made
+    assert _gone(pid) and _shm_gone(names)
+
+
+def test_bad_start_fails_before_any_process():
+    from nopath.exceptions import ConfigurationError
+
+    scene = load_scene(TORUS)
+    with pytest.raises(ConfigurationError, match="start configuration is in collision"):
+        race(scene, 1.0, start=[0.0, 0.0])
