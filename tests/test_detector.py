@@ -120,3 +120,29 @@ def test_same_seed_same_result():
     b = Detector(LinkwiseChecker(robot, obstacles), grid, start, goal, Options(seed=3, ns=5)).run()
     keys = ("verdict", "iterations", "collision_checks", "speedup_blocked", "blocked_cells")
     assert [getattr(a, k) for k in keys] == [getattr(b, k) for k in keys]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_off_centre_start_and_goal_stand_for_their_cells(seed):
+    """Start and goal anywhere in their cells: those cells count as free, even if their centres collide."""
+    from nopath.collision import LinkwiseChecker
+
+    rng = np.random.default_rng(300 + seed)
+    robot, obstacles = _random_chain_problem(rng, 2)
+    grid = _grid(robot, [9, 9])
+    free = brute_force_free(robot, obstacles, grid)
+    checker = LinkwiseChecker(robot, obstacles)
+    lo, hi = np.array(grid.lower), np.array(grid.upper)
+    ends = []
+    while len(ends) < 2:
+        q = rng.uniform(lo, hi)
+        if checker.is_free(q):
+            ends.append(q)
+    start, goal = ends
+    sc, gc = grid.cell_of(start), grid.cell_of(goal)
+    with_ends = free.copy()
+    with_ends[sc] = with_ends[gc] = True
+    truth = connected(with_ends, grid.wraps, sc, gc)
+    for strategy in STRATEGIES:
+        res = Detector(checker, grid, start, goal, Options(seed=seed, strategy=strategy, ns=5)).run()
+        assert res.verdict == ("feasible" if truth else "infeasible")

@@ -1,4 +1,4 @@
-"""The ``nopath`` command line: ``check``, ``plot`` and ``bench``.
+"""The ``nopath`` command line: ``check``, ``solve``, ``plot`` and ``bench``.
 
 Exit codes: 0 a verdict was reached (infeasible or feasible), 3 unknown (time ran
 out, or the grid is too coarse), 2 bad input.
@@ -68,6 +68,15 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--threads", type=int, default=None, help="collision-check threads (default: all cores)")
     c.add_argument("--json", action="store_true", help="print one JSON object instead of text")
 
+    so = sub.add_parser("solve", help="race RRT-Connect against the detector (paper, Algorithm 6)")
+    so.add_argument("scene", help="scene YAML file")
+    _add_grid_args(so)
+    so.add_argument("--time-limit", type=float, default=60.0, metavar="SEC", help="time budget in s (default 60)")
+    so.add_argument("--ns", type=int, default=100, help="C-obstacle samples per iteration (default 100)")
+    so.add_argument("--d", type=int, default=5, help="neighbours checked per colliding sample (default 5)")
+    so.add_argument("--seed", type=int, default=0, help="random seed of both sides (default 0)")
+    so.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+
     pl = sub.add_parser("plot", help="draw a scene: C-space (or a 2-D slice through the start) and workspace")
     pl.add_argument("scene", help="scene YAML file")
     pl.add_argument("--out", required=True, help="output PNG file")
@@ -121,6 +130,36 @@ def _check(args) -> int:
     return EXIT_DECIDED if res.decided else EXIT_UNKNOWN
 
 
+def _solve(args) -> int:
+    from .race import race
+    from .scene import load_scene
+    from .worker import warm_up
+
+    warm_up()  # the detector's fork server imports nopath while this process loads the scene
+    if not args.time_limit > 0:
+        raise NopathError(f"--time-limit must be positive (s), got {args.time_limit}")
+    try:
+        options = Options(ns=args.ns, d=args.d, seed=args.seed, timeout=args.time_limit)
+    except ValueError as exc:
+        raise NopathError(str(exc)) from exc
+    scene = load_scene(args.scene)
+    grid = scene.grid(args.resolution, args.step)
+    res = race(scene, args.time_limit, grid=grid, options=options, seed=args.seed)
+    if args.json:
+        print(json.dumps({"scene": args.scene, **res.to_dict()}))
+    else:
+        print(f"{args.scene}: {res.verdict.upper()} ({'no one decided' if res.winner is None else res.winner + ' won'})")
+        print(f"  time:          {res.time_s:.3f} s (RRT-Connect ran {res.rrt_time_s:.3f} s: {res.rrt_status})")
+        if res.path is not None:
+            print(f"  path:          {len(res.path)} configurations")
+        if res.detector is not None:
+            d = res.detector
+            print(f"  detector:      {d.verdict} after {d.iterations} iterations, {d.collision_checks:,} checks "
+                  f"on {'x'.join(map(str, d.resolution))} cells")
+        print(f"  RRT-Connect collisions sent to the detector: {res.hints:,}")
+    return EXIT_DECIDED if res.winner is not None else EXIT_UNKNOWN
+
+
 def _plot(args) -> int:
     from .plot import plot_scene
     from .scene import load_scene
@@ -150,6 +189,8 @@ def main(argv: list[str] | None = None) -> int:
             return _check(args)
         if args.command == "plot":
             return _plot(args)
+        if args.command == "solve":
+            return _solve(args)
         from .bench import run as run_bench
 
         return run_bench(args)

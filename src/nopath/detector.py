@@ -10,8 +10,13 @@
   the problem is infeasible at this resolution.
 * ``feasible`` — every cell is known and start and goal are connected; the result
   carries the grid path as a witness.
-* ``unknown`` — the time budget ran out, or the grid is too coarse to hold the start
-  or goal (its cell's centre collides although the configuration itself does not).
+* ``unknown`` — the time budget ran out (or a stop was requested).
+
+The start and goal cells always count as free: they stand for the start and goal
+configurations themselves, which are checked collision-free, even where a cell's
+centre collides. That only adds free cells to the bitmap, so it never turns a
+connected bitmap into a separated one; it keeps a start near an obstacle from
+being lost to a coarse grid (the paper's equivalence conditions 3 and 4).
 """
 
 from __future__ import annotations
@@ -172,9 +177,15 @@ class Detector:
         self.sampler = CobstacleSampler(self.bitmap, checker, self.rng, options.d, options.speedup, hints)
         self._segmenter = RunSegmenter(grid.shape, grid.wraps)
 
+    def _passable(self) -> np.ndarray:
+        free = self.bitmap.passable()
+        free[self.start_cell] = True
+        free[self.goal_cell] = True
+        return free
+
     def connected(self) -> bool:
         """SegmentCB + SegmentCheck: are start and goal in one component of the passable cells?"""
-        free = self.bitmap.passable()
+        free = self._passable()
         if self.options.strategy == "paper":
             return scipy_connected(free, self.grid.wraps, self.start_cell, self.goal_cell)
         return self._segmenter.connected(free, self.start_cell, self.goal_cell)
@@ -206,12 +217,11 @@ class Detector:
 
         ends = np.array([self.start_cell, self.goal_cell])
         hits = self.sampler.check_cells(self.grid.ravel(ends))
-        ts = time.perf_counter()
-        res.sampling_time_s += ts - t0
+        res.sampling_time_s += time.perf_counter() - t0
         for label, h in (("start", hits[0]), ("goal", hits[1])):
             if h >= 0:
-                return finish(UNKNOWN, f"the centre of the {label} cell collides ({self.checker.describe(h)}): "
-                                       f"the grid is too coarse to represent the {label}; use more cells per joint")
+                log.info("the centre of the %s cell collides (%s); the cell stands for the %s itself",
+                         label, self.checker.describe(h), label)
         while True:
             res.iterations += 1
             ts = time.perf_counter()
@@ -240,7 +250,7 @@ class Detector:
         except GridTooLargeError as exc:
             log.warning("feasible, but no witness path: %s", exc)
             return
-        free = self.bitmap.passable()
+        free = self._passable()
         cells = grid_path(free, self.grid.wraps, self.start_cell, self.goal_cell)
         res.path = np.vstack([self.start, self.grid.centres(cells[1:-1]), self.goal])
 

@@ -171,7 +171,7 @@ def race(scene, time_limit: float, *, grid: Grid | None = None, options: Options
     try:
         worker.submit(start, goal, time_limit)
         status, path, rrt_time = rrt_connect(scene, time_limit, grid=grid, checker=checker, start=start, goal=goal,
-                                             stop=worker.done, on_collision=worker.push_hint, seed=seed)
+                                             stop=worker.decided, on_collision=worker.push_hint, seed=seed)
         t_answer = time.perf_counter()
         if path is not None:
             stopped = worker.stop(grace=0.1)
@@ -179,7 +179,7 @@ def race(scene, time_limit: float, *, grid: Grid | None = None, options: Options
             return RaceResult(FEASIBLE, RRT, t_answer - t0, path, stopped, status, rrt_time,
                               worker.hints_sent, latency)
         remaining = max(0.0, time_limit - (time.perf_counter() - t0)) + 0.5
-        res = worker.result(timeout=remaining) if worker.done() or remaining > 0 else None
+        res = worker.result(timeout=remaining)
         t_end = time.perf_counter()
         if res is not None and res.verdict in (INFEASIBLE, FEASIBLE):
             return RaceResult(res.verdict, NOPATH, t_end - t0, res.path, res, status, rrt_time,

@@ -300,6 +300,16 @@ class DetectorWorker:
         except RuntimeError:
             return False
 
+    def decided(self) -> bool:
+        """Whether the running query has an answer that decides it (infeasible or feasible).
+
+        Never raises; OMPL's termination condition polls it.
+        """
+        if not self.done():
+            return False
+        kind, payload = self._pending
+        return kind == "result" and payload.verdict in ("infeasible", "feasible")
+
     def result(self, timeout: float | None = None) -> Result:
         """The running query's :class:`~nopath.detector.Result` (blocks up to ``timeout`` s)."""
         msg = self._take(timeout)
