@@ -1,4 +1,4 @@
-"""The ``nopath`` command line: ``check``, ``solve``, ``plot`` and ``bench``.
+"""The ``nopath`` command line: ``check``, ``solve``, ``plot``, ``resolution`` and ``bench``.
 
 Exit codes: 0 a verdict was reached (infeasible or feasible), 3 unknown (time ran
 out, or the grid is too coarse), 2 bad input.
@@ -46,10 +46,35 @@ class _Progress:
             sys.stderr.write("\n")
 
 
+def _resolution(value: str):
+    if value == "auto":
+        return value
+    try:
+        return int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number of cells per joint or 'auto', got '{value}'") from None
+
+
 def _add_grid_args(p: argparse.ArgumentParser) -> None:
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--resolution", type=int, metavar="N", help="cells per active joint (overrides the scene)")
+    g.add_argument("--resolution", type=_resolution, metavar="N|auto",
+                   help="cells per active joint (overrides the scene), or 'auto': the grid from delta* "
+                        "(Algorithm 4) with a safety factor of 0.9")
     g.add_argument("--step", type=float, metavar="DEG", help="cell width of revolute joints in degrees")
+
+
+def _grid(scene, args):
+    """The grid the command line asks for; ``--resolution auto`` runs Algorithm 4 first."""
+    if args.resolution != "auto":
+        return scene.grid(args.resolution, args.step)
+    from .resolution import DeltaOptions, auto_cells, delta_star
+
+    report = delta_star(scene, "algorithm4", DeltaOptions(seed=getattr(args, "seed", 0)))
+    grid = scene.grid(auto_cells(scene, report))
+    grid.check_fits(3, what=f"bitmap at a step of {report.safety:g} x delta* = {report.safety * report.delta_deg:.2f} deg")
+    logging.getLogger("nopath").info("--resolution auto: delta* = %.2f deg -> %s cells", report.delta_deg,
+                                     "x".join(map(str, grid.shape)))
+    return grid
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -84,6 +109,11 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--axes", type=int, nargs=2, default=(0, 1), metavar=("I", "J"),
                     help="active joints of the C-space slice (default 0 1)")
 
+    r = sub.add_parser("resolution", help="delta* (paper, Algorithm 4 and eq. delta_star) and the grid it implies")
+    from .resolution import add_arguments as add_resolution_arguments
+
+    add_resolution_arguments(r)
+
     b = sub.add_parser("bench", help="benchmark harness: tables side by side with the paper")
     from .bench import add_arguments
 
@@ -116,7 +146,7 @@ def _check(args) -> int:
     if args.threads is not None and args.threads < 1:
         raise NopathError(f"--threads must be at least 1, got {args.threads}")
     scene = load_scene(args.scene)
-    grid = scene.grid(args.resolution, args.step)
+    grid = _grid(scene, args)
     detector = Detector(scene.checker(args.threads), grid, scene.start, scene.goal, options)
     progress = _Progress(enabled=not args.json)
     try:
@@ -143,7 +173,7 @@ def _solve(args) -> int:
     except ValueError as exc:
         raise NopathError(str(exc)) from exc
     scene = load_scene(args.scene)
-    grid = scene.grid(args.resolution, args.step)
+    grid = _grid(scene, args)
     res = race(scene, args.time_limit, grid=grid, options=options, seed=args.seed)
     if args.json:
         print(json.dumps({"scene": args.scene, **res.to_dict()}))
@@ -165,7 +195,7 @@ def _plot(args) -> int:
     from .scene import load_scene
 
     scene = load_scene(args.scene)
-    grid = scene.grid(args.resolution, args.step)
+    grid = _grid(scene, args)
     out = Path(args.out)
     if out.suffix.lower() != ".png":
         raise NopathError(f"--out must name a .png file, got '{args.out}'")
@@ -191,6 +221,10 @@ def main(argv: list[str] | None = None) -> int:
             return _plot(args)
         if args.command == "solve":
             return _solve(args)
+        if args.command == "resolution":
+            from .resolution import run as run_resolution
+
+            return run_resolution(args)
         from .bench import run as run_bench
 
         return run_bench(args)

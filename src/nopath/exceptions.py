@@ -8,6 +8,7 @@ __all__ = [
     "RobotError",
     "GridTooLargeError",
     "ConfigurationError",
+    "ResolutionError",
 ]
 
 
@@ -39,6 +40,15 @@ class RobotError(NopathError, ValueError):
 
 class ConfigurationError(NopathError, ValueError):
     """A start or goal configuration is invalid (wrong length, out of limits, in collision)."""
+
+
+class ResolutionError(NopathError, ValueError):
+    """delta* (paper, eq. delta_star and Algorithm 4) cannot be computed for this input.
+
+    Raised for an obstacle of (near) zero thickness, obstacles the chain cannot reach,
+    inverse kinematics that reaches none of the sample points, robots with prismatic
+    axes, and invalid :class:`nopath.resolution.DeltaOptions`.
+    """
 
 
 class GridTooLargeError(NopathError, MemoryError):
