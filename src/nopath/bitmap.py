@@ -44,6 +44,10 @@ class Bitmap:
         self.unknown = int(np.count_nonzero(state == UNKNOWN))
         self.speedup_blocked = 0
         self._boxes: set[tuple] = set()
+        # prefix[k - 1][q_1..q_k] is True when every cell (q_1..q_k, *) is known blocked
+        self.prefix = [np.zeros(grid.shape[:k], dtype=bool) for k in range(1, grid.ndim)]
+        if grid.ndim > 1 and self.unknown < grid.size:
+            self.prefix[-1] |= np.all(state == BLOCKED, axis=-1)
 
     @property
     def blocked_mask(self) -> np.ndarray:
@@ -92,4 +96,21 @@ class Bitmap:
         # differ by round-off between two cells, and a passable cell is always safe.
         self.unknown -= new
         self.speedup_blocked += new
+        j = len(axes)
+        if axes == tuple(range(j)) and not np.any(box == FREE):
+            head = tuple(int(c) for c in cell[:j])
+            for k in range(j, self.grid.ndim):
+                self.prefix[k - 1][head] = True
         return new
+
+    def prefix_passable(self, k: int) -> np.ndarray:
+        """Cells of the first-``k``-joints grid whose box ``(q_1..q_k, *)`` is not known blocked.
+
+        Separation of start and goal here implies separation in the full bitmap: a path
+        of passable cells projects onto a path of cells whose boxes each hold a
+        passable cell. Levels fill from SpeedUp boxes of link prefixes, and each level
+        also counts a cell blocked when all its children one level up are.
+        """
+        for lvl in range(len(self.prefix) - 1, k - 1, -1):
+            self.prefix[lvl - 1] |= np.all(self.prefix[lvl], axis=-1)
+        return ~self.prefix[k - 1]

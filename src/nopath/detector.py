@@ -176,6 +176,8 @@ class Detector:
         self.rng = np.random.default_rng(options.seed)
         self.sampler = CobstacleSampler(self.bitmap, checker, self.rng, options.d, options.speedup, hints)
         self._segmenter = RunSegmenter(grid.shape, grid.wraps)
+        self._prefix_segmenters = [RunSegmenter(grid.shape[:k], grid.wraps[:k]) for k in range(1, grid.ndim)]
+        self.separated_at: int | None = None  # the prefix level that proved it, if any
 
     def _passable(self) -> np.ndarray:
         free = self.bitmap.passable()
@@ -184,11 +186,24 @@ class Detector:
         return free
 
     def connected(self) -> bool:
-        """SegmentCB + SegmentCheck: are start and goal in one component of the passable cells?"""
-        free = self._passable()
+        """SegmentCB + SegmentCheck: are start and goal in one component of the passable cells?
+
+        The default strategy first checks the bitmaps of the first ``k`` joints
+        (:meth:`~nopath.bitmap.Bitmap.prefix_passable`), smallest first: they are
+        ``N^(n-k)`` times smaller, and a separation there is a separation here.
+        """
         if self.options.strategy == "paper":
-            return scipy_connected(free, self.grid.wraps, self.start_cell, self.goal_cell)
-        return self._segmenter.connected(free, self.start_cell, self.goal_cell)
+            return scipy_connected(self._passable(), self.grid.wraps, self.start_cell, self.goal_cell)
+        for k in range(1, self.grid.ndim):
+            if not self.bitmap.prefix[k - 1].any():
+                continue
+            free = self.bitmap.prefix_passable(k)
+            s, g = self.start_cell[:k], self.goal_cell[:k]
+            free[s] = free[g] = True
+            if not self._prefix_segmenters[k - 1].connected(free, s, g):
+                self.separated_at = k
+                return False
+        return self._segmenter.connected(self._passable(), self.start_cell, self.goal_cell)
 
     def run(self, progress: Callable[[Result], None] | None = None,
             stop: Callable[[], bool] | None = None) -> Result:
