@@ -70,6 +70,12 @@ class Bitmap:
         flat = flat[view[flat] == UNKNOWN]
         view[flat] = BLOCKED
         self.unknown -= int(flat.size)
+        if self.prefix and flat.size:
+            # a line along the last joint that is now blocked throughout blocks its prefix cell
+            n = self.grid.shape[-1]
+            lines = np.unique(flat // n)
+            full = np.all(self.state.reshape(-1, n)[lines] == BLOCKED, axis=1)
+            self.prefix[-1].reshape(-1)[lines[full]] = True
 
     def block_box(self, cell: np.ndarray, axes: tuple[int, ...]) -> int:
         """SpeedUp (Algorithm 3): block every cell that shares ``cell``'s values on ``axes``.
