@@ -24,7 +24,6 @@ from .collision import LinkwiseChecker
 __all__ = ["CobstacleSampler", "SampleStats"]
 
 _MIN_BATCH = 64
-_MAX_BATCH = 32768
 
 
 @dataclass
@@ -53,15 +52,15 @@ class CobstacleSampler:
             samples, e.g. the cells of configurations RRT-Connect found in collision.
     """
 
-    #: A batch is sized to take at most this long (s), so that a stop request is
-    #: answered within about this time.
-    BATCH_SECONDS = 0.04
+    #: Most cells checked in one batch. Batches are sized from the collision rate seen so
+    #: far, never from timings, so that a seed always gives the same run; a stop request
+    #: is answered after at most one batch (about 40 ms at 20 us per check).
+    MAX_BATCH = 2048
 
     def __init__(self, bitmap: Bitmap, checker: LinkwiseChecker, rng: np.random.Generator, d: int,
                  speedup: bool = True, hints: Callable[[], np.ndarray] | None = None):
         self.bitmap = bitmap
         self.hints = hints
-        self._sec_per_check = 2e-5
         self.grid = bitmap.grid
         self.checker = checker
         self.rng = rng
@@ -98,11 +97,7 @@ class CobstacleSampler:
         """
         grid = self.grid
         cells = grid.unravel(flat)
-        t = time.perf_counter()
         hits = self.checker.first_hits(grid.centres(cells))
-        if flat.size >= 16:
-            per = (time.perf_counter() - t) / flat.size
-            self._sec_per_check = 0.7 * self._sec_per_check + 0.3 * per
         coll = hits >= 0
         self.bitmap.set_free(flat[~coll])
         self.bitmap.set_blocked(flat[coll])
@@ -155,7 +150,7 @@ class CobstacleSampler:
                 break
             need = ns - stats.hits
             rate = self._hits / self._draws
-            cap = int(np.clip(self.BATCH_SECONDS / self._sec_per_check, _MIN_BATCH, _MAX_BATCH))
+            cap = self.MAX_BATCH
             batch = int(np.clip(np.ceil(1.3 * need / max(rate, 1e-4)), _MIN_BATCH, cap))
             flat = self._pending_hints()[:cap]
             stats.hinted += flat.size
