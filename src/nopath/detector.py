@@ -28,9 +28,10 @@ from typing import Callable
 
 import numpy as np
 
-from .bitmap import BLOCKED, Bitmap
+from .bitmap import BLOCKED, FREE, Bitmap
 from .collision import LinkwiseChecker
 from .exceptions import ConfigurationError, GridTooLargeError
+from .flood import FloodPair
 from .grid import Grid
 from .sampling import CobstacleSampler
 from .segmentation import RunSegmenter, grid_path, scipy_connected
@@ -41,7 +42,8 @@ log = logging.getLogger(__name__)
 
 #: Strategy name -> what it does.
 STRATEGIES = {
-    "default": "random C-obstacle sampling with SpeedUp; run-length union-find connectivity (numba)",
+    "default": "random C-obstacle sampling with SpeedUp, lazy floods from start and goal, "
+               "first-k-joints bitmaps, run-length union-find connectivity (numba)",
     "paper": "the paper's Algorithms 1-3: random sampling, SpeedUp, full scipy relabel every iteration",
 }
 
@@ -170,12 +172,16 @@ class Detector:
         for label, h in (("start", hits[0]), ("goal", hits[1])):
             if h >= 0:
                 raise ConfigurationError(f"{label} configuration is in collision ({checker.describe(h)})")
-        per_cell = (Bitmap.BYTES_PER_CELL if state is None else 0) + 1 + (4 if options.strategy == "paper" else 1)
+        per_cell = (Bitmap.BYTES_PER_CELL if state is None else 0) + 1 + (
+            4 if options.strategy == "paper" else 1 + FloodPair.BYTES_PER_CELL)
         grid.check_fits(per_cell)
         self.bitmap = Bitmap(grid, state)
         self.rng = np.random.default_rng(options.seed)
         self.sampler = CobstacleSampler(self.bitmap, checker, self.rng, options.d, options.speedup, hints)
         self._segmenter = RunSegmenter(grid.shape, grid.wraps)
+        self.floods = (FloodPair(grid, int(grid.ravel(np.array([self.start_cell]))[0]),
+                                 int(grid.ravel(np.array([self.goal_cell]))[0]))
+                       if options.strategy == "default" else None)
         self._prefix_segmenters = [RunSegmenter(grid.shape[:k], grid.wraps[:k]) for k in range(1, grid.ndim)]
         self.separated_at: int | None = None  # the prefix level that proved it, if any
 
@@ -241,8 +247,18 @@ class Detector:
             res.iterations += 1
             ts = time.perf_counter()
             stats = self.sampler.sample(opts.ns, deadline, stop)
+            if self.floods is not None and not stats.stopped:
+                self.floods.step(self.bitmap, self.sampler.check_cells, opts.ns * (1 + opts.d))
             tg = time.perf_counter()
             res.sampling_time_s += tg - ts
+            if self.floods is not None and self.floods.met:
+                res.collision_checks = self.checker.checks - checks0
+                self._witness(res, self.bitmap.state == FREE)
+                return finish(FEASIBLE, "the floods from start and goal met: a path of cells checked free joins them")
+            if self.floods is not None and self.floods.separated:
+                side = "start" if self.floods.start.closed else "goal"
+                return finish(INFEASIBLE, f"the {side}'s free component is closed (every neighbour of it is blocked) "
+                                          f"and does not hold the {'goal' if side == 'start' else 'start'}")
             connected = self.connected()
             res.segmentation_time_s += time.perf_counter() - tg
             res.collision_checks = self.checker.checks - checks0
@@ -259,13 +275,16 @@ class Detector:
             if stats.timed_out or time.perf_counter() >= deadline:
                 return finish(UNKNOWN, f"time budget of {opts.timeout:g} s ran out before a verdict")
 
-    def _witness(self, res: Result) -> None:
+    def _witness(self, res: Result, free: np.ndarray | None = None) -> None:
         try:
             self.grid.check_fits(Bitmap.BYTES_PER_CELL + 17, what="witness path search")
         except GridTooLargeError as exc:
             log.warning("feasible, but no witness path: %s", exc)
             return
-        free = self._passable()
+        if free is None:
+            free = self._passable()
+        else:
+            free[self.start_cell] = free[self.goal_cell] = True
         cells = grid_path(free, self.grid.wraps, self.start_cell, self.goal_cell)
         res.path = np.vstack([self.start, self.grid.centres(cells[1:-1]), self.goal])
 
