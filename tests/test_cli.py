@@ -48,10 +48,8 @@ def test_text_output_and_step(capsys):
 
 
 def test_unknown_exit_code_on_timeout(tmp_path, capsys):
-    # start and goal in one component: only a complete bitmap decides, which takes far
-    # longer than the budget at 1500 x 1500 cells
-    text = GOOD.replace("goal: [3.1416, -0.5]", "goal: [1.2, -0.5]")
-    code, out, _ = run(capsys, "check", _scene(tmp_path, text), "--resolution", "1500", "--timeout", "0.3", "--json")
+    # S4 needs more than one iteration of Algorithm 1; the budget ends the first
+    code, out, _ = run(capsys, "check", str(ROOT / "data" / "scenes" / "s4.yaml"), "--timeout", "0.001", "--json")
     assert code == 3
     data = json.loads(out)
     assert data["verdict"] == "unknown" and "time budget" in data["reason"]
