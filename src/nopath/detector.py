@@ -104,6 +104,9 @@ class Result:
         start_cell: Cell that holds the start.
         goal_cell: Cell that holds the goal.
         path: For ``feasible``: the witness, cell-centre configurations (rad / m) from start to goal.
+        path_verified: Whether the witness is also collision-free every half cell along
+            its straight segments (a grid path joins free cell centres; a segment between
+            two of them may still clip an obstacle).
     """
 
     verdict: str
@@ -122,6 +125,7 @@ class Result:
     start_cell: tuple[int, ...] = ()
     goal_cell: tuple[int, ...] = ()
     path: np.ndarray | None = field(default=None, repr=False)
+    path_verified: bool = False
 
     @property
     def infeasible(self) -> bool:
@@ -287,6 +291,7 @@ class Detector:
             free[self.start_cell] = free[self.goal_cell] = True
         cells = grid_path(free, self.grid.wraps, self.start_cell, self.goal_cell)
         res.path = np.vstack([self.start, self.grid.centres(cells[1:-1]), self.goal])
+        res.path_verified = not bool(self.checker.in_collision(self.grid.densify(res.path)).any())
 
 
 def check(checker: LinkwiseChecker, grid: Grid, start, goal, options: Options = Options(),

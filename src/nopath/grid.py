@@ -157,6 +157,24 @@ class Grid:
             out.append(min(max(k, 0), c - 1))
         return tuple(out)
 
+    def densify(self, configs: np.ndarray) -> np.ndarray:
+        """Points along a path of configurations, every half cell at most.
+
+        Wrapping joints take the short way round. A path is collision-free "at the
+        grid's resolution" when every one of these points is.
+        """
+        configs = np.atleast_2d(np.asarray(configs, dtype=float))
+        wraps = np.asarray(self.wraps)
+        half = 0.5 * self.step
+        out = [configs[:1]]
+        for a, b in zip(configs[:-1], configs[1:]):
+            delta = b - a
+            delta = np.where(wraps, (delta + np.pi) % (2 * np.pi) - np.pi, delta)
+            steps = max(1, int(np.ceil(np.max(np.abs(delta) / half))))
+            pts = a + np.linspace(0.0, 1.0, steps + 1)[1:, None] * delta
+            out.append(np.where(wraps, (pts + np.pi) % (2 * np.pi) - np.pi, pts))
+        return np.vstack(out)
+
     def neighbour_offsets(self) -> np.ndarray:
         """All ``3^n - 1`` offsets of the full neighbourhood, as an ``(3^n - 1, n)`` array."""
         offs = np.array(list(itertools.product((-1, 0, 1), repeat=self.ndim)), dtype=np.int64)

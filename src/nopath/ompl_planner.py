@@ -112,8 +112,7 @@ class InfeasibilityPlanner(ob.Planner):
         res = detector.run(stop=lambda: bool(ptc()))
         self.last_result = res
         if res.verdict == FEASIBLE and res.path is not None:
-            dense = self.joint_space.densify(res.path)
-            if self.checker.in_collision(dense).any():
+            if not res.path_verified:
                 # The grid path joins free cell centres, but a segment between two of them
                 # clips an obstacle: a witness at this resolution, not a valid motion.
                 log.warning("grid witness path collides between cell centres; reporting APPROXIMATE_SOLUTION")

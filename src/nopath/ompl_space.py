@@ -115,17 +115,8 @@ class JointSpace:
         return np.array([self.to_array(path.getState(i)) for i in range(path.getStateCount())])
 
     def densify(self, configs: np.ndarray) -> np.ndarray:
-        """Points along a path, every half cell at most, with wrap-around taken the short way."""
-        out = [configs[:1]]
-        half = 0.5 * self._step
-        for a, b in zip(configs[:-1], configs[1:]):
-            delta = b - a
-            delta = np.where(self._wraps, (delta + np.pi) % (2 * np.pi) - np.pi, delta)
-            steps = max(1, int(np.ceil(np.max(np.abs(delta) / half))))
-            t = np.linspace(0.0, 1.0, steps + 1)[1:, None]
-            pts = a + t * delta
-            out.append(np.where(self._wraps, (pts + np.pi) % (2 * np.pi) - np.pi, pts))
-        return np.vstack(out)
+        """Points along a path, every half cell at most (see :meth:`nopath.grid.Grid.densify`)."""
+        return self.grid.densify(configs)
 
 
 class BitmapValidityChecker(ob.StateValidityChecker):

@@ -6,7 +6,8 @@ first decisive answer:
 
 * a path from RRT-Connect, accepted only after it is re-checked collision-free every
   half cell (the motion-validator resolution), or
-* the detector's ``infeasible`` verdict (or a ``feasible`` grid witness).
+* the detector's ``infeasible`` verdict, or its ``feasible`` grid witness when that
+  path passes the same check.
 
 RRT-Connect's collision checks feed the detector: each state it finds in collision
 sends its cell to the worker, which checks that cell's centre ahead of random
@@ -79,6 +80,20 @@ class RaceResult:
         }
 
 
+_OMPL_SEEDED: list[int] = []
+
+
+def _seed_ompl(seed: int) -> None:
+    """OMPL's seed is global and may be set once per process, before any sampling."""
+    if not _OMPL_SEEDED:
+        from ompl import util as ou
+
+        ou.RNG.setSeed(int(seed) + 1)
+        _OMPL_SEEDED.append(int(seed))
+    elif _OMPL_SEEDED[0] != int(seed):
+        log.info("OMPL's seed was set to %d earlier in this process; it cannot change", _OMPL_SEEDED[0])
+
+
 def _verified(joint_space: JointSpace, checker, configs: np.ndarray) -> bool:
     """Whether a path is collision-free at every half cell along it."""
     return not checker.in_collision(joint_space.densify(configs)).any()
@@ -96,7 +111,8 @@ def rrt_connect(scene, time_limit: float, *, grid: Grid | None = None, checker=N
         start, goal: Override the scene's start and goal (rad / m).
         stop: Extra termination condition, polled by RRT-Connect.
         on_collision: Called with the flat cell index of every colliding state.
-        seed: OMPL's random seed (global to OMPL).
+        seed: OMPL's random seed. It is global to OMPL and only the first seed given in a
+            process takes effect.
 
     Returns:
         ``(status name, path or None, seconds)``; a path only for ``EXACT_SOLUTION``,
@@ -104,9 +120,7 @@ def rrt_connect(scene, time_limit: float, *, grid: Grid | None = None, checker=N
     """
     quiet_ompl()
     if seed is not None:
-        from ompl import util as ou
-
-        ou.RNG.setSeed(int(seed) + 1)
+        _seed_ompl(seed)
     grid = grid or scene.grid()
     checker = checker or scene.checker()
     joint_space = JointSpace(grid)
@@ -181,7 +195,7 @@ def race(scene, time_limit: float, *, grid: Grid | None = None, options: Options
         remaining = max(0.0, time_limit - (time.perf_counter() - t0)) + 0.5
         res = worker.result(timeout=remaining)
         t_end = time.perf_counter()
-        if res is not None and res.verdict in (INFEASIBLE, FEASIBLE):
+        if res is not None and (res.verdict == INFEASIBLE or (res.verdict == FEASIBLE and res.path_verified)):
             return RaceResult(res.verdict, NOPATH, t_end - t0, res.path, res, status, rrt_time,
                               worker.hints_sent, max(0.0, t_end - t_answer))
         return RaceResult(UNKNOWN, None, t_end - t0, None, res, status, rrt_time, worker.hints_sent, 0.0)

@@ -23,6 +23,7 @@ import logging
 import mmap
 import multiprocessing as mp
 import os
+import threading
 import time
 import weakref
 from multiprocessing import shared_memory
@@ -160,8 +161,16 @@ def _worker_main(conn, rebuild_args, grid: Grid, options: Options, state_name: s
                 pass
 
 
-def _cleanup(proc, shms, conn) -> None:
+def _launch(proc, child_conn) -> None:
     try:
+        proc.start()
+    finally:
+        child_conn.close()
+
+
+def _cleanup(launcher, proc, shms, conn) -> None:
+    try:
+        launcher.join(60.0)
         if proc.is_alive():
             try:
                 conn.send(("quit",))
@@ -222,9 +231,13 @@ class DetectorWorker:
             args=(child, self._rebuild_args, self.grid, self.options, self._state_shm.name,
                   self._hints_shm.name, self._stop),
         )
-        self._proc.start()
-        child.close()
-        self._finalizer = weakref.finalize(self, _cleanup, self._proc, (self._state_shm, self._hints_shm), self._conn)
+        # Process.start() waits for the fork server (about a second on first use, while
+        # it imports nopath): do it on a thread, so RRT-Connect can start at once.
+        # Queries sent meanwhile wait in the pipe.
+        self._launcher = threading.Thread(target=_launch, args=(self._proc, child), daemon=True)
+        self._launcher.start()
+        self._finalizer = weakref.finalize(self, _cleanup, self._launcher, self._proc,
+                                           (self._state_shm, self._hints_shm), self._conn)
         self._ready = False
         self._busy = False
         self._qid = 0
@@ -232,7 +245,10 @@ class DetectorWorker:
 
     @property
     def pid(self) -> int | None:
-        return None if self._proc is None else self._proc.pid
+        if self._proc is None:
+            return None
+        self._launcher.join(60.0)
+        return self._proc.pid
 
     @property
     def shm_names(self) -> tuple[str, str]:
@@ -301,14 +317,16 @@ class DetectorWorker:
             return False
 
     def decided(self) -> bool:
-        """Whether the running query has an answer that decides it (infeasible or feasible).
+        """Whether the running query has a decisive answer: infeasible, or feasible with a
+        witness path that is collision-free every half cell.
 
         Never raises; OMPL's termination condition polls it.
         """
         if not self.done():
             return False
         kind, payload = self._pending
-        return kind == "result" and payload.verdict in ("infeasible", "feasible")
+        return kind == "result" and (payload.verdict == "infeasible"
+                                     or (payload.verdict == "feasible" and payload.path_verified))
 
     def result(self, timeout: float | None = None) -> Result:
         """The running query's :class:`~nopath.detector.Result` (blocks up to ``timeout`` s)."""
@@ -344,6 +362,7 @@ class DetectorWorker:
 
     def _restart(self) -> None:
         self._finalizer.detach()
+        self._launcher.join(60.0)
         _cleanup_process_only(self._proc, self._conn)
         self._start()
 
@@ -361,7 +380,10 @@ class DetectorWorker:
             raise RuntimeError(f"detector worker did not take the new obstacles: {msg}")
 
     def alive(self) -> bool:
-        return self._proc is not None and self._proc.is_alive()
+        if self._proc is None:
+            return False
+        self._launcher.join(60.0)
+        return self._proc.is_alive()
 
     def close(self) -> None:
         """End the process and free the shared memory (idempotent)."""
