@@ -1,0 +1,503 @@
+"""Quotient-space reduction to the first ``k`` active joints, and the automatic ladder.
+
+Paper, Section "Scaling to Higher Dimensions" (Table 4, Fig. higherd): infeasibility
+of a manipulator problem is often caused by one of its first links, so it can be
+proven in the C-space of the first ``k`` joints only, a quotient of the full C-space
+(Orthey et al.). The paper proves its 6- and 7-DOF scenes S7 and S8 in the 3-D
+C-space of joints 1-3; :func:`ladder` finds such a ``k`` on its own.
+
+**The reduction** (:func:`reduce_robot`, :func:`subchain_checker`). The sub-chain of
+level ``k`` keeps exactly the collision pairs whose outcome depends on active axes
+``0..k-1`` alone: every geometry whose pose depends on no joint beyond ``k``
+(links ``1..k`` of a serial arm) against the obstacles, and the self-collision pairs
+among those geometries. Every other geometry is dropped, never approximated (its
+joints are not locked at some value; it is simply not there). On a branching robot
+a pair of two objects that both move with a later joint is dropped too, even when
+their relative pose depends on joints ``1..k`` only: dropping pairs only frees
+cells, so it can cost a proof but never make one unsound.
+
+**Soundness.** Let ``P`` be a collision-free path of the full robot from ``q_s`` to
+``q_g``. Its projection onto joints ``1..k`` is a continuous path from the projected
+start to the projected goal, and it is collision-free for the sub-chain: the
+sub-chain's geometry is a subset of the robot's geometry, and its pose (and so each
+of its collision checks) depends only on joints ``1..k``, so at every point of the
+projection it is exactly the part of the robot's geometry that was already free at
+the corresponding point of ``P``. Hence, if the projected start and goal are
+disconnected in the sub-chain's C-space, no ``P`` exists: the full problem is
+infeasible. The same holds on the grid. Level ``k``'s grid is the full grid's first
+``k`` axes, so the centre of cell ``(c_1..c_k)`` is the projection of the centre of
+every full cell ``(c_1..c_k, *)``; a path of free full cells therefore projects onto
+a path of free (equal or neighbouring) level-``k`` cells, and the start and goal
+cells, which Algorithm 1 always counts as free, project onto the level's start and
+goal cells. A separation at level ``k`` is thus a separation of the full bitmap:
+the problem is infeasible at the full grid's resolution.
+
+**The ladder** (:func:`ladder`) tries ``k = 1, 2, ..., max_k`` within one time budget
+and stops at the first level that proves infeasibility. Only ``k = n`` can report
+``feasible``; a connected lower level is "not proven at ``k``" and the ladder goes
+on. Work is reused across levels: every joint keeps the same cells at every level,
+so a cell ``(c_1..c_k)`` blocked at level ``k`` (its centre collides with a pair that
+depends on joints ``1..k`` only) implies that every ``(c_1..c_k, c_{k+1})`` is blocked
+at level ``k+1``: the same pair collides at those centres, whose first ``k``
+coordinates are the same. Level ``k+1``'s bitmap starts with those cells blocked
+(the level's free cells are not carried over: link ``k+1`` may collide there). A
+level whose sub-chain cannot touch any obstacle and has no self-collision pair
+cannot block a single cell, let alone prove anything; it is skipped after a
+bounding-sphere test (:func:`can_collide`).
+
+Each level is one run of :class:`~nopath.detector.Detector` on the level's grid,
+with the level's own memory check. With the ``default`` strategy its floods from
+the start and goal cells (:mod:`nopath.flood`) close a small pocket of free space
+around either end (the goals of S7 and S8 sit in one) after about (pocket +
+boundary) checks, where uniform sampling would have to check nearly every cell to
+complete the pocket's wall; when they meet at a level ``k < n``, that level is not
+proven and the ladder goes on at once.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field, replace
+from typing import Callable, Sequence
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from .bitmap import BLOCKED
+from .collision import LinkwiseChecker
+from .detector import FEASIBLE, INFEASIBLE, Detector, Options, Result
+from .detector import UNKNOWN as UNKNOWN_VERDICT
+from .exceptions import ConfigurationError, GridTooLargeError, NopathError
+from .grid import Grid
+from .obstacles import Obstacle
+from .robot import Robot
+from .scene import Resolution, Scene
+
+__all__ = [
+    "LadderOptions",
+    "LadderResult",
+    "LevelReport",
+    "NOT_PROVEN",
+    "QuotientError",
+    "SKIPPED",
+    "TOO_LARGE",
+    "can_collide",
+    "ladder",
+    "project",
+    "reduce_robot",
+    "reduced_scene",
+    "sub_grid",
+    "subchain_checker",
+]
+
+log = logging.getLogger(__name__)
+
+#: Level verdicts besides ``infeasible``, ``feasible`` (only at ``k = n``) and ``unknown``.
+NOT_PROVEN, SKIPPED, TOO_LARGE = "not_proven", "skipped", "too_large"
+
+#: Working memory per cell of one level (bytes): the state array, the passable mask,
+#: the segmenter's scratch and the detector's flood marks.
+LEVEL_BYTES_PER_CELL = 4
+
+
+class QuotientError(NopathError, ValueError):
+    """A reduction or ladder request is invalid (``k`` or ``max_k`` out of range, bad options)."""
+
+
+# -- the reduction ------------------------------------------------------------------------------
+def _check_k(k: int, n: int, what: str = "k") -> int:
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= int(k) <= n:
+        raise QuotientError(f"{what} must be a whole number from 1 to {n} (the robot's active joints), got {k!r}")
+    return int(k)
+
+
+def reduce_robot(robot: Robot, k: int) -> Robot:
+    """The sub-chain of the first ``k`` active joints (paper, "Scaling to Higher Dimensions").
+
+    It keeps the robot's kinematic model (joints beyond ``k`` stay in the model at
+    their template value, but no kept geometry depends on them), and of the
+    geometry only the objects whose pose depends on active axes ``0..k-1`` alone,
+    with the self-collision pairs among them. Every other object is dropped. See
+    the module docstring for why an infeasibility proof for the sub-chain is one
+    for the robot.
+
+    Args:
+        robot: The full robot.
+        k: Number of leading active joints to keep (``1 <= k <= robot.ndim``).
+
+    Raises:
+        QuotientError: ``k`` out of range.
+    """
+    k = _check_k(k, robot.ndim)
+    axes = frozenset(range(k))
+    objects = robot.geometry.geometryObjects
+    keep = [g for g in range(len(objects)) if robot.geometry_axes(g) <= axes]
+    geometry = pin.GeometryModel()
+    index = {g: geometry.addGeometryObject(pin.GeometryObject(objects[g])) for g in keep}
+    pairs = [(index[a], index[b]) for a, b in robot.self_pairs if a in index and b in index]
+    markers = frozenset(index[g] for g in robot.axis_markers if g in index)
+    sub = Robot(robot.name if k == robot.ndim else f"{robot.name}[1..{k}]", robot.model, geometry,
+                robot.joints[:k], robot.q_template.copy(), pairs, markers)
+    return sub
+
+
+def subchain_checker(robot: Robot, obstacles: Sequence[Obstacle], k: int, threads: int | None = None
+                     ) -> LinkwiseChecker:
+    """Link-wise checker of the first ``k`` joints' sub-chain; configurations have ``k`` values.
+
+    For a serial arm its groups are exactly the full robot's groups whose axes are a
+    subset of ``{0..k-1}``: links ``1..k`` against the obstacles, and the
+    self-collision pairs among those links.
+    """
+    return LinkwiseChecker(reduce_robot(robot, k), obstacles, threads)
+
+
+def sub_grid(grid: Grid, k: int) -> Grid:
+    """The first ``k`` axes of ``grid``, unchanged: the grid of level ``k``."""
+    k = _check_k(k, grid.ndim)
+    return Grid(grid.names[:k], grid.lower[:k], grid.upper[:k], grid.cells[:k], grid.wraps[:k])
+
+
+def project(config, k: int) -> np.ndarray:
+    """Full-dimensional configuration(s) (rad / m, active-joint order) onto the first ``k`` joints.
+
+    For the OMPL side: a start, a goal or a path of the full robot, as an ``(n,)``
+    or ``(m, n)`` array, becomes one of the level-``k`` sub-chain (``(k,)`` or ``(m, k)``).
+
+    Raises:
+        QuotientError: ``k`` out of range for the configuration's length.
+    """
+    q = np.asarray(config, dtype=float)
+    if q.ndim not in (1, 2) or q.shape[-1] == 0:
+        raise QuotientError(f"a configuration must be an (n,) or (m, n) array, got shape {q.shape}")
+    k = _check_k(k, q.shape[-1])
+    return q[..., :k].copy()
+
+
+def reduced_scene(scene: Scene, k: int) -> Scene:
+    """The level-``k`` problem as a scene: the sub-chain, the same obstacles, projected start and goal.
+
+    ``scene.grid()`` of the result is :func:`sub_grid` of the original's grid. The
+    result has no ``spec`` (it cannot be rebuilt in a worker process from YAML).
+    """
+    k = _check_k(k, scene.robot.ndim)
+    res = scene.resolution
+    if res.cells is not None and len(res.cells) == scene.robot.ndim:
+        res = Resolution(cells=res.cells[:k])
+    return replace(scene, name=f"{scene.name}[1..{k}]", robot=reduce_robot(scene.robot, k),
+                   start=project(scene.start, k), goal=project(scene.goal, k), resolution=res, spec=None)
+
+
+# -- which levels can prove anything --------------------------------------------------------------
+def _revolute(model: pin.Model, joint_id: int) -> bool:
+    return model.joints[joint_id].shortname().startswith("JointModelR")
+
+
+def can_collide(robot: Robot, obstacles: Sequence[Obstacle]) -> bool:
+    """Whether some configuration of ``robot`` might collide; ``False`` only when none can.
+
+    ``False`` when the robot has no self-collision pair and its moving geometry
+    stays, in every configuration, inside a ball that touches no obstacle. The ball
+    is centred at the first active joint's origin (fixed, since no joint above it
+    moves) with radius the largest, over the moving geometries, of the distances
+    between the joint origins on the way from that joint to the geometry's body,
+    plus the geometry's bounding sphere: revolute joints keep those distances
+    whatever their angles. With a prismatic or multi-DOF joint on the way the test
+    gives up and answers ``True``.
+    """
+    if robot.self_pairs:
+        return True
+    model = robot.model
+    first = robot.joints[0].joint_id
+    data = model.createData()
+    pin.forwardKinematics(model, data, robot.q_template)
+    centre = data.oMi[first].translation.copy()
+    radius = 0.0
+    moving = 0
+    for g, obj in enumerate(robot.geometry.geometryObjects):
+        if not robot.geometry_axes(g):
+            continue  # static: LinkwiseChecker never checks it
+        moving += 1
+        reach = 0.0
+        j = obj.parentJoint
+        while j != first:
+            if j == 0 or not _revolute(model, j):
+                return True
+            reach += float(np.linalg.norm(model.jointPlacements[j].translation))
+            j = model.parents[j]
+        if not _revolute(model, first):
+            return True
+        geo = obj.geometry
+        geo.computeLocalAABB()
+        box = geo.aabb_local
+        lo, hi = np.asarray(box.min_), np.asarray(box.max_)
+        scale = max(1.0, float(np.max(np.abs(obj.meshScale))))
+        local_centre = obj.placement.act(0.5 * (lo + hi) * scale)
+        reach += float(np.linalg.norm(local_centre)) + 0.5 * float(np.linalg.norm(hi - lo)) * scale
+        radius = max(radius, reach)
+    if moving == 0:
+        return False
+    ball = coal.Sphere(radius)
+    ball_pose = coal.Transform3s(np.eye(3), centre)
+    for o in obstacles:
+        placement = o.placement()
+        request, result = coal.CollisionRequest(), coal.CollisionResult()
+        if coal.collide(ball, ball_pose, o.collision_geometry(),
+                        coal.Transform3s(placement.rotation, placement.translation), request, result):
+            return True
+    return False
+
+
+# -- the ladder ------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class LadderOptions:
+    """Parameters of :func:`ladder`.
+
+    Attributes:
+        max_k: Highest level tried (default: every active joint, ``n``).
+        min_k: First level tried.
+        cells: Cells per joint of the full robot, one value for all joints or one per
+            joint (default: the scene's resolution). Level ``k`` uses the first ``k``
+            values, so every joint has the same cells at every level.
+        timeout: One time budget for all levels together (s). Each level's detector
+            gets what is left of it (the ``timeout`` in :attr:`detector` is ignored).
+        detector: Algorithm 1 parameters for every level (ns, d, seed, strategy, threads).
+        skip_untouched: Skip levels whose sub-chain cannot touch an obstacle (:func:`can_collide`).
+        reuse: Seed each level's bitmap with the previous level's blocked cells.
+    """
+
+    max_k: int | None = None
+    min_k: int = 1
+    cells: int | tuple[int, ...] | None = None
+    timeout: float = 60.0
+    detector: Options = field(default_factory=Options)
+    skip_untouched: bool = True
+    reuse: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("max_k", "min_k"):
+            v = getattr(self, name)
+            if v is None and name == "max_k":
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise QuotientError(f"{name} must be a whole number of joints, at least 1, got {v!r}")
+        if self.max_k is not None and self.max_k < self.min_k:
+            raise QuotientError(f"max_k ({self.max_k}) must not be below min_k ({self.min_k})")
+        if isinstance(self.timeout, bool) or not isinstance(self.timeout, (int, float)) or not self.timeout > 0:
+            raise QuotientError(f"timeout must be a positive number of seconds, got {self.timeout!r}")
+        if not isinstance(self.detector, Options):
+            raise QuotientError(f"detector must be nopath.Options, got {type(self.detector).__name__}")
+
+
+@dataclass
+class LevelReport:
+    """What one level of the ladder did.
+
+    Attributes:
+        k: The level: joints ``1..k``.
+        grid: Its grid (the full grid's first ``k`` axes).
+        verdict: ``"infeasible"`` (proven), ``"not_proven"`` (start and goal are
+            connected at this level, through cells checked free or with every cell
+            known: nothing follows for the full robot), ``"feasible"`` (only ``k = n``), ``"skipped"`` (the sub-chain cannot touch any obstacle),
+            ``"too_large"`` (the bitmap would not fit in memory) or ``"unknown"``
+            (time ran out or a stop was requested).
+        reason: One sentence saying why.
+        time_s: Wall time of the level, checker construction included (s).
+        checks: Configurations checked for collision.
+        seeded_cells: Cells blocked from the previous level before any check.
+        result: The detector's result (``None`` when skipped or too large).
+    """
+
+    k: int
+    grid: Grid
+    verdict: str
+    reason: str
+    time_s: float = 0.0
+    checks: int = 0
+    seeded_cells: int = 0
+    result: Result | None = field(default=None, repr=False)
+
+    def to_dict(self) -> dict:
+        return {
+            "k": self.k,
+            "resolution": list(self.grid.shape),
+            "cells": self.grid.size,
+            "verdict": self.verdict,
+            "reason": self.reason,
+            "time_s": self.time_s,
+            "checks": self.checks,
+            "seeded_cells": self.seeded_cells,
+            "detector": None if self.result is None else {k: v for k, v in self.result.to_dict().items() if k != "path"},
+        }
+
+
+@dataclass
+class LadderResult:
+    """Outcome of :func:`ladder`.
+
+    Attributes:
+        verdict: ``"infeasible"`` (some level proved it), ``"feasible"`` (level ``n``
+            found every cell known and start and goal connected) or ``"unknown"``.
+        reason: One sentence saying why.
+        proved_at: The level that proved infeasibility, else ``None``.
+        levels: Every level tried, in order.
+        time_s: Total wall time (s).
+        ndim: Active joints of the full robot.
+    """
+
+    verdict: str
+    reason: str
+    proved_at: int | None
+    levels: list[LevelReport]
+    time_s: float
+    ndim: int
+
+    @property
+    def infeasible(self) -> bool:
+        return self.verdict == INFEASIBLE
+
+    @property
+    def decided(self) -> bool:
+        return self.verdict in (INFEASIBLE, FEASIBLE)
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return {
+            "verdict": self.verdict,
+            "reason": self.reason,
+            "proved_at": self.proved_at,
+            "time_s": self.time_s,
+            "ndim": self.ndim,
+            "levels": [lv.to_dict() for lv in self.levels],
+        }
+
+
+def _validated_grid(scene: Scene, options: LadderOptions, grid: Grid | None) -> Grid:
+    full = grid if grid is not None else scene.grid(options.cells)
+    names = scene.robot.joint_names
+    if full.names != names:
+        raise QuotientError(f"the grid's joints {list(full.names)} are not the scene's active joints {list(names)}")
+    return full
+
+
+def ladder(scene: Scene, options: LadderOptions = LadderOptions(), *, grid: Grid | None = None,
+           progress: Callable[[LevelReport], None] | None = None,
+           iteration: Callable[[Result], None] | None = None,
+           stop: Callable[[], bool] | None = None) -> LadderResult:
+    """Try levels ``k = min_k .. max_k`` within one time budget; stop at the first proof.
+
+    Args:
+        scene: The full problem (start and goal with one value per active joint).
+        options: Levels, resolution, budget and Algorithm 1 parameters.
+        grid: The full grid to slice levels from (overrides ``options.cells``), for
+            example ``scene.grid(step_deg=...)``.
+        progress: Called with each level's report when the level ends.
+        iteration: Called with the running detector result after every iteration of
+            Algorithm 1 (the same callback :meth:`Detector.run` takes).
+        stop: Polled between collision-check batches; a true answer ends the ladder
+            with verdict ``unknown``.
+
+    Raises:
+        QuotientError: ``max_k`` or ``min_k`` above the number of active joints, or a
+            grid for other joints.
+        ConfigurationError: Start or goal out of limits or in collision (full robot).
+    """
+    t0 = time.perf_counter()
+    robot = scene.robot
+    n = robot.ndim
+    max_k = n if options.max_k is None else options.max_k
+    if max_k > n:
+        raise QuotientError(f"max_k = {max_k} exceeds the {n} active joints of '{robot.name}'; use 1..{n}")
+    if options.min_k > max_k:
+        raise QuotientError(f"min_k = {options.min_k} exceeds max_k = {max_k}; use 1..{max_k}")
+    full_grid = _validated_grid(scene, options, grid)
+    start = np.asarray(scene.start, dtype=float)
+    goal = np.asarray(scene.goal, dtype=float)
+    full_grid.cell_of(start, label="start")
+    full_grid.cell_of(goal, label="goal")
+    full_checker = LinkwiseChecker(robot, scene.obstacles, options.detector.threads)
+    hits = full_checker.first_hits(np.stack([start, goal]))
+    for label, h in (("start", hits[0]), ("goal", hits[1])):
+        if h >= 0:
+            raise ConfigurationError(f"{label} configuration is in collision ({full_checker.describe(h)})")
+
+    levels: list[LevelReport] = []
+    blocked: np.ndarray | None = None  # blocked cells of the last level that ran
+
+    def finish(verdict: str, reason: str, proved_at: int | None = None) -> LadderResult:
+        res = LadderResult(verdict, reason, proved_at, levels, time.perf_counter() - t0, n)
+        log.info("ladder: %s after %.3f s: %s", verdict, res.time_s, reason)
+        return res
+
+    for k in range(options.min_k, max_k + 1):
+        tk = time.perf_counter()
+        left = options.timeout - (tk - t0)
+        if left <= 0:
+            return finish(UNKNOWN_VERDICT, f"time budget of {options.timeout:g} s ran out before level {k}"
+                          + _not_proven_suffix(levels))
+        if stop is not None and stop():
+            return finish(UNKNOWN_VERDICT, f"stopped before level {k}" + _not_proven_suffix(levels))
+        sub = reduce_robot(robot, k)
+        g = sub_grid(full_grid, k)
+        dims = "x".join(map(str, g.shape))
+        if options.skip_untouched and not can_collide(sub, scene.obstacles):
+            report = LevelReport(k, g, SKIPPED, f"links 1..{k} cannot touch any obstacle and have no "
+                                 "self-collision pair, so no cell can be blocked", time.perf_counter() - tk)
+            _report(levels, report, progress)
+            continue
+        try:
+            g.check_fits(LEVEL_BYTES_PER_CELL, what=f"level {k} bitmap")
+        except GridTooLargeError as exc:
+            report = LevelReport(k, g, TOO_LARGE, str(exc), time.perf_counter() - tk)
+            _report(levels, report, progress)
+            return finish(UNKNOWN_VERDICT, f"level {k} ({dims} cells) does not fit in memory"
+                          + _not_proven_suffix(levels))
+        state = np.zeros(g.shape, dtype=np.uint8)
+        seeded = 0
+        if options.reuse and blocked is not None:
+            # the new axes are trailing: every (c_1..c_j, *) of a cell blocked at level j
+            state.reshape(blocked.shape + (-1,))[blocked] = BLOCKED
+            seeded = int(np.count_nonzero(state))
+        checker = LinkwiseChecker(sub, scene.obstacles, options.detector.threads)
+        try:
+            det = Detector(checker, g, start[:k], goal[:k], replace(options.detector, timeout=left), state=state)
+        except GridTooLargeError as exc:
+            report = LevelReport(k, g, TOO_LARGE, str(exc), time.perf_counter() - tk)
+            _report(levels, report, progress)
+            return finish(UNKNOWN_VERDICT, f"level {k} ({dims} cells) does not fit in memory"
+                          + _not_proven_suffix(levels))
+        result = det.run(progress=iteration, stop=stop)
+        blocked = state == BLOCKED
+        verdict, reason = result.verdict, result.reason
+        if verdict == FEASIBLE and k < n:
+            verdict = NOT_PROVEN
+            reason = f"joints 1..{k}: {reason}; that proves nothing about the full robot"
+        report = LevelReport(k, g, verdict, reason, time.perf_counter() - tk, result.collision_checks, seeded,
+                             result)
+        _report(levels, report, progress)
+        if verdict == INFEASIBLE:
+            return finish(INFEASIBLE, f"joints 1..{k} alone cannot join start and goal ({dims} cells): "
+                          f"the {n}-joint problem is infeasible at this resolution", k)
+        if verdict == FEASIBLE:
+            return finish(FEASIBLE, f"every cell of the full {dims} grid is known and a path of free cells "
+                          "joins start and goal")
+        if verdict == UNKNOWN_VERDICT:
+            return finish(UNKNOWN_VERDICT, f"level {k}: {reason}" + _not_proven_suffix(levels))
+    return finish(UNKNOWN_VERDICT, f"no level up to k = {max_k} proved infeasibility"
+                  + ("" if max_k == n else f" (levels above {max_k} were not tried)"))
+
+
+def _not_proven_suffix(levels: list[LevelReport]) -> str:
+    done = [lv.k for lv in levels if lv.verdict in (NOT_PROVEN, SKIPPED)]
+    return f"; levels {', '.join(map(str, done))} did not prove infeasibility" if done else ""
+
+
+def _report(levels: list[LevelReport], report: LevelReport, progress: Callable[[LevelReport], None] | None) -> None:
+    levels.append(report)
+    log.info("level %d (%s cells): %s in %.3f s, %d checks, %d cells seeded: %s",
+             report.k, "x".join(map(str, report.grid.shape)), report.verdict, report.time_s, report.checks,
+             report.seeded_cells, report.reason)
+    if progress is not None:
+        progress(report)

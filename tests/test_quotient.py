@@ -1,0 +1,299 @@
+"""The reduction to the first k joints and the ladder: soundness against brute force, S7, S8, bad input."""
+
+import functools
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ground_truth import bfs_labels, brute_force_free, connected
+from nopath import ConfigurationError, Grid, LinkwiseChecker, Obstacle, Options, load_scene
+from nopath.bitmap import BLOCKED
+from nopath.quotient import (
+    NOT_PROVEN,
+    SKIPPED,
+    TOO_LARGE,
+    LadderOptions,
+    QuotientError,
+    can_collide,
+    ladder,
+    project,
+    reduce_robot,
+    reduced_scene,
+    sub_grid,
+    subchain_checker,
+)
+from nopath.robot_models import LinkSpec, example_robot, planar_chain
+from nopath.scene import Resolution, Scene
+
+SCENES = Path(__file__).resolve().parents[1] / "data" / "scenes"
+
+
+# -- helpers (the random problem builder follows tests/test_detector.py) -------------------------
+def _random_chain_problem(rng, n_links):
+    links = [LinkSpec(float(rng.uniform(0.5, 1.0)), float(rng.uniform(0.05, 0.15))) for _ in range(n_links)]
+    bounds = {}
+    for i in range(n_links):
+        if rng.random() < 0.5:  # joint limits on about half the joints, wrap-around on the rest
+            bounds[f"joint{i + 1}"] = (float(rng.uniform(-3.0, -0.5)), float(rng.uniform(0.5, 3.0)))
+    robot = planar_chain(links, bounds=bounds, self_collision=bool(rng.random() < 0.5))
+    reach = sum(link.length for link in links)
+    # in half of the problems link 1 cannot reach any obstacle, so only later links can prove anything
+    inner = 0.3 if rng.random() < 0.5 else links[0].length + 0.5
+    obstacles = []
+    for k in range(int(rng.integers(2, 7))):
+        r = rng.uniform(inner, max(reach, inner + 0.2))
+        a = rng.uniform(-np.pi, np.pi)
+        pos = (float(r * np.cos(a)), float(r * np.sin(a)), 0.0)
+        if rng.random() < 0.5:
+            obstacles.append(Obstacle(f"b{k}", "box", position=pos, rpy=(0, 0, float(rng.uniform(0, 3))),
+                                      size=(float(rng.uniform(0.1, 0.5)), float(rng.uniform(0.1, 0.5)), 1.0)))
+        else:
+            obstacles.append(Obstacle(f"c{k}", "cylinder", position=pos, radius=float(rng.uniform(0.05, 0.3)),
+                                      length=1.0))
+    return robot, obstacles
+
+
+def _grid(robot, cells):
+    j = robot.joints
+    return Grid(tuple(x.name for x in j), tuple(x.lower for x in j), tuple(x.upper for x in j),
+                tuple(cells), tuple(x.wraps for x in j))
+
+
+def _scene(robot, obstacles, start, goal):
+    return Scene("test", "", robot, tuple(obstacles), np.asarray(start, float), np.asarray(goal, float),
+                 Resolution(cells=(8,)), source="<test>")
+
+
+def _level_truth(robot, obstacles, grid, k, start, goal):
+    """Brute force at level k: is the projected start joined to the projected goal?"""
+    g = sub_grid(grid, k)
+    free = brute_force_free(reduce_robot(robot, k), obstacles, g)
+    s, e = g.cell_of(start[:k]), g.cell_of(goal[:k])
+    free[s] = free[e] = True
+    return connected(free, g.wraps, s, e)
+
+
+# -- soundness -----------------------------------------------------------------------------------
+@functools.lru_cache(maxsize=None)
+def _random_problem(seed):
+    """A random 3- or 4-joint planar problem, its grid, start, goal and the brute-force truth."""
+    rng = np.random.default_rng(1000 + seed)
+    n = 3 + seed % 2
+    robot, obstacles = _random_chain_problem(rng, n)
+    grid = _grid(robot, [9, 8, 7] if n == 3 else [7, 6, 5, 6])
+    free = brute_force_free(robot, obstacles, grid)
+    labels = bfs_labels(free, grid.wraps)
+    cells = np.argwhere(free)
+    if len(cells) < 2:
+        return None
+    s = cells[rng.integers(len(cells))]
+    other = cells[labels[tuple(cells.T)] != labels[tuple(s)]]
+    pool = other if len(other) and rng.random() < 0.7 else cells  # other components most of the time
+    g = pool[rng.integers(len(pool))]
+    start, goal = grid.centres(s[None])[0], grid.centres(g[None])[0]
+    return robot, obstacles, grid, start, goal, connected(free, grid.wraps, tuple(s), tuple(g))
+
+
+@functools.lru_cache(maxsize=None)
+def _check_against_truth(seed):
+    problem = _random_problem(seed)
+    if problem is None:
+        return None
+    robot, obstacles, grid, start, goal, truth = problem
+    n = robot.ndim
+    res = ladder(_scene(robot, obstacles, start, goal),
+                 LadderOptions(timeout=60.0, detector=Options(seed=seed, ns=7, d=3)), grid=grid)
+    assert res.verdict == ("feasible" if truth else "infeasible"), (seed, [lv.verdict for lv in res.levels])
+    if truth:
+        assert res.proved_at is None
+        assert [lv.k for lv in res.levels] == list(range(1, n + 1))
+        assert all(lv.verdict in (NOT_PROVEN, SKIPPED) for lv in res.levels[:-1])
+    else:
+        k = res.proved_at
+        assert 1 <= k <= n
+        assert not _level_truth(robot, obstacles, grid, k, start, goal)
+        for lower in range(1, k):  # the ladder stops at the first level that proves it
+            assert _level_truth(robot, obstacles, grid, lower, start, goal)
+    for lv in res.levels:
+        if lv.verdict == SKIPPED:  # a skipped level really has no colliding cell
+            assert brute_force_free(reduce_robot(robot, lv.k), obstacles, lv.grid).all()
+    return res.proved_at, n
+
+
+SEEDS = range(32)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_ladder_agrees_with_brute_force_on_random_planar_problems(seed):
+    """Never infeasible when the full grid connects start and goal; every lower-level proof is a real one."""
+    if _check_against_truth(seed) is None:
+        pytest.skip("degenerate random problem")
+
+
+def test_random_problems_exercise_every_outcome():
+    """The random problems hold feasible queries, proofs at k = 1 and proofs at 1 < k."""
+    outcomes = [_random_problem(seed) for seed in SEEDS]
+    truths = [p[-1] for p in outcomes if p is not None]
+    assert any(truths) and not all(truths)
+    proofs = {}
+    for seed in SEEDS:
+        out = _check_against_truth(seed)
+        if out is not None and out[0] is not None:
+            proofs.setdefault(out[0] == 1, []).append(seed)
+    assert set(proofs) == {True, False}, proofs
+
+
+def test_level_seeds_are_true_collisions():
+    """Every cell seeded from level k is blocked at level k + 1 (its centre collides)."""
+    scene = load_scene(SCENES / "s7.yaml")
+    grid = scene.grid(24)
+    blocked2 = ~brute_force_free(reduce_robot(scene.robot, 2), scene.obstacles, sub_grid(grid, 2))
+    res = ladder(scene, LadderOptions(max_k=3, timeout=60.0), grid=grid)
+    lv2, lv3 = res.levels[1], res.levels[2]
+    # level 2 blocked only true collisions, and each one seeds a whole column of level 3
+    assert 0 < lv2.result.blocked_cells <= np.count_nonzero(blocked2)
+    assert lv3.seeded_cells == 24 * lv2.result.blocked_cells
+    checker = subchain_checker(scene.robot, scene.obstacles, 3)
+    g3 = sub_grid(grid, 3)
+    seeded = np.argwhere(np.broadcast_to(blocked2[:, :, None], g3.shape))
+    pick = seeded[np.random.default_rng(0).choice(len(seeded), 300, replace=False)]
+    assert checker.in_collision(g3.centres(pick)).all()
+
+
+# -- the reduction ---------------------------------------------------------------------------------
+def test_reduction_keeps_exactly_the_pairs_of_the_first_k_joints():
+    robot = example_robot("ur5")
+    full = LinkwiseChecker(robot, [Obstacle("b", "box", position=(0.5, 0.0, 0.3), size=(0.2, 0.2, 0.2))])
+    names = [g.name for g in robot.geometry.geometryObjects]
+    for k in range(1, robot.ndim + 1):
+        sub = reduce_robot(robot, k)
+        assert sub.joints == robot.joints[:k]
+        kept = {g.name for g in sub.geometry.geometryObjects}
+        for i, obj in enumerate(sub.geometry.geometryObjects):  # same axes in both robots
+            assert sub.geometry_axes(i) == robot.geometry_axes(names.index(obj.name))
+        assert kept == {names[g] for g in range(len(names)) if robot.geometry_axes(g) <= set(range(k))}
+        checker = subchain_checker(robot, full.obstacles, k)
+        want = {(grp.axes, grp.kind, frozenset((names[a], b) if grp.kind != "self" else (names[a], names[b])
+                                               for a, b in grp.pairs))
+                for grp in full.groups if set(grp.axes) <= set(range(k))}
+        sub_names = [g.name for g in sub.geometry.geometryObjects]
+        got = {(grp.axes, grp.kind, frozenset((sub_names[a], b) if grp.kind != "self" else (sub_names[a], sub_names[b])
+                                              for a, b in grp.pairs))
+               for grp in checker.groups}
+        assert got == want, k
+    assert {g.name for g in reduce_robot(robot, 3).geometry.geometryObjects} == {
+        "base_link_0", "shoulder_link_0", "upper_arm_link_0", "forearm_link_0"}
+
+
+def test_project_reduced_scene_and_sub_grid():
+    scene = load_scene(SCENES / "s8.yaml")
+    assert np.allclose(project(scene.start, 3), scene.start[:3])
+    path = np.stack([scene.start, scene.goal])
+    assert project(path, 2).shape == (2, 2)
+    sub = reduced_scene(scene, 3)
+    assert sub.robot.ndim == 3 and np.allclose(sub.goal, scene.goal[:3])
+    assert sub.grid(36) == sub_grid(scene.grid(36), 3)
+    assert sub.checker().is_free(sub.start) and sub.checker().is_free(sub.goal)
+
+
+# -- constructed cases -----------------------------------------------------------------------------
+def test_link_one_alone_proves_it_at_k_1():
+    robot = planar_chain([LinkSpec(1.0, 0.1), LinkSpec(0.8, 0.1), LinkSpec(0.6, 0.1)])
+    posts = [Obstacle("up", "box", position=(0.0, 0.55, 0.0), size=(0.2, 0.2, 1.0)),
+             Obstacle("down", "box", position=(0.0, -0.55, 0.0), size=(0.2, 0.2, 1.0))]
+    scene = _scene(robot, posts, [0.0, 0.3, -0.6], [3.1, -0.4, 0.8])
+    res = ladder(scene, LadderOptions(cells=18))
+    assert res.verdict == "infeasible" and res.proved_at == 1 and len(res.levels) == 1
+    full = brute_force_free(robot, posts, scene.grid(18))
+    assert not connected(full, (True,) * 3, scene.grid(18).cell_of(scene.start), scene.grid(18).cell_of(scene.goal))
+
+
+def test_link_two_proves_it_at_k_2_after_level_1_fails():
+    """Link 1 is free in its range; two obstacles cut every circle of link 2's angle into two arcs."""
+    robot = planar_chain([LinkSpec(1.0, 0.1), LinkSpec(0.8, 0.1), LinkSpec(0.2, 0.1)], bounds={"joint1": (-0.3, 0.3)})
+    obstacles = [Obstacle("out", "cylinder", position=(1.5, 0.0, 0.0), radius=0.1, length=1.0),
+                 Obstacle("in", "cylinder", position=(0.5, 0.3, 0.0), radius=0.05, length=1.0)]
+    scene = _scene(robot, obstacles, [0.0, 1.6, 0.0], [0.0, -1.6, 0.0])
+    res = ladder(scene, LadderOptions(cells=(12, 36, 12)))
+    assert [lv.verdict for lv in res.levels] == [NOT_PROVEN, "infeasible"]
+    assert res.proved_at == 2
+    grid = scene.grid((12, 36, 12))
+    assert not connected(brute_force_free(robot, obstacles, grid), grid.wraps, grid.cell_of(scene.start),
+                         grid.cell_of(scene.goal))
+
+
+def test_level_without_reachable_obstacle_is_skipped():
+    robot = planar_chain([LinkSpec(0.3, 0.1), LinkSpec(1.0, 0.1), LinkSpec(0.5, 0.1)])
+    far = [Obstacle("ring_a", "cylinder", position=(0.9, 0.0, 0.0), radius=0.1, length=1.0),
+           Obstacle("ring_b", "cylinder", position=(-0.9, 0.0, 0.0), radius=0.1, length=1.0)]
+    assert not can_collide(reduce_robot(robot, 1), far)
+    assert can_collide(reduce_robot(robot, 2), far)
+    assert can_collide(reduce_robot(robot, 1), [far[0].moved(position=(0.35, 0.0, 0.0))])
+    scene = _scene(robot, far, [1.57, 0.0, 0.0], [-1.57, 0.0, 0.0])
+    res = ladder(scene, LadderOptions(cells=24, max_k=2))
+    assert res.levels[0].verdict == SKIPPED and res.levels[0].checks == 0
+    assert res.levels[1].verdict != SKIPPED and res.levels[1].checks > 0
+
+
+# -- S7 and S8 ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize("name,skipped", [("s7", 0), ("s8", 2)])
+def test_s7_s8_are_proven_at_k_3(name, skipped):
+    scene = load_scene(SCENES / f"{name}.yaml")
+    assert scene.robot.ndim == (6 if name == "s7" else 7)
+    seen = []
+    res = ladder(scene, LadderOptions(cells=36, timeout=60.0), progress=seen.append)
+    assert res.verdict == "infeasible" and res.proved_at == 3, res.reason
+    assert [lv.k for lv in seen] == [1, 2, 3]
+    assert [lv.verdict for lv in seen[:2]].count(SKIPPED) == skipped
+    assert all(lv.verdict in (NOT_PROVEN, SKIPPED) for lv in seen[:2])
+    assert seen[2].result.resolution == (36, 36, 36)
+
+
+@pytest.mark.parametrize("name", ["s7_feasible", "s8_feasible"])
+def test_feasible_variants_are_not_proven_up_to_k_3(name):
+    scene = load_scene(SCENES / f"{name}.yaml")
+    res = ladder(scene, LadderOptions(cells=36, max_k=3, timeout=60.0))
+    assert res.verdict == "unknown" and res.proved_at is None
+    assert [lv.verdict for lv in res.levels][-1] == NOT_PROVEN
+
+
+# -- bad input ---------------------------------------------------------------------------------------
+def test_bad_input_gives_clear_errors():
+    scene = load_scene(SCENES / "s7.yaml")
+    with pytest.raises(QuotientError, match="max_k = 7 exceeds the 6 active joints.*1..6"):
+        ladder(scene, LadderOptions(max_k=7))
+    for kwargs, pattern in (({"max_k": 0}, "max_k must be a whole number"), ({"min_k": 0}, "min_k must be"),
+                            ({"min_k": 3, "max_k": 2}, "must not be below"), ({"timeout": 0}, "timeout must be"),
+                            ({"max_k": 2.5}, "max_k must be"), ({"detector": {"ns": 3}}, "nopath.Options")):
+        with pytest.raises(QuotientError, match=pattern):
+            LadderOptions(**kwargs)
+    with pytest.raises(QuotientError, match="min_k = 7 exceeds max_k = 6"):
+        ladder(scene, LadderOptions(min_k=7))
+    for k in (0, 7, True, 2.0):
+        with pytest.raises(QuotientError, match="from 1 to 6"):
+            reduce_robot(scene.robot, k)
+    with pytest.raises(QuotientError, match=r"\(n,\) or \(m, n\)"):
+        project(np.zeros((2, 2, 6)), 3)
+    with pytest.raises(QuotientError, match="from 1 to 6"):
+        project(scene.start, 9)
+    other = load_scene(SCENES / "s8.yaml").grid(36)
+    with pytest.raises(QuotientError, match="not the scene's active joints"):
+        ladder(scene, grid=other)
+    with pytest.raises(ConfigurationError, match="goal configuration is in collision"):
+        ladder(scene.with_obstacles(scene.obstacles + (Obstacle("in_the_way", "box", position=(-0.1, 0.9, 0.1),
+                                                                 size=(0.1, 0.1, 0.1)),)))
+    with pytest.raises(ConfigurationError, match="outside the joint's limits"):
+        bad = scene.start.copy()
+        bad[2] = 4.0
+        ladder(Scene(scene.name, "", scene.robot, scene.obstacles, bad, scene.goal, scene.resolution))
+
+
+def test_level_that_does_not_fit_in_memory_ends_the_ladder():
+    robot = planar_chain([LinkSpec(1.0, 0.1), LinkSpec(0.8, 0.1), LinkSpec(0.6, 0.1)])
+    post = [Obstacle("post", "box", position=(0.0, 0.7, 0.0), size=(0.2, 0.2, 1.0))]
+    scene = _scene(robot, post, [0.0, 0.3, -0.6], [-0.5, -0.4, 0.8])
+    res = ladder(scene, grid=_grid(robot, [8, 8, 10**12]))
+    assert [lv.verdict for lv in res.levels] == [NOT_PROVEN, NOT_PROVEN, TOO_LARGE]
+    assert res.verdict == "unknown" and "does not fit in memory" in res.reason
+    assert "fewer cells per joint" in res.levels[2].reason
