@@ -41,6 +41,15 @@ class _Progress:
         sys.stderr.write(("\r" + line + "\033[K") if self.tty else line + "\n")
         sys.stderr.flush()
 
+    def level(self, report) -> None:
+        """One line per quotient-ladder level (:class:`nopath.quotient.LevelReport`)."""
+        if not self.enabled:
+            return
+        dims = "x".join(map(str, report.grid.shape))
+        sys.stderr.write(("\r\033[K" if self.tty else "") + f"level k = {report.k} ({dims} cells): "
+                         f"{report.verdict} in {report.time_s:.2f} s, {report.checks:,} checks\n")
+        sys.stderr.flush()
+
     def close(self) -> None:
         if self.enabled and self.tty:
             sys.stderr.write("\n")
@@ -63,15 +72,19 @@ def _add_grid_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--step", type=float, metavar="DEG", help="cell width of revolute joints in degrees")
 
 
-def _grid(scene, args):
-    """The grid the command line asks for; ``--resolution auto`` runs Algorithm 4 first."""
+def _grid(scene, args, check_memory: bool = True):
+    """The grid the command line asks for; ``--resolution auto`` runs Algorithm 4 first.
+
+    ``check_memory=False`` for the quotient ladder, which checks each level's grid itself.
+    """
     if args.resolution != "auto":
         return scene.grid(args.resolution, args.step)
     from .resolution import DeltaOptions, auto_cells, delta_star
 
     report = delta_star(scene, "algorithm4", DeltaOptions(seed=getattr(args, "seed", 0)))
     grid = scene.grid(auto_cells(scene, report))
-    grid.check_fits(3, what=f"bitmap at a step of {report.safety:g} x delta* = {report.safety * report.delta_deg:.2f} deg")
+    if check_memory:
+        grid.check_fits(3, what=f"bitmap at a step of {report.safety:g} x delta* = {report.safety * report.delta_deg:.2f} deg")
     logging.getLogger("nopath").info("--resolution auto: delta* = %.2f deg -> %s cells", report.delta_deg,
                                      "x".join(map(str, grid.shape)))
     return grid
@@ -91,6 +104,12 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--timeout", type=float, default=60.0, metavar="SEC", help="time budget in s (default 60)")
     c.add_argument("--strategy", choices=sorted(STRATEGIES), default="default", help="sampling/segmentation strategy")
     c.add_argument("--threads", type=int, default=None, help="collision-check threads (default: all cores)")
+    c.add_argument("--max-k", type=int, default=None, metavar="K",
+                   help="quotient ladder: try joints 1..k for k = 1..K and stop at the first proof (default: "
+                        "the ladder runs on robots with more than 5 active joints, up to all of them)")
+    c.add_argument("--no-ladder", action="store_true", help="run on the full grid even with more than 5 joints")
+    c.add_argument("--no-delta-check", action="store_true",
+                   help="do not compare the grid step with delta* (Algorithm 4, cached per scene)")
     c.add_argument("--json", action="store_true", help="print one JSON object instead of text")
 
     so = sub.add_parser("solve", help="race RRT-Connect against the detector (paper, Algorithm 6)")
@@ -145,19 +164,67 @@ def _check(args) -> int:
         raise NopathError(str(exc)) from exc
     if args.threads is not None and args.threads < 1:
         raise NopathError(f"--threads must be at least 1, got {args.threads}")
+    if args.max_k is not None and args.no_ladder:
+        raise NopathError("--max-k runs the quotient ladder; it cannot be combined with --no-ladder")
     scene = load_scene(args.scene)
-    grid = _grid(scene, args)
-    detector = Detector(scene.checker(args.threads), grid, scene.start, scene.goal, options)
+    n = scene.robot.ndim
+    if args.max_k is not None and not 1 <= args.max_k <= n:
+        raise NopathError(f"--max-k must be from 1 to {n} (the active joints of '{args.scene}'), got {args.max_k}")
+    from .quotient import LADDER_ABOVE
+
+    use_ladder = args.max_k is not None or (n > LADDER_ABOVE and not args.no_ladder)
+    grid = _grid(scene, args, check_memory=not use_ladder)
+    delta = None if args.no_delta_check or args.resolution == "auto" else _delta_check(scene, grid)
     progress = _Progress(enabled=not args.json)
     try:
-        res = detector.run(progress)
+        if use_ladder:
+            from .quotient import LadderOptions, ladder
+
+            lopts = LadderOptions(max_k=args.max_k, timeout=args.timeout, detector=options)
+            res = ladder(scene, lopts, grid=grid, progress=progress.level, iteration=progress)
+        else:
+            detector = Detector(scene.checker(args.threads), grid, scene.start, scene.goal, options)
+            res = detector.run(progress)
     finally:
         progress.close()
+    extra = {} if delta is None else delta.to_dict()
+    if use_ladder:
+        payload = _ladder_dict(res, scene, grid, options)
+    else:
+        payload = res.to_dict()
     if args.json:
-        print(json.dumps({"scene": args.scene, **res.to_dict()}))
+        print(json.dumps({"scene": args.scene, **payload, **extra}))
+    elif use_ladder:
+        _print_ladder(args.scene, res, grid)
     else:
         _print_text(args.scene, res)
     return EXIT_DECIDED if res.decided else EXIT_UNKNOWN
+
+
+def _delta_check(scene, grid):
+    from .delta_check import compare
+
+    check = compare(scene, grid)
+    if check is not None and check.too_coarse:
+        print(f"nopath: warning: {check.message()}", file=sys.stderr)
+    return check
+
+
+def _ladder_dict(res, scene, grid, options: Options) -> dict:
+    """The ladder's JSON: the detector's keys (summed over levels, full grid) plus the levels."""
+    return {**res.summary(grid, scene.start, scene.goal, options).to_dict(), "proved_at": res.proved_at,
+            "levels": [lv.to_dict() for lv in res.levels]}
+
+
+def _print_ladder(scene_path: str, res, grid) -> None:
+    dims = "x".join(str(c) for c in grid.shape)
+    print(f"{scene_path}: {res.verdict.upper()}")
+    print(f"  reason:           {res.reason}")
+    print(f"  grid:             {dims} (quotient ladder over the first k joints)")
+    for lv in res.levels:
+        print(f"  k = {lv.k}: {'x'.join(map(str, lv.grid.shape)):<16} {lv.verdict:<11} {lv.time_s:7.3f} s  "
+              f"{lv.checks:>9,} checks")
+    print(f"  time:             {res.time_s:.3f} s")
 
 
 def _solve(args) -> int:

@@ -66,18 +66,29 @@ class InfeasibilityPlanner(ob.Planner):
         checker: Collision checker of the scene.
         options: Algorithm 1 parameters; ``options.timeout`` bounds a run as well as ``ptc``.
         name: Planner name in OMPL's logs and benchmarks.
+        reduce: Run the quotient ladder (:func:`nopath.quotient.ladder_problem`: joints
+            1..k for k = 1, 2, ...) instead of Algorithm 1 on the full grid. Default:
+            on robots with more than :data:`~nopath.quotient.LADDER_ABOVE` joints. The
+            state space stays the full one; only the proof is made in a quotient.
 
     Attributes:
-        last_result: The :class:`~nopath.detector.Result` of the latest ``solve``.
+        last_result: The :class:`~nopath.detector.Result` of the latest ``solve`` (for
+            the ladder, its summary over the levels).
+        last_ladder: The :class:`~nopath.quotient.LadderResult` of the latest ``solve``
+            when the ladder ran, else ``None``.
     """
 
     def __init__(self, si: ob.SpaceInformation, joint_space: JointSpace, checker: LinkwiseChecker,
-                 options: Options = Options(timeout=1e9), name: str = PLANNER_NAME):
+                 options: Options = Options(timeout=1e9), name: str = PLANNER_NAME, reduce: bool | None = None):
         super().__init__(si, name)
+        from .quotient import LADDER_ABOVE
+
         self.joint_space = joint_space
         self.checker = checker
         self.options = options
+        self.reduce = joint_space.grid.ndim > LADDER_ABOVE if reduce is None else bool(reduce)
         self.last_result: Result | None = None
+        self.last_ladder = None
 
     @property
     def grid(self) -> Grid:
@@ -95,7 +106,7 @@ class InfeasibilityPlanner(ob.Planner):
 
     def solve(self, ptc) -> ob.PlannerStatus:  # noqa: D401 - OMPL's signature
         """Run Algorithm 1 until a verdict or until ``ptc`` fires."""
-        self.last_result = None
+        self.last_result = self.last_ladder = None
         try:
             start, goal = self._ends()
         except ConfigurationError as exc:
@@ -105,11 +116,10 @@ class InfeasibilityPlanner(ob.Planner):
             log.warning("nopath needs a single goal state (GoalState)")
             return _status("UNRECOGNIZED_GOAL_TYPE")
         try:
-            detector = Detector(self.checker, self.grid, start, goal, self.options)
+            res = self._run(start, goal, lambda: bool(ptc()))
         except ConfigurationError as exc:
             log.warning("%s", exc)
             return _status("INVALID_GOAL" if str(exc).startswith("goal") else "INVALID_START")
-        res = detector.run(stop=lambda: bool(ptc()))
         self.last_result = res
         if res.verdict == FEASIBLE and res.path is not None:
             if not res.path_verified:
@@ -124,8 +134,23 @@ class InfeasibilityPlanner(ob.Planner):
         return _status(STATUS_OF_VERDICT[res.verdict])
 
 
-def run_properties(res: Result | None) -> dict[str, str]:
-    """nopath's run properties for an OMPL benchmark log (name with type -> value)."""
+    def _run(self, start: np.ndarray, goal: np.ndarray, stop) -> Result:
+        if not self.reduce:
+            return Detector(self.checker, self.grid, start, goal, self.options).run(stop=stop)
+        from .quotient import LadderOptions, ladder_problem
+
+        ladder = ladder_problem(self.checker.robot, self.checker.obstacles, self.grid, start, goal,
+                                LadderOptions(timeout=self.options.timeout, detector=self.options), stop=stop)
+        self.last_ladder = ladder
+        return ladder.summary(self.grid, start, goal, self.options)
+
+
+def run_properties(res: Result | None, proved_at: int | None = None) -> dict[str, str]:
+    """nopath's run properties for an OMPL benchmark log (name with type -> value).
+
+    ``proved_at``: the quotient level ``k`` that proved infeasibility (0 when none did
+    or no ladder ran).
+    """
     props = {"infeasibility proven BOOLEAN": "1" if res is not None and res.verdict == INFEASIBLE else "0"}
     if res is not None:
         props.update({
@@ -134,6 +159,7 @@ def run_properties(res: Result | None) -> dict[str, str]:
             "nopath bitmap cells INTEGER": str(res.cells),
             "nopath iterations INTEGER": str(res.iterations),
             "nopath speedup blocked INTEGER": str(res.speedup_blocked),
+            "nopath proved at k INTEGER": str(proved_at or 0),
         })
     return props
 
@@ -158,7 +184,9 @@ class BenchmarkRecorder:
         self.runs: dict[str, list[dict[str, str]]] = {}
 
     def post_run(self, planner: ob.Planner, run) -> None:
-        self.runs.setdefault(planner.getName(), []).append(run_properties(getattr(planner, "last_result", None)))
+        ladder = getattr(planner, "last_ladder", None)
+        self.runs.setdefault(planner.getName(), []).append(
+            run_properties(getattr(planner, "last_result", None), None if ladder is None else ladder.proved_at))
 
     def save(self, benchmark, filename: str) -> None:
         """Save the benchmark's log to ``filename`` with nopath's properties added."""

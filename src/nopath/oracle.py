@@ -23,6 +23,12 @@ change                 what is forgotten
 
 and the component labels are always recomputed. No cell is ever reused across a
 change that could have altered its true state.
+
+On robots with more than :data:`~nopath.quotient.LADDER_ABOVE` active joints the
+detector proves infeasibility with the quotient ladder (:mod:`nopath.quotient`): its
+level bitmaps (joints 1..k) live in the detector process and serve later queries
+the same way, there are no full-grid component labels, and any obstacle change
+forgets every level bitmap.
 """
 
 from __future__ import annotations
@@ -70,7 +76,7 @@ class Oracle:
         self._worker: DetectorWorker | None = None
         self._labels: np.ndarray | None = None
         self._labels_key: int | None = None
-        self._segmenter = RunSegmenter(self.grid.shape, self.grid.wraps)
+        self._segmenter: RunSegmenter | None = None
         self.queries = 0
 
     # -- lifecycle ----------------------------------------------------------------------------
@@ -108,6 +114,8 @@ class Oracle:
                 self.grid.check_fits(5, what="oracle component labels")
             except NopathError:
                 return False
+            if self._segmenter is None:
+                self._segmenter = RunSegmenter(self.grid.shape, self.grid.wraps)
             self._labels, _ = self._segmenter.labels(state != BLOCKED)
             self._labels_key = key
         a, b = self._labels[start_cell], self._labels[goal_cell]
@@ -148,8 +156,8 @@ class Oracle:
         self._labels = None
         if self._worker is not None:
             self._worker.stop()
-            state = self._worker.state
-            for s in forget:
+            state = self._worker.state  # None for a reducing worker: it forgets its levels itself
+            for s in forget if state is not None else ():
                 state[state == s] = UNKNOWN
             self._worker.set_obstacles(obstacles)
 

@@ -76,6 +76,7 @@ from .robot import Robot
 from .scene import Resolution, Scene
 
 __all__ = [
+    "LADDER_ABOVE",
     "LadderOptions",
     "LadderResult",
     "LevelReport",
@@ -85,7 +86,9 @@ __all__ = [
     "TOO_LARGE",
     "can_collide",
     "ladder",
+    "ladder_problem",
     "project",
+    "project_cells",
     "reduce_robot",
     "reduced_scene",
     "sub_grid",
@@ -96,6 +99,10 @@ log = logging.getLogger(__name__)
 
 #: Level verdicts besides ``infeasible``, ``feasible`` (only at ``k = n``) and ``unknown``.
 NOT_PROVEN, SKIPPED, TOO_LARGE = "not_proven", "skipped", "too_large"
+
+#: ``nopath check``, the OMPL planner and the race use the ladder on robots with more
+#: active joints than this (a 6-D bitmap at 36 cells per joint is 2 GB).
+LADDER_ABOVE = 5
 
 #: Working memory per cell of one level (bytes): the state array, the passable mask,
 #: the segmenter's scratch and the detector's flood marks.
@@ -362,6 +369,24 @@ class LadderResult:
     def decided(self) -> bool:
         return self.verdict in (INFEASIBLE, FEASIBLE)
 
+    def summary(self, grid: Grid, start, goal, options: Options) -> Result:
+        """One :class:`~nopath.detector.Result` for the full grid: counts summed over levels.
+
+        The OMPL planner, the race and ``nopath check --json`` report it; ``path`` is
+        the level-``n`` witness when the verdict is ``feasible``.
+        """
+        ran = [lv.result for lv in self.levels if lv.result is not None]
+        total = {key: sum(getattr(r, key) for r in ran) for key in
+                 ("collision_checks", "speedup_blocked", "iterations", "sampling_time_s", "segmentation_time_s")}
+        last = ran[-1] if ran else None
+        feasible = self.verdict == FEASIBLE and last is not None
+        return Result(self.verdict, self.reason, tuple(grid.shape), grid.size,
+                      blocked_cells=0 if last is None else last.blocked_cells, time_s=self.time_s,
+                      seed=options.seed, strategy=options.strategy,
+                      start_cell=tuple(grid.cell_of(start)), goal_cell=tuple(grid.cell_of(goal)),
+                      path=last.path if feasible else None, path_verified=bool(feasible and last.path_verified),
+                      **total)
+
     def to_dict(self) -> dict:
         """JSON-ready dict."""
         return {
@@ -404,24 +429,57 @@ def ladder(scene: Scene, options: LadderOptions = LadderOptions(), *, grid: Grid
             grid for other joints.
         ConfigurationError: Start or goal out of limits or in collision (full robot).
     """
+    return ladder_problem(scene.robot, scene.obstacles, _validated_grid(scene, options, grid), scene.start,
+                          scene.goal, options, progress=progress, iteration=iteration, stop=stop)
+
+
+def project_cells(flat: np.ndarray, grid: Grid, k: int) -> np.ndarray:
+    """Flat cell indices of ``grid`` onto flat indices of :func:`sub_grid` ``(grid, k)``."""
+    flat = np.asarray(flat, dtype=np.int64)
+    if flat.size == 0:
+        return flat
+    idx = np.unravel_index(flat, grid.shape)
+    return np.ravel_multi_index(idx[:k], grid.shape[:k]).astype(np.int64)
+
+
+def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid, start, goal,
+                   options: LadderOptions = LadderOptions(), *,
+                   states: dict[int, np.ndarray] | None = None,
+                   hints: Callable[[], np.ndarray] | None = None,
+                   progress: Callable[[LevelReport], None] | None = None,
+                   iteration: Callable[[Result], None] | None = None,
+                   stop: Callable[[], bool] | None = None) -> LadderResult:
+    """:func:`ladder` on a robot, obstacles and full grid (the OMPL planner and the race use it).
+
+    Args:
+        states: Level bitmaps kept between calls with the same robot, obstacles and
+            grid (``k -> uint8 array``), filled in and reused: what a level learned
+            about its cells (blocked or free for links ``1..k``) holds for every
+            query. Clear it when the obstacles change.
+        hints: Returns flat cells of ``full_grid`` where some check (RRT-Connect's)
+            found a collision; each level checks the projected cell's centre next.
+        Others: as :func:`ladder`.
+    """
     t0 = time.perf_counter()
-    robot = scene.robot
     n = robot.ndim
     max_k = n if options.max_k is None else options.max_k
     if max_k > n:
         raise QuotientError(f"max_k = {max_k} exceeds the {n} active joints of '{robot.name}'; use 1..{n}")
     if options.min_k > max_k:
         raise QuotientError(f"min_k = {options.min_k} exceeds max_k = {max_k}; use 1..{max_k}")
-    full_grid = _validated_grid(scene, options, grid)
-    start = np.asarray(scene.start, dtype=float)
-    goal = np.asarray(scene.goal, dtype=float)
+    if full_grid.names != robot.joint_names:
+        raise QuotientError(f"the grid's joints {list(full_grid.names)} are not the robot's active joints "
+                            f"{list(robot.joint_names)}")
+    start = np.asarray(start, dtype=float)
+    goal = np.asarray(goal, dtype=float)
     full_grid.cell_of(start, label="start")
     full_grid.cell_of(goal, label="goal")
-    full_checker = LinkwiseChecker(robot, scene.obstacles, options.detector.threads)
+    full_checker = LinkwiseChecker(robot, obstacles, options.detector.threads)
     hits = full_checker.first_hits(np.stack([start, goal]))
     for label, h in (("start", hits[0]), ("goal", hits[1])):
         if h >= 0:
             raise ConfigurationError(f"{label} configuration is in collision ({full_checker.describe(h)})")
+    states = {} if states is None else states
 
     levels: list[LevelReport] = []
     blocked: np.ndarray | None = None  # blocked cells of the last level that ran
@@ -442,27 +500,34 @@ def ladder(scene: Scene, options: LadderOptions = LadderOptions(), *, grid: Grid
         sub = reduce_robot(robot, k)
         g = sub_grid(full_grid, k)
         dims = "x".join(map(str, g.shape))
-        if options.skip_untouched and not can_collide(sub, scene.obstacles):
+        if options.skip_untouched and not can_collide(sub, obstacles):
             report = LevelReport(k, g, SKIPPED, f"links 1..{k} cannot touch any obstacle and have no "
                                  "self-collision pair, so no cell can be blocked", time.perf_counter() - tk)
             _report(levels, report, progress)
             continue
-        try:
-            g.check_fits(LEVEL_BYTES_PER_CELL, what=f"level {k} bitmap")
-        except GridTooLargeError as exc:
-            report = LevelReport(k, g, TOO_LARGE, str(exc), time.perf_counter() - tk)
-            _report(levels, report, progress)
-            return finish(UNKNOWN_VERDICT, f"level {k} ({dims} cells) does not fit in memory"
-                          + _not_proven_suffix(levels))
-        state = np.zeros(g.shape, dtype=np.uint8)
+        state = states.get(k)
+        if state is None or state.shape != g.shape:
+            try:
+                g.check_fits(LEVEL_BYTES_PER_CELL, what=f"level {k} bitmap")
+            except GridTooLargeError as exc:
+                report = LevelReport(k, g, TOO_LARGE, str(exc), time.perf_counter() - tk)
+                _report(levels, report, progress)
+                return finish(UNKNOWN_VERDICT, f"level {k} ({dims} cells) does not fit in memory"
+                              + _not_proven_suffix(levels))
+            state = states[k] = np.zeros(g.shape, dtype=np.uint8)
         seeded = 0
         if options.reuse and blocked is not None:
-            # the new axes are trailing: every (c_1..c_j, *) of a cell blocked at level j
+            # The new axes are trailing: every (c_1..c_j, *) of a cell blocked at level j is
+            # blocked here too (the same pair collides at the same first j coordinates), and
+            # none of them can be FREE at this level, so the write never overwrites knowledge.
+            before = int(np.count_nonzero(state == BLOCKED))
             state.reshape(blocked.shape + (-1,))[blocked] = BLOCKED
-            seeded = int(np.count_nonzero(state))
-        checker = LinkwiseChecker(sub, scene.obstacles, options.detector.threads)
+            seeded = int(np.count_nonzero(state == BLOCKED)) - before
+        checker = LinkwiseChecker(sub, obstacles, options.detector.threads)
+        level_hints = None if hints is None else (lambda k=k: project_cells(hints(), full_grid, k))
         try:
-            det = Detector(checker, g, start[:k], goal[:k], replace(options.detector, timeout=left), state=state)
+            det = Detector(checker, g, start[:k], goal[:k], replace(options.detector, timeout=left), state=state,
+                           hints=level_hints)
         except GridTooLargeError as exc:
             report = LevelReport(k, g, TOO_LARGE, str(exc), time.perf_counter() - tk)
             _report(levels, report, progress)

@@ -116,16 +116,24 @@ def _attach(name: str) -> _Attached:
     return _Attached(name)
 
 
-def _worker_main(conn, rebuild_args, grid: Grid, options: Options, state_name: str, hints_name: str, stop) -> None:
-    """Body of the worker process: build the scene, then answer queries until told to quit."""
+def _worker_main(conn, rebuild_args, grid: Grid, options: Options, state_name: str, hints_name: str, stop,
+                 reduce: bool = False) -> None:
+    """Body of the worker process: build the scene, then answer queries until told to quit.
+
+    With ``reduce`` it runs the quotient ladder instead of Algorithm 1 on the full grid;
+    the level bitmaps live in this process and serve every query until the obstacles
+    change.
+    """
     from .detector import Detector
     from .exceptions import NopathError
+    from .quotient import LadderOptions, ladder_problem
     from .scene import rebuild_scene
 
     state_shm = _attach(state_name)
     hints_shm = _attach(hints_name)
+    levels: dict[int, np.ndarray] = {}
     try:
-        state = np.ndarray(grid.shape, dtype=np.uint8, buffer=state_shm.buf)
+        state = None if reduce else np.ndarray(grid.shape, dtype=np.uint8, buffer=state_shm.buf)
         ring = HintRing(hints_shm.buf)
         scene = rebuild_scene(*rebuild_args)
         checker = scene.checker(options.threads)
@@ -137,6 +145,7 @@ def _worker_main(conn, rebuild_args, grid: Grid, options: Options, state_name: s
             if msg[0] == "obstacles":
                 scene = scene.with_obstacles(msg[2])
                 checker = scene.checker(options.threads)
+                levels.clear()
                 conn.send(("ok", msg[1], None))
                 continue
             if msg[0] == "fail":  # for tests: an exception inside the worker
@@ -145,8 +154,14 @@ def _worker_main(conn, rebuild_args, grid: Grid, options: Options, state_name: s
             opts = Options(ns=options.ns, d=options.d, seed=options.seed, timeout=timeout,
                            strategy=options.strategy, threads=options.threads, speedup=options.speedup)
             try:
-                det = Detector(checker, grid, start, goal, opts, state=state, hints=ring.pop_all)
-                res = det.run(stop=lambda: stop.value >= qid)
+                if reduce:
+                    ladder = ladder_problem(scene.robot, scene.obstacles, grid, start, goal,
+                                            LadderOptions(timeout=timeout, detector=opts), states=levels,
+                                            hints=ring.pop_all, stop=lambda: stop.value >= qid)
+                    res = ladder.summary(grid, start, goal, opts)
+                else:
+                    det = Detector(checker, grid, start, goal, opts, state=state, hints=ring.pop_all)
+                    res = det.run(stop=lambda: stop.value >= qid)
                 conn.send(("result", qid, res))
             except NopathError as exc:
                 conn.send(("error", qid, exc))
@@ -202,20 +217,34 @@ class DetectorWorker:
         options: Algorithm 1 parameters (``threads`` defaults to 1 here, to leave a core
             for RRT-Connect).
         state: Initial bitmap state to copy into shared memory (default: all unknown).
+        reduce: Run the quotient ladder (:func:`nopath.quotient.ladder_problem`) instead
+            of Algorithm 1 on the full grid; default: on robots with more than
+            :data:`~nopath.quotient.LADDER_ABOVE` active joints. The full grid is then
+            never allocated, :attr:`state` is ``None``, and RRT-Connect's hints are
+            projected onto each level.
     """
 
-    def __init__(self, scene, grid: Grid, options: Options = Options(), state: np.ndarray | None = None):
+    def __init__(self, scene, grid: Grid, options: Options = Options(), state: np.ndarray | None = None,
+                 reduce: bool | None = None):
+        from .quotient import LADDER_ABOVE
+
         if options.threads is None:
             options = Options(ns=options.ns, d=options.d, seed=options.seed, timeout=options.timeout,
                               strategy=options.strategy, threads=1, speedup=options.speedup)
-        grid.check_fits(2 + (4 if options.strategy == "paper" else 1), what="shared C-space bitmap")
+        self.reduce = grid.ndim > LADDER_ABOVE if reduce is None else bool(reduce)
+        if self.reduce and state is not None:
+            raise ValueError("a reducing worker keeps no full-grid state; pass state=None")
+        if not self.reduce:
+            grid.check_fits(2 + (4 if options.strategy == "paper" else 1), what="shared C-space bitmap")
         self.grid = grid
         self.options = options
         self._rebuild_args = scene.rebuild_args()
-        self._state_shm = shared_memory.SharedMemory(create=True, size=max(1, grid.size))
+        self._state_shm = shared_memory.SharedMemory(create=True, size=1 if self.reduce else max(1, grid.size))
         self._hints_shm = shared_memory.SharedMemory(create=True, size=HintRing.nbytes())
-        self.state = np.ndarray(grid.shape, dtype=np.uint8, buffer=self._state_shm.buf)
-        self.state[...] = 0 if state is None else state
+        self.state = None
+        if not self.reduce:
+            self.state = np.ndarray(grid.shape, dtype=np.uint8, buffer=self._state_shm.buf)
+            self.state[...] = 0 if state is None else state
         self.hints = HintRing(self._hints_shm.buf)
         self.hints.array[:] = 0
         self.hints_sent = 0
@@ -229,7 +258,7 @@ class DetectorWorker:
         self._proc = ctx.Process(
             target=_worker_main, name="nopath-detector", daemon=True,
             args=(child, self._rebuild_args, self.grid, self.options, self._state_shm.name,
-                  self._hints_shm.name, self._stop),
+                  self._hints_shm.name, self._stop, self.reduce),
         )
         # Process.start() waits for the fork server (about a second on first use, while
         # it imports nopath): do it on a thread, so RRT-Connect can start at once.

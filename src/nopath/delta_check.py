@@ -1,0 +1,144 @@
+"""Is the chosen grid fine enough? A cached delta* comparison for ``nopath check``.
+
+The bitmap is equivalent to the continuous C-space only when the grid step is below
+delta* (paper, Section "Choosing a resolution", Theorem 1 and Algorithm 4). A
+verdict on a coarser grid is still exact *for that grid*, but it may differ from
+the continuous answer: the paper's Fig. 2 shows a 30 deg grid merging the two-link
+torus' three free components. :func:`compare` estimates delta* with Algorithm 4
+(:func:`nopath.resolution.algorithm4`, ``S = 50`` points per face: about a second
+on the bundled scenes) and names the revolute joints whose step is coarser.
+
+Estimates are cached on disk, keyed by everything delta* depends on (the scene's
+parsed file, its folder, its obstacles, the nopath version and the estimate's
+options), so only the first check of a scene pays for it. The cache lives in
+``$NOPATH_CACHE_DIR``, else ``$XDG_CACHE_HOME/nopath``, else ``~/.cache/nopath``;
+an unwritable cache is skipped silently.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import math
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from .exceptions import NopathError
+from .grid import Grid
+
+__all__ = ["DELTA_CHECK_SAMPLES", "ResolutionCheck", "cache_dir", "compare"]
+
+log = logging.getLogger(__name__)
+
+#: Points per face of Algorithm 4 for the check (the ``nopath resolution`` default is 200).
+DELTA_CHECK_SAMPLES = 50
+
+
+@dataclass(frozen=True)
+class ResolutionCheck:
+    """The grid against delta*.
+
+    Attributes:
+        delta_deg: delta* by Algorithm 4 (deg).
+        limiting: The obstacle that sets it.
+        coarse: Revolute joints whose step exceeds delta*, as ``(name, step_deg)``.
+        cached: Whether the estimate came from the cache.
+        runtime_s: Time to get the estimate (s).
+    """
+
+    delta_deg: float
+    limiting: str
+    coarse: tuple[tuple[str, float], ...]
+    cached: bool
+    runtime_s: float
+
+    @property
+    def too_coarse(self) -> bool:
+        return bool(self.coarse)
+
+    def message(self) -> str:
+        """One warning line, or ``""`` when the grid is fine enough."""
+        if not self.coarse:
+            return ""
+        joints = ", ".join(f"{name} ({step:.2f} deg)" for name, step in self.coarse)
+        return (f"the grid step of {joints} is coarser than delta* = {self.delta_deg:.2f} deg (Algorithm 4, "
+                f"set by obstacle '{self.limiting}'): the verdict holds for this grid but may differ from the "
+                f"continuous C-space (paper, Theorem 1); --resolution auto picks a grid below delta*")
+
+    def to_dict(self) -> dict:
+        return {"delta_star_deg": self.delta_deg, "delta_star_limiting": self.limiting,
+                "coarser_than_delta_star": [name for name, _ in self.coarse]}
+
+
+def cache_dir() -> Path:
+    """Folder of the delta* cache (see the module docstring)."""
+    if os.environ.get("NOPATH_CACHE_DIR"):
+        return Path(os.environ["NOPATH_CACHE_DIR"])
+    if os.environ.get("XDG_CACHE_HOME"):
+        return Path(os.environ["XDG_CACHE_HOME"]) / "nopath"
+    return Path.home() / ".cache" / "nopath"
+
+
+def _key(scene, samples: int, seed: int) -> str | None:
+    if scene.spec is None:
+        return None
+    from . import __version__
+
+    blob = json.dumps({"spec": scene.spec, "base": str(scene.base), "obstacles": repr(scene.obstacles),
+                       "version": __version__, "samples": samples, "seed": seed}, sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:32]
+
+
+def _estimate(scene, samples: int, seed: int) -> tuple[float, str, bool]:
+    """(delta* in rad, limiting obstacle, from the cache?)."""
+    key = _key(scene, samples, seed)
+    path = cache_dir() / "delta" / f"{key}.json" if key else None
+    if path is not None and path.is_file():
+        try:
+            d = json.loads(path.read_text(encoding="utf-8"))
+            return float(d["delta"]), str(d["limiting"]), True
+        except (OSError, ValueError, KeyError):
+            pass
+    from .resolution import DeltaOptions, algorithm4
+
+    quiet = logging.getLogger("nopath.resolution")
+    level = quiet.level
+    quiet.setLevel(logging.ERROR)  # obstacles left out of delta* are reported by `nopath resolution`
+    try:
+        report = algorithm4(scene, DeltaOptions(samples=samples, seed=seed))
+    finally:
+        quiet.setLevel(level)
+    if path is not None:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps({"delta": report.delta, "limiting": report.limiting,
+                                        "scene": scene.name}), encoding="utf-8")
+        except OSError as exc:
+            log.debug("delta* cache not written (%s)", exc)
+    return report.delta, report.limiting, False
+
+
+def compare(scene, grid: Grid, *, samples: int = DELTA_CHECK_SAMPLES, seed: int = 0) -> ResolutionCheck | None:
+    """Compare ``grid``'s step on the revolute joints with delta* of ``scene``.
+
+    Returns ``None`` when delta* cannot be estimated (no obstacle within reach, or a
+    prismatic-only robot): then there is nothing to warn about. Prismatic joints
+    (m) are not compared; delta* is an angle.
+    """
+    t0 = time.perf_counter()
+    revolute = [i for i, j in enumerate(scene.robot.joints) if not j.prismatic]
+    if not revolute:
+        return None
+    try:
+        delta, limiting, cached = _estimate(scene, samples, seed)
+    except NopathError as exc:
+        log.info("no delta* for the resolution check: %s", exc)
+        return None
+    if not (math.isfinite(delta) and delta > 0):
+        return None
+    steps = grid.step
+    coarse = tuple((grid.names[i], math.degrees(steps[i])) for i in revolute if steps[i] > delta * (1 + 1e-9))
+    return ResolutionCheck(math.degrees(delta), limiting, coarse, cached, time.perf_counter() - t0)
