@@ -88,7 +88,7 @@ def _key(scene, samples: int, seed: int) -> str | None:
     from . import __version__
 
     blob = json.dumps({"spec": scene.spec, "base": str(scene.base), "obstacles": repr(scene.obstacles),
-                       "version": __version__, "samples": samples, "seed": seed}, sort_keys=True, default=str)
+                       "version": __version__, "format": 2, "samples": samples, "seed": seed}, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:32]
 
 

@@ -68,6 +68,7 @@ import json
 import logging
 import math
 import time
+from pathlib import Path
 from dataclasses import asdict, dataclass
 
 import coal
@@ -122,7 +123,8 @@ class DeltaOptions:
         safety: The grid step is at most ``safety * delta*`` (0 < safety <= 1).
         reach_tolerance: Distance (m) from a link segment up to which a point counts as
             touched by IK; ``None`` takes the link's own radius (its collision geometry's
-            distance from the segment), at least ``ik.tolerance``.
+            distance from the segment), capped at a quarter of the obstacle's thickness
+            (so that no single pose touches both faces), and at least ``ik.tolerance``.
         min_thickness: Obstacles thinner than this (m) are refused: their delta* would be
             (nearly) zero.
         workspace_samples: Random configurations that bound the box the links sweep.
@@ -609,7 +611,10 @@ def algorithm4(scene, options: DeltaOptions = DeltaOptions()) -> DeltaReport:
         for m in range(1, kin.n + 1):
             seg_index = kin.active_segment[m - 1]
             seg = kin.segments[seg_index]
-            tol = options.reach_tolerance if options.reach_tolerance is not None else max(seg.radius, options.ik.tolerance)
+            # a point counts as reached within the link's radius, but never within a quarter of the
+            # obstacle's thickness: otherwise one pose "reaches" both faces and Delta c collapses to 0
+            tol = options.reach_tolerance if options.reach_tolerance is not None else max(
+                min(seg.radius, 0.25 * rec.thickness), options.ik.tolerance)
             rec.points += 1 + len(samples)
             if seg.length <= 0:
                 rec.unreachable += 1 + len(samples)
@@ -771,7 +776,9 @@ def auto_cells(scene, report: DeltaReport, safety: float | None = None) -> tuple
 # -- CLI glue ---------------------------------------------------------------------------------
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Arguments of ``nopath resolution SCENE.yaml``."""
-    p.add_argument("scene", help="scene YAML file")
+    p.add_argument("scene", nargs="+", help="scene YAML file(s)")
+    p.add_argument("--markdown", metavar="FILE", default=None,
+                   help="also write a markdown table of every scene beside the paper's values")
     p.add_argument("--method", choices=("algorithm4", "numerical", "both"), default="both",
                    help="Algorithm 4, the numerical definition (eq. delta_star), or both (default)")
     p.add_argument("--samples", type=int, default=DeltaOptions.samples,
@@ -819,23 +826,52 @@ def _print_report(path: str, scene, rep: DeltaReport) -> None:
           f"{dims} = {size:,} cells, bitmap {_fmt_mem(rep.memory_bytes)}")
 
 
+def markdown_table(rows: list[tuple[str, object, list[DeltaReport]]], command: str) -> str:
+    """Markdown table of delta* per scene (ours by each method, the paper's), with the command."""
+    import os
+    import platform
+
+    head = ("| scene | method | delta* (deg) | limiting obstacle | samples | time (s) | implied grid | paper (deg) |\n"
+            "|---|---|---|---|---|---|---|---|\n")
+    lines = []
+    for path, scene, reports in rows:
+        for r in reports:
+            paper = "-"
+            if scene.name == "sphere_delta" and r.method in PAPER_SPHERE:
+                paper = f"{PAPER_SPHERE[r.method][0]:.2f} (in {PAPER_SPHERE[r.method][1]:.0f} s)"
+            elif r.method == "algorithm4" and scene.name in PAPER_DELTA_STAR_DEG:
+                paper = f"{PAPER_DELTA_STAR_DEG[scene.name]:.2f}"
+            lines.append(f"| {scene.name} | {r.method} | {r.delta_deg:.2f} | {r.limiting} | {r.samples:,} "
+                         f"| {r.runtime_s:.2f} | {'x'.join(map(str, r.cells))} | {paper} |")
+    machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+    return f"Machine: {machine}. Command: `{command}`\n\n" + head + "\n".join(lines) + "\n"
+
+
 def run(args) -> int:
     """``nopath resolution``: print delta* (Algorithm 4 and/or eq. delta_star) and the grid it implies."""
     from .scene import load_scene
 
-    scene = load_scene(args.scene)
     options = DeltaOptions(samples=args.samples, configs=args.configs, seed=args.seed, safety=args.safety)
     methods = METHODS if args.method == "both" else (args.method,)
-    reports = [delta_star(scene, m, options) for m in methods]
-    if args.json:
-        out = {"scene": args.scene, "name": scene.name, "reports": [r.to_dict() for r in reports]}
-        if scene.name == "sphere_delta":
-            out["paper"] = {m: {"delta_deg": d, "runtime_s": s} for m, (d, s) in PAPER_SPHERE.items()}
-        elif scene.name in PAPER_DELTA_STAR_DEG:
-            out["paper"] = {"algorithm4": {"delta_deg": PAPER_DELTA_STAR_DEG[scene.name]}}
-        print(json.dumps(out))
-    else:
-        for r in reports:
-            _print_report(args.scene, scene, r)
+    rows = []
+    for path in args.scene:
+        scene = load_scene(path)
+        reports = [delta_star(scene, m, options) for m in methods]
+        rows.append((path, scene, reports))
+        if args.json:
+            out = {"scene": path, "name": scene.name, "reports": [r.to_dict() for r in reports]}
+            if scene.name == "sphere_delta":
+                out["paper"] = {m: {"delta_deg": d, "runtime_s": s} for m, (d, s) in PAPER_SPHERE.items()}
+            elif scene.name in PAPER_DELTA_STAR_DEG:
+                out["paper"] = {"algorithm4": {"delta_deg": PAPER_DELTA_STAR_DEG[scene.name]}}
+            print(json.dumps(out))
+        else:
+            for r in reports:
+                _print_report(path, scene, r)
+    if args.markdown:
+        command = (f"nopath resolution {' '.join(args.scene)} --method {args.method} --samples {args.samples} "
+                   f"--configs {args.configs} --safety {args.safety:g} --seed {args.seed} --markdown {args.markdown}")
+        out_path = Path(args.markdown)
+        out_path.parent.mkdir(parents=True, exist_ok=True)
+        out_path.write_text(markdown_table(rows, command), encoding="utf-8")
     return 0
-
