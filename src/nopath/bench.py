@@ -1,9 +1,54 @@
-"""Benchmark harness (``nopath bench``): Table 1 of the paper, side by side with ours.
+"""Benchmark harness (``nopath bench``): the paper's experiments and our baselines, one command.
 
-Each row runs one scene at one grid with one strategy over several seeds, on this
-machine, and prints mean and standard deviation, the median, and the ratio of the
-paper's time (4-core laptop, MATLAB) to ours. Results go to ``--out`` as a markdown
-table and a JSON file of every run.
+    nopath bench [--suite NAME[,NAME...]] [--quick | --tiny] [--trials N] [--out DIR]
+
+Suites (:data:`nopath.bench_suites.SUITES`), run in this order:
+
+* ``table1``: S1-S6 at the paper's three resolutions (Table ``tab:statistics``):
+  iterations, segmentation time, total time (mean ± std, median), collision checks,
+  cells blocked by SpeedUp and peak memory, for every strategy side by side (ratio to
+  ``default``) and beside the paper's MATLAB times.
+* ``sweeps``: Tables ``tab:d_vary`` and ``tab:ns_vary`` on S3 and S4.
+* ``table4``: S7 and S8 through the quotient ladder (Table ``tab:statistics2``).
+* ``table5``: feasible variants through the race (Table ``tab:feasible``), and the
+  race's overhead on infeasible scenes against the detector alone and RRT-Connect alone.
+* ``scaling``: one start/goal connectivity check from 36^4 to 144^4 cells on S2 and S3,
+  run-length union-find against ``scipy.ndimage.label``, with a log-log fit.
+* ``thin_thick``: S3 with 4/11 and 2.4 times the obstacle volume (Fig. ``fig:dis``).
+* ``parallel``: collision checks on one thread against all cores (Fig. ``fig:np``).
+* ``baselines``: nopath against (a) the paper strategy, (b) brute force, (c) A* in
+  Algorithm 1, (d) RRT-Connect, in the same run, with the ratio to nopath.
+* ``ompl``: nopath's OMPL planner against RRT-Connect in ``ompl.tools.Benchmark``; the
+  log is parsed by ``ompl_benchmark_statistics`` into a Planner Arena database.
+
+Every trial runs in a child process of its own, one at a time (see
+:mod:`nopath.bench_tasks`, which also says how peak memory is measured). With
+``--out DIR`` each suite writes ``DIR/<suite>.md`` and its PNG plots; ``DIR/runs.json``
+holds every run; the ``ompl`` suite writes ``DIR/ompl.log`` (one more
+``DIR/ompl_<scene>.log`` per further scene) and ``DIR/ompl.db``.
+
+Modes (:data:`nopath.bench_suites.PLANS`):
+
+* ``--tiny``: one scene (``two_link_torus``, 36x36), one trial, every suite and every
+  output file, in seconds (the test suite runs it).
+* ``--quick``: every suite at the smallest resolutions, 3 trials of nopath and 1 of the
+  slow baselines, short budgets (the paper strategy 5 s, brute force 5 s, RRT-Connect
+  2 s; S5's paper-strategy row is left out, since a budget cannot cut short its one
+  30-second relabel): about 3.5 minutes on the 2-core development machine.
+* full (neither flag): 30 trials of nopath at the paper's three resolutions, 10 of the
+  slow baselines (120 s budget each), 30 seeds of the ladder, 10 races per scene, the
+  36^4-144^4 scaling series. Estimated from per-row times measured in quick mode and
+  the runs above it: nopath's own rows take well under an hour (S4 at 72^4, a few
+  seconds a trial, dominates); the baselines run to their budgets (the paper strategy
+  on S4 never finishes, brute force takes about a minute at 36^4 and 20 minutes at
+  72^4 on the Kinova scenes, races on S3's feasible variant take 15 s or more):
+  plan on 6 to 10 hours. ``--suite`` runs part of it.
+
+The paper strategy needs a lot of memory on 5-D grids: about 9 GB peak at 36^5 for
+S5, of which ``scipy.ndimage.label`` itself takes 0.23 GB; the rest is the
+wrap-around label merge of :func:`~nopath.segmentation.scipy_connected`. A row that
+fails (a child killed for memory, say) is reported as such in its table and does not
+stop the others.
 """
 
 from __future__ import annotations
@@ -11,167 +56,171 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import platform
-import statistics
 import time
-from dataclasses import dataclass
+from dataclasses import replace
 from pathlib import Path
 
-from .detector import STRATEGIES, Detector, Options
+from .bench_paper import PAPER_TABLE1
+from .bench_suites import OUR_S1_GRIDS, PLANS, SUITES, SuiteResult
+from .bench_tasks import scenes_dir
+from .detector import STRATEGIES
 from .exceptions import NopathError
 
-__all__ = ["PAPER_TABLE1", "SCENES_DIR", "add_arguments", "run", "run_rows"]
+__all__ = ["OUR_S1_GRIDS", "PAPER_TABLE1", "SCENES_DIR", "add_arguments", "machine", "run", "run_suites"]
 
 log = logging.getLogger(__name__)
 
-def _scenes_dir() -> Path:
-    """The bundled scenes: the repository's ``data/scenes`` (editable install) or ``./data/scenes``."""
-    for cand in (Path(__file__).resolve().parents[2] / "data" / "scenes", Path.cwd() / "data" / "scenes"):
-        if cand.is_dir():
-            return cand
-    return Path.cwd() / "data" / "scenes"
-
-
-SCENES_DIR = _scenes_dir()
-
-#: The paper's Table 1: scene -> [(cells per joint, iterations, segmentation s, total s)].
-PAPER_TABLE1: dict[str, list[tuple[tuple[int, ...], float, float, float]]] = {
-    "s1": [((34, 20, 36), 11.76, 0.00, 2.71), ((45, 36, 48), 17.10, 0.00, 4.19), ((67, 39, 72), 28.33, 0.01, 5.19)],
-    "s2": [((36,) * 4, 1.00, 0.09, 0.62), ((48,) * 4, 1.00, 0.31, 0.89), ((72,) * 4, 1.00, 1.74, 2.56)],
-    "s3": [((36,) * 4, 1.47, 0.06, 24.52), ((48,) * 4, 2.43, 0.20, 42.93), ((72,) * 4, 3.57, 1.11, 107.27)],
-    "s4": [((36,) * 4, 1.20, 0.07, 28.10), ((48,) * 4, 2.20, 0.21, 56.31), ((72,) * 4, 3.43, 1.13, 136.01)],
-    "s5": [((36,) * 5, 1.00, 4.43, 5.67), ((48,) * 5, 1.00, 20.94, 23.55), ((72,) * 5, 1.00, 224.46, 255.82)],
-    "s6": [((36,) * 5, 1.26, 4.04, 18.50), ((48,) * 5, 1.83, 15.82, 60.92), ((72,) * 5, 1.00, 215.48, 364.22)],
-}
-#: Our S1 tiles x and y at 1, 0.75 and 0.5 units and theta at 10, 7.5 and 5 deg, as the
-#: paper's caption says; the paper's printed middle and last y counts do not match it.
-OUR_S1_GRIDS = [(34, 20, 36), (45, 27, 48), (68, 40, 72)]
-
-
-@dataclass
-class Row:
-    scene: str
-    grid: tuple[int, ...]
-    strategy: str
-    runs: list[dict]
-    paper: tuple[float, float, float] | None  # iterations, segmentation s, total s
-
-    def stat(self, key: str) -> tuple[float, float]:
-        vals = [r[key] for r in self.runs]
-        return statistics.fmean(vals), (statistics.stdev(vals) if len(vals) > 1 else 0.0)
-
-    def median(self, key: str) -> float:
-        return statistics.median(r[key] for r in self.runs)
-
-
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--quick", action="store_true", help="first resolution of each scene, 3 trials")
-    p.add_argument("--scenes", default="s1,s2,s3,s4,s5,s6", help="comma-separated scene names (default all)")
-    p.add_argument("--trials", type=int, default=None, help="seeds per row (default 30, quick 3)")
-    p.add_argument("--levels", default=None, help="resolution rows to run, e.g. 0,1,2 (default all, quick 0)")
-    p.add_argument("--strategies", default="default,paper", help=f"comma-separated, from: {', '.join(STRATEGIES)}")
-    p.add_argument("--timeout", type=float, default=600.0, help="time budget per run (s)")
-    p.add_argument("--out", default=None, help="folder for table.md and runs.json")
-
-
-def run_rows(scenes: list[str], levels: list[int], strategies: list[str], trials: int, timeout: float,
-             progress=None) -> list[Row]:
-    """Run every (scene, level, strategy) row over ``trials`` seeds."""
-    from .scene import load_scene
-
-    rows = []
-    for name in scenes:
-        path = SCENES_DIR / f"{name}.yaml"
-        scene = load_scene(path)
-        checker = scene.checker()
-        paper_rows = PAPER_TABLE1.get(name)
-        for level in levels:
-            if paper_rows is not None:
-                cells = OUR_S1_GRIDS[level] if name == "s1" else paper_rows[level][0]
-                paper = paper_rows[level][1:]
-            else:
-                cells, paper = scene.grid().cells, None
-            grid = scene.grid(tuple(cells))
-            for strategy in strategies:
-                row = Row(name, grid.shape, strategy, [], paper)
-                for seed in range(trials):
-                    opts = Options(seed=seed, timeout=timeout, strategy=strategy)
-                    res = Detector(checker, grid, scene.start, scene.goal, opts).run()
-                    d = res.to_dict()
-                    d.pop("path")
-                    row.runs.append(d)
-                    if progress:
-                        progress(row, res)
-                rows.append(row)
-    return rows
-
-
-def markdown(rows: list[Row]) -> str:
-    head = ("| scene | grid | strategy | verdicts | iterations | segmentation (s) | total (s) | median (s) "
-            "| checks | SpeedUp blocked | paper total (s) | paper / ours (median) |\n"
-            "|---|---|---|---|---|---|---|---|---|---|---|---|\n")
-    lines = []
-    for r in rows:
-        verdicts = ", ".join(f"{v} {sum(x['verdict'] == v for x in r.runs)}"
-                             for v in sorted({x["verdict"] for x in r.runs}))
-        it, it_s = r.stat("iterations")
-        sg, sg_s = r.stat("segmentation_time_s")
-        tt, tt_s = r.stat("time_s")
-        med = r.median("time_s")
-        ch = r.median("collision_checks")
-        sb = r.median("speedup_blocked")
-        paper = f"{r.paper[2]:.2f}" if r.paper else "-"
-        ratio = f"{r.paper[2] / med:.1f}x" if r.paper and med > 0 else "-"
-        lines.append(f"| {r.scene} | {'x'.join(map(str, r.grid))} | {r.strategy} | {verdicts} | {it:.2f} ± {it_s:.2f} "
-                     f"| {sg:.3f} ± {sg_s:.3f} | {tt:.3f} ± {tt_s:.3f} | {med:.3f} | {ch:,.0f} | {sb:,.0f} "
-                     f"| {paper} | {ratio} |")
-    return head + "\n".join(lines) + "\n"
+SCENES_DIR = scenes_dir()
 
 
 def machine() -> str:
-    import os
+    """This machine in one line: CPU model, cores, memory, Python."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="ascii", errors="replace") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    mem = ""
+    try:
+        mem = f", {os.sysconf('SC_PAGE_SIZE') * os.sysconf('SC_PHYS_PAGES') / 2**30:.0f} GiB"
+    except (ValueError, OSError, AttributeError):
+        pass
+    return f"{cpu}, {os.cpu_count()} cores{mem}, {platform.system()}, Python {platform.python_version()}"
 
-    return f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The flags of ``nopath bench``."""
+    p.add_argument("--suite", default="all",
+                   help=f"comma-separated suites, or 'all' (default): {', '.join(SUITES)}")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--quick", action="store_true", help="every suite, smallest resolutions, few trials (~4 min)")
+    mode.add_argument("--tiny", action="store_true", help="one small scene, one trial, every output file (seconds)")
+    p.add_argument("--trials", type=int, default=None,
+                   help="seeds per row for every method (default: full 30, quick 3, tiny 1)")
+    p.add_argument("--scenes", default=None, help="table1: comma-separated scene names (default s1..s6)")
+    p.add_argument("--levels", default=None, help="table1: resolution rows 0,1,2 (default all; quick 0)")
+    p.add_argument("--strategies", default=None, help=f"comma-separated, from: {', '.join(STRATEGIES)} (default all)")
+    p.add_argument("--timeout", type=float, default=None, help="budget of one nopath run (s)")
+    p.add_argument("--out", default=None, help="folder for <suite>.md, runs.json, PNG plots and the OMPL log")
 
 
-def run(args) -> int:
-    """``nopath bench``: run the rows, print the table, write ``--out``."""
-    scenes = [s.strip() for s in args.scenes.split(",") if s.strip()]
-    for s in scenes:
-        if not (SCENES_DIR / f"{s}.yaml").is_file():
-            raise NopathError(f"--scenes: no bundled scene '{s}' in {SCENES_DIR}")
-    strategies = [s.strip() for s in args.strategies.split(",") if s.strip()]
-    for s in strategies:
-        if s not in STRATEGIES:
-            raise NopathError(f"--strategies: unknown strategy '{s}'; valid: {', '.join(STRATEGIES)}")
-    trials = args.trials or (3 if args.quick else 30)
-    if trials < 1:
-        raise NopathError(f"--trials must be at least 1, got {trials}")
+def _names(value: str, flag: str, valid) -> list[str]:
+    names = [s.strip() for s in value.split(",") if s.strip()]
+    if not names:
+        raise NopathError(f"{flag}: give at least one name; valid: {', '.join(valid)}")
+    for s in names:
+        if s not in valid:
+            raise NopathError(f"{flag}: unknown name '{s}'; valid: {', '.join(valid)}")
+    return names
+
+
+def _plan(args):
+    mode = "tiny" if args.tiny else "quick" if args.quick else "full"
+    plan = PLANS[mode]
+    if args.trials is not None:
+        if args.trials < 1:
+            raise NopathError(f"--trials must be at least 1, got {args.trials}")
+        plan = plan.with_trials(args.trials)
+    if args.timeout is not None:
+        if not args.timeout > 0:
+            raise NopathError(f"--timeout must be a positive number of seconds, got {args.timeout}")
+        plan = replace(plan, timeout=args.timeout)
+    if args.scenes is not None:
+        names = [s.strip() for s in args.scenes.split(",") if s.strip()]
+        for s in names:
+            if not (SCENES_DIR / f"{s}.yaml").is_file():
+                raise NopathError(f"--scenes: no bundled scene '{s}' in {SCENES_DIR}")
+        if not names:
+            raise NopathError("--scenes: give at least one scene name, e.g. s1,s2")
+        plan = replace(plan, table1_scenes=tuple(names))
     if args.levels is not None:
         try:
-            levels = [int(x) for x in args.levels.split(",")]
+            levels = tuple(int(x) for x in args.levels.split(","))
         except ValueError:
             raise NopathError(f"--levels must be comma-separated integers from 0..2, got '{args.levels}'") from None
         if any(not 0 <= lv <= 2 for lv in levels):
             raise NopathError(f"--levels must be in 0..2, got '{args.levels}'")
-    else:
-        levels = [0] if args.quick else [0, 1, 2]
-    t0 = time.perf_counter()
+        plan = replace(plan, table1_levels=levels)
+    if args.strategies is not None:
+        plan = replace(plan, strategies=tuple(_names(args.strategies, "--strategies", STRATEGIES)))
+    return plan
 
-    def progress(row, res):
-        log.info("%s %s %s seed %d: %s in %.3f s", row.scene, row.grid, row.strategy, res.seed, res.verdict, res.time_s)
 
-    rows = run_rows(scenes, levels, strategies, trials, args.timeout, progress)
-    table = markdown(rows)
-    header = (f"Machine: {machine()}. {trials} seed(s) per row; total {time.perf_counter() - t0:.0f} s.\n"
-              f"Command: nopath bench {'--quick ' if args.quick else ''}--scenes {','.join(scenes)} "
-              f"--strategies {','.join(strategies)} --trials {trials}\n\n")
-    print(header + table)
-    if args.out:
-        out = Path(args.out)
+def _command(args, suite: str | None = None) -> str:
+    parts = ["nopath bench"]
+    if suite is not None:
+        parts.append(f"--suite {suite}")
+    elif args.suite != "all":
+        parts.append(f"--suite {args.suite}")
+    parts += ["--tiny"] if args.tiny else ["--quick"] if args.quick else []
+    for flag in ("trials", "scenes", "levels", "strategies", "timeout"):
+        v = getattr(args, flag)
+        if v is not None:
+            parts.append(f"--{flag} {v}")
+    return " ".join(parts)
+
+
+def header(result: SuiteResult, command: str, elapsed: float) -> str:
+    """The machine, the seeds and the command that reproduces a suite's tables."""
+    return (f"### {result.title}\n\n"
+            f"Machine: {machine()}. Seeds: {result.seeds}. Suite time {elapsed:.0f} s.  \n"
+            f"Reproduce: `{command}`\n\n")
+
+
+def run_suites(names: list[str], plan, out: Path | None, progress=None) -> list[tuple[SuiteResult, float]]:
+    """Run the named suites in order; each result with its wall time (s)."""
+    results = []
+    for name in names:
+        t0 = time.perf_counter()
+        log.info("suite %s (%s mode)", name, plan.mode)
+        res = SUITES[name](plan, out)
+        results.append((res, time.perf_counter() - t0))
+        if progress is not None:
+            progress(res, results[-1][1])
+    return results
+
+
+def run(args) -> int:
+    """``nopath bench``: run the suites, print their tables, write ``--out``."""
+    names = list(SUITES) if args.suite == "all" else _names(args.suite, "--suite", SUITES)
+    plan = _plan(args)
+    out = Path(args.out) if args.out else None
+    if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        (out / "table1.md").write_text(header + table, encoding="utf-8")
-        (out / "runs.json").write_text(json.dumps(
-            [{"scene": r.scene, "grid": list(r.grid), "strategy": r.strategy, "paper": r.paper, "runs": r.runs}
-             for r in rows], indent=1), encoding="utf-8")
+    t0 = time.perf_counter()
+    documents = []
+
+    def progress(res: SuiteResult, elapsed: float) -> None:
+        doc = header(res, _command(args, res.name), elapsed) + res.markdown
+        errors = sorted({r["error"] for r in res.runs if r.get("error")})
+        if errors:
+            doc += "\nFailed rows:\n" + "".join(f"- {e}\n" for e in errors)
+        print(doc, flush=True)
+        documents.append(doc)
+        if out is not None:
+            (out / f"{res.name}.md").write_text(doc, encoding="utf-8")
+            for fname, fig in res.figures.items():
+                fig.savefig(out / fname)
+
+    results = run_suites(names, plan, out, progress)
+    total = time.perf_counter() - t0
+    print(f"nopath bench: {len(results)} suite(s) in {total:.0f} s ({plan.mode} mode).", flush=True)
+    if out is not None:
+        payload = {
+            "machine": machine(),
+            "command": _command(args),
+            "mode": plan.mode,
+            "total_s": total,
+            "plan": {k: v for k, v in plan.__dict__.items()},
+            "suites": {res.name: {"title": res.title, "seeds": res.seeds, "time_s": elapsed, "runs": res.runs}
+                       for res, elapsed in results},
+        }
+        (out / "runs.json").write_text(json.dumps(payload, indent=1, default=str), encoding="utf-8")
+        log.info("wrote %s", out)
     return 0

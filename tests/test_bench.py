@@ -1,0 +1,114 @@
+"""The benchmark harness: ``nopath bench --tiny`` writes every output file, and each parses."""
+
+import contextlib
+import io
+import json
+import sqlite3
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nopath.baselines import astar_connected, brute_force
+from nopath.bench_paper import PAPER_TABLE1, PAPER_TABLE2, PAPER_TABLE3, PAPER_TABLE4, SWEEP_D, SWEEP_NS
+from nopath.bench_suites import SUITES
+from nopath.bench_tasks import obstacle_volume, scaled_obstacles
+from nopath.cli import main
+from nopath.exceptions import NopathError
+from nopath.scene import load_scene
+from nopath.segmentation import RunSegmenter
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench")
+    err = io.StringIO()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+        code = main(["bench", "--tiny", "--out", str(out)])
+    assert code == 0, err.getvalue()
+    return out
+
+
+def test_every_suite_writes_a_markdown_table(tiny):
+    for name in SUITES:
+        text = (tiny / f"{name}.md").read_text(encoding="utf-8")
+        assert "Machine:" in text and f"nopath bench --suite {name} --tiny" in text
+        rows = [line for line in text.splitlines() if line.startswith("| ") and not line.startswith("| ---")]
+        assert len(rows) >= 2, name  # a header and at least one data row
+
+
+def test_runs_json_holds_every_suite(tiny):
+    data = json.loads((tiny / "runs.json").read_text(encoding="utf-8"))
+    assert data["mode"] == "tiny" and set(data["suites"]) == set(SUITES)
+    for name, suite in data["suites"].items():
+        assert suite["runs"], name
+    table1 = data["suites"]["table1"]["runs"]
+    assert {r["strategy"] for r in table1} >= {"default", "paper"}
+    assert all(r["verdict"] == "infeasible" and r["peak_rss_mb"] >= 0 for r in table1)
+
+
+def test_plots_are_png(tiny):
+    pngs = sorted(tiny.glob("*.png"))
+    assert {p.name for p in pngs} >= {"table1.png", "sweeps.png", "scaling.png"}
+    for p in pngs:
+        assert p.read_bytes()[:8] == PNG_MAGIC
+
+
+def test_ompl_log_parses_into_a_database_with_nopath_runs(tiny):
+    log = (tiny / "ompl.log").read_text(encoding="utf-8")
+    assert "infeasibility proven BOOLEAN" in log
+    con = sqlite3.connect(tiny / "ompl.db")
+    rows = con.execute("select plannerConfigs.name, runs.infeasibility_proven from runs join plannerConfigs "
+                       "on runs.plannerid = plannerConfigs.id").fetchall()
+    con.close()
+    nopath = [r for r in rows if "NoPath" in r[0]]
+    assert nopath and all(r[1] == 1 for r in nopath)
+    assert any("RRTConnect" in r[0] and r[1] == 0 for r in rows)
+
+
+def test_bad_suite_and_trials_are_refused(capsys):
+    assert main(["bench", "--tiny", "--suite", "table9"]) == 2
+    assert "--suite" in capsys.readouterr().err
+    assert main(["bench", "--tiny", "--trials", "0"]) == 2
+    assert "--trials" in capsys.readouterr().err
+
+
+def test_paper_tables_transcribed():
+    assert PAPER_TABLE1["s5"][2] == ((72,) * 5, 1.00, 224.46, 255.82)
+    assert PAPER_TABLE2["s4"][72][0] == (247.61, 103.49) and set(PAPER_TABLE2["s3"][36]) == set(SWEEP_D)
+    assert PAPER_TABLE3["s3"][36][400] == (69.63, 3.07) and set(PAPER_TABLE3["s4"][48]) == set(SWEEP_NS)
+    assert PAPER_TABLE4["s8"][72] == (45.83, 23.81)
+
+
+def test_scaled_obstacles_change_the_volume_by_the_factor():
+    scene = load_scene(ROOT / "data" / "scenes" / "two_link_torus.yaml")
+    v0 = sum(obstacle_volume(o) for o in scene.obstacles)
+    for factor in (4 / 11, 2.4):
+        v = sum(obstacle_volume(o) for o in scaled_obstacles(scene.obstacles, factor))
+        assert v == pytest.approx(factor * v0, rel=1e-9)
+    with pytest.raises(NopathError):
+        scaled_obstacles(scene.obstacles, 0.0)
+
+
+def test_astar_agrees_with_segmentation_on_random_bitmaps():
+    rng = np.random.default_rng(0)
+    for trial in range(30):
+        shape = tuple(int(v) for v in rng.integers(3, 7, size=3))
+        wraps = tuple(bool(v) for v in rng.integers(0, 2, size=3))
+        free = rng.random(shape) > 0.55
+        s = tuple(int(rng.integers(0, n)) for n in shape)
+        g = tuple(int(rng.integers(0, n)) for n in shape)
+        free[s] = free[g] = True
+        found, expanded = astar_connected(free, wraps, s, g)
+        assert found == RunSegmenter(shape, wraps).connected(free, s, g), trial
+        assert 1 <= expanded <= int(free.sum())
+
+
+def test_brute_force_matches_the_torus_components():
+    scene = load_scene(ROOT / "data" / "scenes" / "two_link_torus.yaml")
+    res = brute_force(scene.checker(), scene.grid(), scene.start, scene.goal, budget=60.0)
+    assert res.verdict == "infeasible" and res.checks == res.cells == 36 * 36 and res.components == 3
