@@ -32,7 +32,7 @@ Modes (:data:`nopath.bench_suites.PLANS`):
 * ``--tiny``: one scene (``two_link_torus``, 36x36), one trial, every suite and every
   output file, in seconds (the test suite runs it).
 * ``--quick``: every suite at the smallest resolutions, 3 trials of nopath and 1 of the
-  slow baselines, short budgets (the paper strategy 5 s, brute force 5 s, RRT-Connect
+  slow baselines, short budgets (the paper strategy 5 s, brute force 8 s, RRT-Connect
   2 s; S5's paper-strategy row is left out, since a budget cannot cut short its one
   30-second relabel): about 3.5 minutes on the 2-core development machine.
 * full (neither flag): 30 trials of nopath at the paper's three resolutions, 10 of the

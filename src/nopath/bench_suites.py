@@ -157,7 +157,7 @@ PLANS: dict[str, Plan] = {
         scaling_scenes=("s2", "s3"), scaling_cells=(36, 48, 72), scipy_max_cells=48**4,
         thin_scene="s3", thin_cells=(36,),
         parallel_scenes=("s3", "s4"), parallel_cells=(36,),
-        baseline_scenes=("s2", "s3"), baseline_cells=(36,), brute_budget=5.0, rrt_budget=2.0,
+        baseline_scenes=("s2", "s3"), baseline_cells=(36,), brute_budget=8.0, rrt_budget=2.0,
         ompl_scenes=("s2", "s3"), ompl_runs=2, ompl_time=2.0,
     ),
     "full": Plan(
@@ -525,8 +525,9 @@ def suite_table5(plan: Plan, out: Path | None) -> SuiteResult:
             ["scene", "grid", "race verdicts", "race winner", "race median (s)", "detector alone median (s)",
              "race overhead (s)", f"RRT-Connect alone ({_fmt(plan.rrt_budget)} s budget)"], rows))
         md += ("\nThe race's overhead is the time to start the detector's worker process, rebuild the scene "
-               "there and share the bitmap; RRT-Connect alone cannot decide an infeasible query: it only runs "
-               "out of time.\n")
+               "there and share the bitmap (each race runs in a process whose fork server is already up, as in a "
+               "planner that answers many queries; a cold `nopath solve` also pays that server's start once). "
+               "RRT-Connect alone cannot decide an infeasible query: it only runs out of time.\n")
     md += f"\nRace time limit {_fmt(plan.race_limit)} s. The paper reports RRT-Connect's average planning time.\n"
     return SuiteResult("table5", "Table 5: feasible plans by the race (Algorithm 6)",
                        f"seeds 0..{plan.race_trials - 1} (each race in a fresh process, OMPL seeded with it)",

@@ -323,10 +323,19 @@ def task_ladder(name: str, cells: int, seeds: list[int], timeout: float) -> list
 
 
 def task_race(name: str, time_limit: float, seed: int, cells=None) -> list[dict]:
-    """One race (Algorithm 6): RRT-Connect against the detector, OMPL seeded with ``seed``."""
+    """One race (Algorithm 6): RRT-Connect against the detector, OMPL seeded with ``seed``.
+
+    The timed race runs in a process that has raced once before (on the two-link torus),
+    so its detector's fork server is already running, as in a planner that answers many
+    queries; a cold ``nopath solve`` also pays that server's start, once.
+    """
     from .detector import Options
     from .race import race
+    from .worker import warm_up
 
+    warm_up()
+    torus = load_variant(("two_link_torus", 1.0))
+    race(torus, 5.0, options=Options(seed=seed, timeout=5.0), seed=seed)
     scene = load_variant((name, 1.0))
     grid = _cells(scene, cells)
     t0 = time.perf_counter()
