@@ -7,13 +7,15 @@ Suites (:data:`nopath.bench_suites.SUITES`), run in this order:
 * ``table1``: S1-S6 at the paper's three resolutions (Table ``tab:statistics``):
   iterations, segmentation time, total time (mean ± std, median), collision checks,
   cells blocked by SpeedUp and peak memory, for every strategy side by side (ratio to
-  ``default``) and beside the paper's MATLAB times.
+  ``default``) and beside the paper's MATLAB times. Full mode adds issue 7's stress
+  scenes ``wall4`` and ``thin4`` at 36, 48 and 72 cells per joint, where bundled.
 * ``sweeps``: Tables ``tab:d_vary`` and ``tab:ns_vary`` on S3 and S4.
 * ``table4``: S7 and S8 through the quotient ladder (Table ``tab:statistics2``).
 * ``table5``: feasible variants through the race (Table ``tab:feasible``), and the
   race's overhead on infeasible scenes against the detector alone and RRT-Connect alone.
-* ``scaling``: one start/goal connectivity check from 36^4 to 144^4 cells on S2 and S3,
-  run-length union-find against ``scipy.ndimage.label``, with a log-log fit.
+* ``scaling``: one start/goal connectivity check from 36^4 to 144^4 cells on S2 and S3
+  (and ``wall4`` in full mode), run-length union-find against ``scipy.ndimage.label``,
+  with the default strategy's whole proof time and checks beside, and log-log fits.
 * ``thin_thick``: S3 with 4/11 and 2.4 times the obstacle volume (Fig. ``fig:dis``).
 * ``parallel``: collision checks on one thread against all cores (Fig. ``fig:np``).
 * ``baselines``: nopath against (a) the paper strategy, (b) brute force, (c) A* in

@@ -24,8 +24,8 @@ import numpy as np
 
 from .bench_paper import (PAPER_ASTAR, PAPER_PARALLEL_SPEEDUP, PAPER_TABLE1_STATS, PAPER_TABLE2, PAPER_TABLE3,
                           PAPER_TABLE4, PAPER_TABLE5, SWEEP_D, SWEEP_NS)
-from .bench_tasks import (BenchError, in_child, load_variant, obstacle_volume, task_brute_force, task_detector,
-                          task_ladder, task_ompl, task_race, task_rrt, task_scaling)
+from .bench_tasks import (BenchError, in_child, load_variant, obstacle_volume, scenes_dir, task_brute_force,
+                          task_detector, task_ladder, task_ompl, task_race, task_rrt, task_scaling)
 from .detector import STRATEGIES, Options
 
 __all__ = ["OUR_S1_GRIDS", "PLANS", "Plan", "SUITES", "SuiteResult", "THIN_THICK", "TABLE4_TARGETS",
@@ -131,6 +131,8 @@ class Plan:
 
 
 _ALL = ("s1", "s2", "s3", "s4", "s5", "s6")
+#: Issue 7's stress scenes (rows without paper numbers; left out where not bundled).
+_STRESS = ("wall4", "thin4")
 _FEASIBLE = ("s3_feasible", "s4_feasible", "s6_feasible", "s7_feasible", "s8_feasible")
 
 PLANS: dict[str, Plan] = {
@@ -162,12 +164,13 @@ PLANS: dict[str, Plan] = {
     ),
     "full": Plan(
         mode="full", trials=30, slow_trials=10, timeout=600.0, slow_timeout=120.0,
-        table1_scenes=_ALL, table1_levels=(0, 1, 2), table1_fast_only=(), strategies=None,
+        table1_scenes=_ALL + _STRESS, table1_levels=(0, 1, 2), table1_fast_only=(), strategies=None,
         sweep_scenes=("s3", "s4"), sweep_cells=(36, 48, 72), sweep_d=SWEEP_D, sweep_ns=SWEEP_NS, sweep_trials=30,
         sweep_paper_scenes=("s3",),
         ladder_scenes=("s7", "s8"), ladder_cells=(36, 48, 72), ladder_seeds=30,
         feasible_scenes=_FEASIBLE, race_infeasible_scenes=("s2", "s3", "s4"), race_limit=300.0, race_trials=10,
-        scaling_scenes=("s2", "s3"), scaling_cells=(36, 48, 60, 72, 84, 100, 120, 144), scipy_max_cells=100**4,
+        scaling_scenes=("s2", "s3", "wall4"), scaling_cells=(36, 48, 60, 72, 84, 100, 120, 144),
+        scipy_max_cells=100**4,
         thin_scene="s3", thin_cells=(36, 48, 72),
         parallel_scenes=("s3", "s4"), parallel_cells=(36, 48, 72),
         baseline_scenes=("s2", "s3"), baseline_cells=(36, 48, 72), brute_budget=600.0, rrt_budget=60.0,
@@ -308,10 +311,14 @@ def _options(plan: Plan, strategy: str, *, ns: int = 100, d: int = 5, seeds: lis
 
 
 def table1_cells(name: str, level: int):
-    """Cells per joint of Table 1's row ``level`` for a scene, and the paper's row (or ``None``)."""
+    """Cells per joint of Table 1's row ``level`` for a scene, and the paper's row (or ``None``).
+
+    Scenes the paper does not have (issue 7's ``wall4`` and ``thin4``, say) get 36, 48
+    and 72 cells per joint, the paper's 10, 7.5 and 5 degree steps.
+    """
     rows = PAPER_TABLE1_STATS.get(name)
     if rows is None:
-        return None, None
+        return (36, 48, 72)[level], None
     return (OUR_S1_GRIDS[level] if name == "s1" else rows[level][0]), rows[level]
 
 
@@ -323,6 +330,9 @@ def suite_table1(plan: Plan, out: Path | None) -> SuiteResult:
     notes: list[str] = []
     plot = []  # (label, paper total, {strategy: median})
     for name in plan.table1_scenes:
+        if not (scenes_dir() / f"{name}.yaml").is_file():
+            notes.append(f"{name}: not bundled in this checkout, left out")
+            continue
         for level in plan.table1_levels:
             cells, paper = table1_cells(name, level)
             ns = paper[1] if paper else 100
@@ -360,12 +370,14 @@ def suite_table1(plan: Plan, out: Path | None) -> SuiteResult:
     md += ("\n`checks`, `SpeedUp blocked`: medians over the trials. `peak MB`: the most resident memory a "
            "trial held beyond the process before it (largest over the trials; see `nopath.bench_tasks`). "
            "`≥`: some trial ran out of its budget "
-           f"({_fmt(plan.timeout)} s default, {_fmt(plan.slow_timeout)} s other strategies), so the median is a "
+           f"({plan.timeout:g} s default, {plan.slow_timeout:g} s other strategies), so the median is a "
            "lower bound. The paper's times are MATLAB on a 4-core laptop.\n")
     md += "".join(f"- {n}\n" for n in dict.fromkeys(notes))
     figures = {"table1.png": _bar_plot(plot, "Table 1: total time per row")} if plot else {}
     seeds = f"seeds 0..{plan.trials - 1} (default strategy), 0..{plan.slow_trials - 1} (other strategies)"
-    return SuiteResult("table1", "Table 1: infeasibility proofs on S1-S6", seeds, md, runs, figures)
+    shown = ", ".join(dict.fromkeys(r["scene"].upper() if r["scene"] in PAPER_TABLE1_STATS else r["scene"]
+                                    for r in runs))
+    return SuiteResult("table1", f"Table 1: infeasibility proofs ({shown})", seeds, md, runs, figures)
 
 
 def _bar_plot(plot, title: str):
@@ -523,12 +535,12 @@ def suite_table5(plan: Plan, out: Path | None) -> SuiteResult:
     if rows:
         md += ("**Infeasible scenes: race against the detector alone and RRT-Connect alone**\n\n" + _table(
             ["scene", "grid", "race verdicts", "race winner", "race median (s)", "detector alone median (s)",
-             "race overhead (s)", f"RRT-Connect alone ({_fmt(plan.rrt_budget)} s budget)"], rows))
+             "race overhead (s)", f"RRT-Connect alone ({plan.rrt_budget:g} s budget)"], rows))
         md += ("\nThe race's overhead is the time to start the detector's worker process, rebuild the scene "
                "there and share the bitmap (each race runs in a process whose fork server is already up, as in a "
                "planner that answers many queries; a cold `nopath solve` also pays that server's start once). "
                "RRT-Connect alone cannot decide an infeasible query: it only runs out of time.\n")
-    md += f"\nRace time limit {_fmt(plan.race_limit)} s. The paper reports RRT-Connect's average planning time.\n"
+    md += f"\nRace time limit {plan.race_limit:g} s. The paper reports RRT-Connect's average planning time.\n"
     return SuiteResult("table5", "Table 5: feasible plans by the race (Algorithm 6)",
                        f"seeds 0..{plan.race_trials - 1} (each race in a fresh process, OMPL seeded with it)",
                        md, runs)
@@ -560,25 +572,34 @@ def suite_scaling(plan: Plan, out: Path | None) -> SuiteResult:
     """Segmentation scaling (paper, Fig. ``fig:segmentation_time`` and ``fig:complexity``)."""
     runs: list[dict] = []
     rows = []
-    for name in plan.scaling_scenes:
+    scenes = [n for n in plan.scaling_scenes if (scenes_dir() / f"{n}.yaml").is_file()]
+    for name in scenes:
         for cells in plan.scaling_cells:
-            rs = _tag(in_child(task_scaling, name, cells, plan.scipy_max_cells, 3 if plan.mode != "full" else 5,
-                               limit=900.0), suite="scaling")
+            try:
+                rs = _tag(in_child(task_scaling, name, cells, plan.scipy_max_cells, 3 if plan.mode != "full" else 5,
+                                   limit=900.0), suite="scaling")
+            except BenchError as exc:  # a grid too large for this machine ends that scene's series
+                log.warning("%s", exc)
+                runs.append({"suite": "scaling", "scene": name, "cells_per_joint": cells, "error": str(exc)})
+                break
             runs += rs
             r = rs[0]
             rows.append([name, cells, f"{r['cells']:,}", r["verdict"], f"{100 * r['blocked_fraction']:.2f}",
                          _fmt(r["run_union_find_s"], 4), _fmt(r["scipy_label_s"], 4),
-                         _ratio(r["scipy_label_s"], r["run_union_find_s"])])
+                         _ratio(r["scipy_label_s"], r["run_union_find_s"]), _fmt(r["detector_s"]),
+                         f"{r['collision_checks']:,}"])
     md = _table(["scene", "N", "cells (N^n)", "verdict", "blocked %", "run-length union-find (s)",
-                 "scipy.ndimage.label (s)", "scipy / ours"], rows)
+                 "scipy.ndimage.label (s)", "scipy / ours", "whole proof, default (s)", "checks"], rows)
     md += (f"\nOne start/goal connectivity check on the default strategy's final bitmap (seed 0), best of "
-           f"{3 if plan.mode != 'full' else 5}. scipy is timed up to {plan.scipy_max_cells:,} cells.\n\n")
+           f"{3 if plan.mode != 'full' else 5}. scipy is timed up to {plan.scipy_max_cells:,} cells. The last two "
+           "columns are the default strategy's whole run that made the bitmap.\n\n")
     fits = []
     fig, (ax,) = _figure()
-    for name in plan.scaling_scenes:
-        mine = [r for r in runs if r["scene"] == name]
+    for name in scenes:
+        mine = [r for r in runs if r["scene"] == name and not r.get("error")]
         for key, label, marker in (("run_union_find_s", "run-length union-find", "o"),
-                                   ("scipy_label_s", "scipy.ndimage.label", "s")):
+                                   ("scipy_label_s", "scipy.ndimage.label", "s"),
+                                   ("detector_s", "whole proof (default strategy)", "^")):
             pts = [(r["cells"], r[key], r["cells_per_joint"]) for r in mine if r.get(key)]
             if not pts:
                 continue
@@ -590,15 +611,20 @@ def suite_scaling(plan: Plan, out: Path | None) -> SuiteResult:
                 ax.loglog(xs, a * xs ** b, "-", alpha=0.6, label=f"{name} {label}: t ∝ cells^{b:.2f}")
                 p3 = _poly3_r2(n, y)
                 fits.append([name, label, len(pts), f"{b:.2f}", f"{r2:.3f}", "-" if p3 is None else f"{p3:.3f}"])
+        pts = [(r["cells"], r["collision_checks"]) for r in mine if r.get("collision_checks")]
+        if len(pts) >= 2:
+            _, b, r2 = _power_fit(*(list(v) for v in zip(*pts)))
+            fits.append([name, "collision checks (default strategy)", len(pts), f"{b:.2f}", f"{r2:.3f}", "-"])
     ax.set_xlabel("cells in the bitmap")
-    ax.set_ylabel("one connectivity check (s)")
+    ax.set_ylabel("time (s)")
     ax.set_title("Segmentation scaling")
     ax.legend(fontsize=7)
     md += "**Fits**\n\n" + _table(["scene", "method", "points", "slope b (t ∝ cells^b)", "R² (log-log)",
                                    "R² cubic in N (paper's model)"], fits)
     md += ("\nThe paper reports that a third-order polynomial in cells per joint N fits its 4-D times best, "
-           "and that they follow O(n log* n) in the number of cells n: b ≈ 1 is linear in the cells.\n")
-    return SuiteResult("scaling", f"Segmentation scaling ({', '.join(plan.scaling_scenes)})", "seed 0", md, runs, {"scaling.png": fig})
+           "and that they follow O(n log* n) in the number of cells n: b ≈ 1 is linear in the cells. For the whole "
+           "proof, b ≈ (n - 1) / n would grow like a separating boundary (N^(n-1)).\n")
+    return SuiteResult("scaling", f"Segmentation scaling ({', '.join(scenes)})", "seed 0", md, runs, {"scaling.png": fig})
 
 
 # -- thin and thick obstacles ---------------------------------------------------------------------
@@ -679,7 +705,7 @@ def suite_baselines(plan: Plan, out: Path | None) -> SuiteResult:
                 entries.append(("(a) paper strategy", _detector_runs(plan, (name, 1.0), cells,
                                                                      _options(plan, "paper")), ""))
             bf = in_child(task_brute_force, (name, 1.0), cells, plan.brute_budget, limit=plan.brute_budget + 120.0)
-            note = (f"budget of {_fmt(plan.brute_budget)} s ran out after {bf[0]['checks']:,} of {bf[0]['cells']:,} "
+            note = (f"budget of {plan.brute_budget:g} s ran out after {bf[0]['checks']:,} of {bf[0]['cells']:,} "
                     f"cells; all cells would take about {_fmt(bf[0]['projected_s'])} s"
                     if bf[0]["verdict"] == "unknown" else
                     f"checks {_fmt(bf[0]['check_time_s'])} s, one labelling {_fmt(bf[0]['label_time_s'], 4)} s, "
@@ -707,8 +733,8 @@ def suite_baselines(plan: Plan, out: Path | None) -> SuiteResult:
     md = _table(["scene", "grid", "method", "trials", "verdicts", "median (s)", "checks", "time / nopath default",
                  "notes"], rows)
     md += (f"\nSame machine, same run, one method at a time. `≥`: the method ran out of its budget "
-           f"(A* and the paper strategy {_fmt(plan.slow_timeout)} s, brute force {_fmt(plan.brute_budget)} s, "
-           f"RRT-Connect {_fmt(plan.rrt_budget)} s), so the ratio is a lower bound. ")
+           f"(A* and the paper strategy {plan.slow_timeout:g} s, brute force {plan.brute_budget:g} s, "
+           f"RRT-Connect {plan.rrt_budget:g} s), so the ratio is a lower bound. ")
     if plan.mode != "full":
         md += (f"{plan.mode.capitalize()} mode runs the baselines on the smallest grid only; brute force on the "
                "Kinova scenes takes minutes, so its budget cuts it short and the table gives its projection. ")
@@ -766,7 +792,7 @@ def suite_ompl(plan: Plan, out: Path | None) -> SuiteResult:
         table.append([exp, planner, count, int(proven or 0), _fmt(avg), ", ".join(map(str, names))])
     md = _table(["experiment", "planner", "runs", "infeasibility proven", "mean time (s)", "statuses"], table)
     files = [] if out is None else logs + [db]
-    md += (f"\nTime limit {_fmt(plan.ompl_time)} s per run. "
+    md += (f"\nTime limit {plan.ompl_time:g} s per run. "
            + (f"Logs: {', '.join(Path(p).name for p in logs)}; `ompl_benchmark_statistics` turned them into "
               f"`{Path(db).name}`, which Planner Arena opens. " if out is not None else "")
            + "nopath's runs carry the properties `infeasibility proven`, `nopath collision checks`, "

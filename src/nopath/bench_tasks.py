@@ -377,7 +377,8 @@ def task_scaling(name: str, cells: int, with_scipy: bool, repeats: int) -> list[
     free[s] = free[g] = True
     seg = RunSegmenter(grid.shape, grid.wraps)
     out = {"scene": name, "cells_per_joint": cells, "cells": grid.size, "verdict": res.verdict,
-           "blocked_fraction": float(np.count_nonzero(det.bitmap.state == BLOCKED)) / grid.size}
+           "blocked_fraction": float(np.count_nonzero(det.bitmap.state == BLOCKED)) / grid.size,
+           "detector_s": res.time_s, "collision_checks": res.collision_checks}
     for label, fn, run in (("run_union_find", lambda: seg.connected(free, s, g), True),
                            ("scipy_label", lambda: scipy_connected(free, grid.wraps, s, g), with_scipy)):
         if not run:
