@@ -112,3 +112,10 @@ def test_brute_force_matches_the_torus_components():
     scene = load_scene(ROOT / "data" / "scenes" / "two_link_torus.yaml")
     res = brute_force(scene.checker(), scene.grid(), scene.start, scene.goal, budget=60.0)
     assert res.verdict == "infeasible" and res.checks == res.cells == 36 * 36 and res.components == 3
+
+
+def test_a_failing_task_is_reported_with_its_message():
+    from nopath.bench_tasks import BenchError, in_child, task_detector
+
+    with pytest.raises(BenchError, match="no bundled scene 'no_such_scene'"):
+        in_child(task_detector, ("no_such_scene", 1.0), None, [], limit=60.0)
