@@ -9,11 +9,31 @@ collides, so a separation in this bitmap is a separation in the fully-known one.
 
 from __future__ import annotations
 
+import mmap
+
 import numpy as np
 
 from .grid import BLOCKED, FREE, UNKNOWN, Grid
 
-__all__ = ["Bitmap", "UNKNOWN", "FREE", "BLOCKED"]
+__all__ = ["Bitmap", "UNKNOWN", "FREE", "BLOCKED", "lazy_zeros"]
+
+
+def lazy_zeros(shape, dtype=np.uint8) -> np.ndarray:
+    """A zero array whose memory is only used where it is written.
+
+    Anonymous memory is mapped lazily, page by page, but transparent huge pages would
+    make every scattered write (random samples, a flood's front) claim 2 MB; this
+    mapping asks for small pages, so a 72^5 bitmap (1.9 GB) costs only the pages its
+    checked cells and SpeedUp boxes lie on. Falls back to ``np.zeros`` where
+    ``mmap.madvise`` is missing.
+    """
+    dtype = np.dtype(dtype)
+    n = int(np.prod(shape)) * dtype.itemsize
+    if n < (1 << 22) or not hasattr(mmap, "MADV_NOHUGEPAGE"):
+        return np.zeros(shape, dtype=dtype)
+    mm = mmap.mmap(-1, n, flags=mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS)
+    mm.madvise(mmap.MADV_NOHUGEPAGE)
+    return np.frombuffer(mm, dtype=dtype).reshape(shape)
 
 
 class Bitmap:
@@ -35,19 +55,27 @@ class Bitmap:
                 all-UNKNOWN array when ``None``.
         """
         self.grid = grid
+        fresh = state is None
         if state is None:
             grid.check_fits(self.BYTES_PER_CELL)
-            state = np.zeros(grid.shape, dtype=np.uint8)
+            state = lazy_zeros(grid.shape, np.uint8)
         elif state.shape != grid.shape or state.dtype != np.uint8:
             raise ValueError(f"state must be a uint8 array of shape {grid.shape}, got {state.dtype} {state.shape}")
         self.state = state
-        self.unknown = int(np.count_nonzero(state == UNKNOWN))
+        # a fresh array is all UNKNOWN; counting it would touch every (lazily mapped) page
+        self.unknown = grid.size if fresh else self.count(UNKNOWN)
         self.speedup_blocked = 0
         self._boxes: set[tuple] = set()
         # prefix[k - 1][q_1..q_k] is True when every cell (q_1..q_k, *) is known blocked
         self.prefix = [np.zeros(grid.shape[:k], dtype=bool) for k in range(1, grid.ndim)]
-        if grid.ndim > 1 and self.unknown < grid.size:
+        if grid.ndim > 1 and not fresh and self.unknown < grid.size:
             self.prefix[-1] |= np.all(state == BLOCKED, axis=-1)
+
+    def count(self, value: np.uint8) -> int:
+        """Cells in state ``value``, counted in slabs (no temporary of the grid's size)."""
+        flat = self.state.reshape(-1)
+        step = 1 << 24
+        return int(sum(np.count_nonzero(flat[i:i + step] == value) for i in range(0, flat.size, step)))
 
     @property
     def blocked_mask(self) -> np.ndarray:

@@ -35,6 +35,7 @@ from .flood import FloodPair
 from .grid import Grid
 from .sampling import CobstacleSampler
 from .segmentation import RunSegmenter, grid_path, scipy_connected
+from .surface import SheetTracer, SurfaceTracer
 
 __all__ = ["Options", "Result", "STRATEGIES", "check", "Detector"]
 
@@ -42,8 +43,9 @@ log = logging.getLogger(__name__)
 
 #: Strategy name -> what it does.
 STRATEGIES = {
-    "default": "random C-obstacle sampling with SpeedUp, lazy floods from start and goal, "
-               "first-k-joints bitmaps, run-length union-find connectivity (numba)",
+    "default": "random C-obstacle sampling with SpeedUp, lazy floods from start and goal, surface "
+               "tracing along the known C-obstacle, first-k-joints bitmaps, run-length union-find "
+               "connectivity (numba) on a schedule",
     "paper": "the paper's Algorithms 1-3: random sampling, SpeedUp, full scipy relabel every iteration",
 }
 
@@ -163,6 +165,23 @@ class Detector:
         ConfigurationError: Start or goal is out of limits or in collision.
     """
 
+    #: Default strategy: the first iterations keep the paper's rhythm (``ns (1 + d)``
+    #: checks per flood, a segmentation every iteration); most pocket proofs end there.
+    STEADY_ITERATIONS = 5
+    #: After those, the floods' and the tracer's budget grows by this factor per
+    #: iteration, and the full bitmap is segmented only when a traced surface closed
+    #: or the checks doubled, so the number of segmentations grows only with the
+    #: logarithm of the checks a proof needs.
+    BUDGET_GROWTH = 1.5
+    #: Grids above this many cells are segmented in full only on the schedule (a 72^5
+    #: relabel takes about a minute here); their first-k-joints bitmaps every iteration.
+    FULL_SEGMENT_CELLS = 64_000_000
+    #: Most lines (cells of the first ``n - 1`` joints) for the sheet tracer, whose
+    #: per-line arrays take about 40 bytes a line; larger grids go without it.
+    MAX_SHEET_LINES = 4_000_000
+    #: Most checks per flood and for the tracer in one iteration.
+    MAX_BUDGET = 1 << 20
+
     def __init__(self, checker: LinkwiseChecker, grid: Grid, start, goal, options: Options = Options(), *,
                  state: np.ndarray | None = None, hints: Callable[[], np.ndarray] | None = None):
         self.checker = checker
@@ -177,7 +196,8 @@ class Detector:
             if h >= 0:
                 raise ConfigurationError(f"{label} configuration is in collision ({checker.describe(h)})")
         per_cell = (Bitmap.BYTES_PER_CELL if state is None else 0) + 1 + (
-            4 if options.strategy == "paper" else 1 + FloodPair.BYTES_PER_CELL)
+            4 if options.strategy == "paper" else 1 + FloodPair.BYTES_PER_CELL + SurfaceTracer.BYTES_PER_CELL
+            + SheetTracer.BYTES_PER_CELL)
         grid.check_fits(per_cell)
         self.bitmap = Bitmap(grid, state)
         self.rng = np.random.default_rng(options.seed)
@@ -186,6 +206,12 @@ class Detector:
         self.floods = (FloodPair(grid, int(grid.ravel(np.array([self.start_cell]))[0]),
                                  int(grid.ravel(np.array([self.goal_cell]))[0]))
                        if options.strategy == "default" else None)
+        self.tracer = SurfaceTracer(grid, self.bitmap) if options.strategy == "default" else None
+        self.sheet = (SheetTracer(grid, self.bitmap)
+                      if self.tracer is not None and 1 < grid.ndim and grid.size // grid.shape[-1] <= self.MAX_SHEET_LINES
+                      else None)
+        if self.tracer is not None:
+            self.sampler.on_checked = self._on_checked
         self._prefix_segmenters = [RunSegmenter(grid.shape[:k], grid.wraps[:k]) for k in range(1, grid.ndim)]
         self.separated_at: int | None = None  # the prefix level that proved it, if any
 
@@ -195,12 +221,17 @@ class Detector:
         free[self.goal_cell] = True
         return free
 
-    def connected(self) -> bool:
+    def connected(self, full: bool = True) -> bool:
         """SegmentCB + SegmentCheck: are start and goal in one component of the passable cells?
 
         The default strategy first checks the bitmaps of the first ``k`` joints
         (:meth:`~nopath.bitmap.Bitmap.prefix_passable`), smallest first: they are
         ``N^(n-k)`` times smaller, and a separation there is a separation here.
+
+        Args:
+            full: Also segment the full bitmap (default strategy). With ``False`` only
+                the first-``k``-joints bitmaps are segmented, and ``True`` means "not
+                shown separated yet".
         """
         if self.options.strategy == "paper":
             return scipy_connected(self._passable(), self.grid.wraps, self.start_cell, self.goal_cell)
@@ -213,6 +244,8 @@ class Detector:
             if not self._prefix_segmenters[k - 1].connected(free, s, g):
                 self.separated_at = k
                 return False
+        if not full:
+            return True
         return self._segmenter.connected(self._passable(), self.start_cell, self.goal_cell)
 
     def run(self, progress: Callable[[Result], None] | None = None,
@@ -235,7 +268,7 @@ class Detector:
             res.verdict, res.reason = verdict, reason
             res.collision_checks = self.checker.checks - checks0
             res.speedup_blocked = self.bitmap.speedup_blocked
-            res.blocked_cells = int(np.count_nonzero(self.bitmap.state == BLOCKED))
+            res.blocked_cells = self.bitmap.count(BLOCKED)
             res.time_s = time.perf_counter() - t0
             log.info("%s after %d iterations, %.3f s: %s", verdict, res.iterations, res.time_s, reason)
             return res
@@ -247,12 +280,21 @@ class Detector:
             if h >= 0:
                 log.info("the centre of the %s cell collides (%s); the cell stands for the %s itself",
                          label, self.checker.describe(h), label)
+        budget = opts.ns * (1 + opts.d)  # checks per flood and for the tracer, this iteration
+        checks_at_full = 0  # collision checks when the full bitmap was last segmented
+        closed_seen = 0
+
+        def should_stop() -> bool:
+            return time.perf_counter() >= deadline or (stop is not None and stop())
+
         while True:
             res.iterations += 1
             ts = time.perf_counter()
             stats = self.sampler.sample(opts.ns, deadline, stop)
             if self.floods is not None and not stats.stopped:
-                self.floods.step(self.bitmap, self.sampler.check_cells, opts.ns * (1 + opts.d))
+                self._grow(budget, should_stop)
+                if res.iterations >= self.STEADY_ITERATIONS:
+                    budget = min(int(budget * self.BUDGET_GROWTH), self.MAX_BUDGET)
             tg = time.perf_counter()
             res.sampling_time_s += tg - ts
             if self.floods is not None and self.floods.met:
@@ -263,7 +305,26 @@ class Detector:
                 side = "start" if self.floods.start.closed else "goal"
                 return finish(INFEASIBLE, f"the {side}'s free component is closed (every neighbour of it is blocked) "
                                           f"and does not hold the {'goal' if side == 'start' else 'start'}")
-            connected = self.connected()
+            checks = self.checker.checks - checks0
+            full, give_up = True, False
+            if self.tracer is not None and self.bitmap.unknown > 0:
+                big = self.grid.size > self.FULL_SEGMENT_CELLS
+                if res.iterations > self.STEADY_ITERATIONS or big:
+                    # segment the full bitmap when a traced surface closed, or when the
+                    # checks doubled since the last time: at most log2(checks) full
+                    # segmentations; on a big grid, only after a grid-sized share of checks
+                    gap = checks - checks_at_full
+                    min_gap = max(opts.ns * (1 + opts.d), self.grid.size // 4096)
+                    closed = self.tracer.closed_pieces > closed_seen and gap >= min_gap
+                    ending = stats.stopped or stats.timed_out or time.perf_counter() >= deadline
+                    full = closed or (checks >= 2 * checks_at_full and gap >= (min_gap if big else 0)) \
+                        or (ending and not big)
+                    give_up = ending and big
+            if full:
+                checks_at_full = checks
+                if self.tracer is not None:
+                    closed_seen = self.tracer.closed_pieces
+            connected = self.connected(full)
             res.segmentation_time_s += time.perf_counter() - tg
             res.collision_checks = self.checker.checks - checks0
             res.time_s = time.perf_counter() - t0
@@ -271,6 +332,11 @@ class Detector:
                 progress(res)
             if not connected:
                 return finish(INFEASIBLE, "start and goal lie in different free components of the C-space bitmap")
+            if give_up:
+                return finish(UNKNOWN, "stopped before a verdict" if stats.stopped else
+                              f"time budget of {opts.timeout:g} s ran out before a verdict")
+            if not full:
+                continue
             if self.bitmap.unknown == 0:
                 self._witness(res)
                 return finish(FEASIBLE, "every cell is known and a path of free cells joins start and goal")
@@ -278,6 +344,40 @@ class Detector:
                 return finish(UNKNOWN, "stopped before a verdict")
             if stats.timed_out or time.perf_counter() >= deadline:
                 return finish(UNKNOWN, f"time budget of {opts.timeout:g} s ran out before a verdict")
+
+    def _on_checked(self, flat: np.ndarray) -> None:
+        self.tracer.notify(flat)
+        if self.sheet is not None:
+            self.sheet.seed(flat)
+
+    def _grow(self, budget: int, should_stop: Callable[[], bool]) -> None:
+        """Default strategy: grow the two floods and the surface tracer by ``2 budget`` checks.
+
+        The share of each is inversely proportional to the size of its open front
+        (a flood's frontier, the tracer's queue): a flood in a pocket keeps a small
+        frontier and gets most of the checks, while on a scene like ``wall4``, where
+        both sides are huge, the tracer does. Shares depend on counts only, so a seed
+        always gives the same run.
+        """
+        floods, tracer = self.floods, self.tracer
+        fronts = [floods.start, floods.goal]
+        # a closed flood, an idle tracer or sheet tracer has nothing to do: no share
+        sizes = [f._size if not f.closed else 0 for f in fronts] + [tracer.front_size] + (
+            [self.sheet.front_size] if self.sheet is not None else [])
+        weights = np.array([0.0 if n <= 0 else 1.0 / (1.0 + n) for n in sizes])
+        if weights.sum() == 0:
+            return
+        weights /= weights.sum()
+        shares = np.maximum((2 * budget * weights).astype(np.int64), 1)
+        for flood, share in zip(fronts, shares[:2]):
+            if not flood.closed and not floods.met and share > 0:
+                flood.step(self.bitmap, self.sampler.check_cells, int(share), should_stop)
+                floods.met = floods.met or flood.met
+        quiet = lambda flat: self.sampler.check_cells(flat, notify=False)  # noqa: E731
+        if not (floods.met or floods.separated):
+            tracer.step(quiet, int(shares[2]), should_stop)
+            if self.sheet is not None:
+                self.sheet.step(quiet, int(shares[3]), should_stop)
 
     def _witness(self, res: Result, free: np.ndarray | None = None) -> None:
         try:

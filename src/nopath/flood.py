@@ -19,10 +19,13 @@ however large the other side is (the issue's "the smaller side proves it").
 
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 
-from .bitmap import FREE, Bitmap
+from .bitmap import FREE, Bitmap, lazy_zeros
 from .grid import Grid
+from .surface import collect_neighbours, neighbour_kernel_args
 
 __all__ = ["LazyFlood", "FloodPair"]
 
@@ -51,13 +54,17 @@ class LazyFlood:
         self.ends = np.asarray(ends, dtype=np.int64)  # start and goal cells: always passable
         self.owner = owner
         self.mark = np.int8(mark)
-        self.frontier = np.array([seed], dtype=np.int64)
+        # frontier: a bucket queue by distance to the target (one bucket when there is none)
+        self._buckets: list[list[np.ndarray]] = [[] for _ in range(max(grid.shape) + 1)]
+        self._size = 0
+        self._push(np.array([seed], dtype=np.int64))
         self.filled = 1
         self.met = owner[seed] not in (0, mark)
         owner[seed] = mark if owner[seed] == 0 else owner[seed]
-        offsets = grid.neighbour_offsets()
-        self._offsets = offsets
-        self._strides = np.array([int(np.prod(grid.shape[i + 1:])) for i in range(grid.ndim)], dtype=np.int64)
+        self._args = neighbour_kernel_args(grid)
+        self._offsets = self._args[2]
+        self._ratio = float(len(self._offsets)) / 2  # unknown neighbours per expanded cell
+        self._seen: np.ndarray | None = None
 
     def _distance(self, flat: np.ndarray) -> np.ndarray:
         """Chebyshev distance in cells (wrap-around taken the short way) to the target seed."""
@@ -66,38 +73,78 @@ class LazyFlood:
         d = np.where(self.grid.wraps, np.minimum(d, shape - d), d)
         return d.max(axis=1)
 
+    def _push(self, flat: np.ndarray) -> None:
+        if flat.size == 0:
+            return
+        self._size += int(flat.size)
+        if self._target_cell is None:
+            self._buckets[0].append(flat)
+            return
+        dist = self._distance(flat)
+        order = np.argsort(dist, kind="stable")
+        flat, dist = flat[order], dist[order]
+        cuts = np.flatnonzero(np.diff(dist)) + 1
+        for part, d in zip(np.split(flat, cuts), dist[np.r_[0, cuts]]):
+            self._buckets[int(d)].append(part)
+
+    def _pop(self, k: int) -> np.ndarray:
+        """Up to ``k`` frontier cells, nearest the target first."""
+        out = []
+        for bucket in self._buckets:
+            while bucket and k > 0:
+                part = bucket[-1]
+                if part.size <= k:
+                    out.append(bucket.pop())
+                    k -= part.size
+                else:
+                    out.append(part[-k:])
+                    bucket[-1] = part[:-k]
+                    k = 0
+            if k == 0:
+                break
+        got = np.concatenate(out) if out else np.empty(0, dtype=np.int64)
+        self._size -= int(got.size)
+        return got
+
+    @property
+    def frontier(self) -> np.ndarray:
+        """The frontier cells (flat indices)."""
+        parts = [p for b in self._buckets for p in b]
+        return np.concatenate(parts) if parts else np.empty(0, dtype=np.int64)
+
     @property
     def closed(self) -> bool:
-        return self.frontier.size == 0 and not self.met
+        return self._size == 0 and not self.met
 
-    def _neighbours(self, flat: np.ndarray) -> np.ndarray:
-        cells = self.grid.unravel(flat)
-        nb, valid = self.grid.shift(cells[:, None, :], self._offsets[None, :, :])
-        return np.unique(nb[valid] @ self._strides)
-
-    def step(self, bitmap: Bitmap, check, budget: int) -> int:
+    def step(self, bitmap: Bitmap, check, budget: int, should_stop: Callable[[], bool] | None = None,
+             max_batch: int = 8192) -> int:
         """Grow by up to about ``budget`` checks.
 
         Args:
             bitmap: The bitmap (read for known cells).
             check: ``check(flat)`` checks cell centres and records them in ``bitmap``.
             budget: Checks this step may make (at least one frontier cell is expanded).
+            should_stop: Polled between batches; a true answer ends the step.
+            max_batch: Most cells expanded into one call of ``check``, about.
 
         Returns:
             The number of cells checked.
         """
         checked = 0
         state = bitmap.state.reshape(-1)
-        per_cell = len(self._offsets)
-        while self.frontier.size and not self.met and checked < budget:
-            take = max(1, min(self.frontier.size, (budget - checked) // per_cell + 1))
-            if self.target is not None and self.frontier.size > take:
-                # best first: the frontier cells nearest the other seed grow first
-                order = np.argsort(self._distance(self.frontier), kind="stable")
-                self.frontier = self.frontier[order]
-            batch, self.frontier = self.frontier[:take], self.frontier[take:]
-            nb = self._neighbours(batch)
+        first = True
+        while self._size and not self.met and (first or checked < budget):
+            if not first and should_stop is not None and should_stop():
+                break
+            first = False
+            want = min(max(budget - checked, 1), max_batch)
+            take = int(np.clip(want / max(self._ratio, 0.05), 1, self._size))
+            batch = self._pop(take)
+            if self._seen is None:
+                self._seen = lazy_zeros(self.grid.size, np.uint8)  # lazily mapped pages
+            nb = collect_neighbours(batch, state, self._seen, np.uint8(1), False, *self._args)
             unknown = nb[state[nb] == 0]
+            self._ratio = 0.5 * self._ratio + 0.5 * unknown.size / batch.size
             if unknown.size:
                 check(unknown)
                 checked += unknown.size
@@ -109,7 +156,7 @@ class LazyFlood:
             new = nb[others == 0]
             self.owner[new] = self.mark
             self.filled += new.size
-            self.frontier = np.concatenate([self.frontier, new])
+            self._push(new)
         return checked
 
 
@@ -122,20 +169,21 @@ class FloodPair:
         goal: Flat index of the goal cell.
     """
 
-    BYTES_PER_CELL = 1
+    BYTES_PER_CELL = 2  # owner, and scratch shared by both floods
 
     def __init__(self, grid: Grid, start: int, goal: int):
-        self.owner = np.zeros(grid.size, dtype=np.int8)
+        self.owner = lazy_zeros(grid.size, np.int8)
         self.start = LazyFlood(grid, self.owner, 1, start, (start, goal), target=goal)
         self.goal = LazyFlood(grid, self.owner, 2, goal, (start, goal), target=start)
+        self.start._seen = self.goal._seen = lazy_zeros(grid.size, np.uint8)
         self.met = self.goal.met
 
-    def step(self, bitmap: Bitmap, check, budget: int) -> int:
+    def step(self, bitmap: Bitmap, check, budget: int, should_stop: Callable[[], bool] | None = None) -> int:
         """Grow each open flood by about ``budget`` checks; returns the cells checked."""
         checked = 0
         for flood in (self.start, self.goal):
             if not flood.closed and not self.met:
-                checked += flood.step(bitmap, check, budget)
+                checked += flood.step(bitmap, check, budget, should_stop)
                 self.met = self.met or flood.met
         return checked
 

@@ -67,8 +67,13 @@ class CobstacleSampler:
         self.d = int(d)
         self.speedup = speedup
         self._offsets = self.grid.neighbour_offsets()
+        self._box_groups = np.array([i for i, g in enumerate(checker.groups) if len(g.axes) < self.grid.ndim],
+                                    dtype=np.int64)
         self._hits = 1  # collision-rate estimate, with a weak prior of 1 in 10
         self._draws = 10
+        #: Called with the flat indices of every batch :meth:`check_cells` checked (the
+        #: default strategy's surface tracer looks for boundary cells among them).
+        self.on_checked: Callable[[np.ndarray], None] | None = None
 
     # -- cells --------------------------------------------------------------------------------
     def draw_unknown(self, k: int) -> np.ndarray:
@@ -89,8 +94,12 @@ class CobstacleSampler:
             out = draws[np.sort(first)]
         return out[:k]
 
-    def check_cells(self, flat: np.ndarray) -> np.ndarray:
+    def check_cells(self, flat: np.ndarray, notify: bool = True) -> np.ndarray:
         """Check cell centres, record the results and apply SpeedUp.
+
+        Args:
+            flat: Flat indices of the cells.
+            notify: Pass the cells on to :attr:`on_checked` (when set).
 
         Returns:
             ``(m,)`` first colliding group per cell, ``-1`` when free.
@@ -103,8 +112,12 @@ class CobstacleSampler:
         self.bitmap.set_blocked(flat[coll])
         if self.speedup:
             groups = self.checker.groups
-            for cell, g in zip(cells[coll], hits[coll]):
+            # a group that depends on every joint blocks no box beyond the cell itself
+            boxed = coll & np.isin(hits, self._box_groups)
+            for cell, g in zip(cells[boxed], hits[boxed]):
                 self.bitmap.block_box(cell, groups[g].axes)
+        if notify and self.on_checked is not None:
+            self.on_checked(flat)
         return hits
 
     def neighbours(self, flat: np.ndarray) -> np.ndarray:

@@ -1,0 +1,632 @@
+"""Surface tracing: check the cells along the boundary of the known C-obstacle.
+
+A separation of start and goal is a closed surface of BLOCKED cells, and when both
+sides are huge (the ``wall4`` scene) the lazy floods of :mod:`nopath.flood` would
+check every cell of one side before closing. The tracer checks only around the
+surface instead (the issue's "neighbours of known obstacle cells"; it feeds the
+bitmap that Algorithm 1's ``SegmentCB`` / ``SegmentCheck`` reads):
+
+* A **boundary cell** is a BLOCKED cell with a FREE neighbour (full ``3^n``
+  neighbourhood, with wrap-around).
+* **Expanding** a boundary cell checks every UNKNOWN neighbour of it. Each newly
+  checked cell is then looked at: a BLOCKED one with a FREE neighbour is a new
+  boundary cell; a FREE one makes its BLOCKED neighbours boundary cells.
+* Expansion grows a **piece** breadth-first from its seeds: when the piece's queue
+  runs empty, every boundary cell it reached has all its neighbours known, so a
+  smooth separating surface it lies on is complete. That is the moment a
+  segmentation of the bitmap can find the separation (:attr:`SurfaceTracer.closed_pieces`).
+* Seeds come from every other check (random C-obstacle samples, their neighbours,
+  the floods): boundary cells they reveal wait in a pool until a piece starts.
+
+The tracer only chooses which cells to check; it never marks a cell itself. Every
+cell it checks is recorded by the caller's ``check`` function, so the bitmap keeps
+its invariant (a cell is BLOCKED only when its centre collides) and whatever the
+tracer does, a separation found in the bitmap is a true one. Its cost is about the
+surface's cells and their neighbours, not the volume on either side.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Callable
+
+import numba
+import numpy as np
+
+from .bitmap import Bitmap, lazy_zeros
+from .grid import Grid
+
+__all__ = ["SheetTracer", "SurfaceTracer", "collect_neighbours", "neighbour_kernel_args"]
+
+log = logging.getLogger(__name__)
+
+#: Marks in :attr:`SurfaceTracer.mark` (one byte per cell).
+_POOL = np.uint8(1)  # a boundary cell waiting as a seed
+_PIECE = np.uint8(2)  # a boundary cell in (or expanded by) a piece
+_SEEN = np.uint8(4)  # scratch: neighbour already collected in this batch
+
+
+def neighbour_kernel_args(grid: Grid) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(shape, wraps, offsets, strides)`` arrays for the numba neighbour kernels."""
+    shape = np.array(grid.shape, dtype=np.int64)
+    wraps = np.array(grid.wraps, dtype=np.bool_)
+    offsets = grid.neighbour_offsets().astype(np.int64)
+    strides = np.ones(grid.ndim, dtype=np.int64)
+    for d in range(grid.ndim - 2, -1, -1):
+        strides[d] = strides[d + 1] * shape[d + 1]
+    return shape, wraps, offsets, strides
+
+
+@numba.njit(cache=True)
+def _neighbour(c, o, shape, wraps, offsets, strides, idx, sign=1):
+    """Flat index of the cell at ``sign * offsets[o]`` from the cell whose multi-index is
+    ``idx`` (``c``, its flat index, is unused), or -1 outside the grid."""
+    nd = shape.shape[0]
+    flat = 0
+    for d in range(nd):
+        v = idx[d] + sign * offsets[o, d]
+        if v < 0 or v >= shape[d]:
+            if wraps[d]:
+                v = v % shape[d]
+            else:
+                return -1
+        flat += v * strides[d]
+    return flat
+
+
+@numba.njit(cache=True)
+def _unravel_into(c, strides, idx):
+    rem = c
+    for d in range(strides.shape[0]):
+        idx[d] = rem // strides[d]
+        rem -= idx[d] * strides[d]
+
+
+@numba.njit(cache=True)
+def _append(buf, k, value):
+    """``buf`` with ``value`` stored at ``k`` (grown when full)."""
+    if k == buf.shape[0]:
+        grown = np.empty(2 * k + 16, dtype=buf.dtype)
+        grown[:k] = buf
+        buf = grown
+    buf[k] = value
+    return buf
+
+
+@numba.njit(cache=True)
+def collect_neighbours(cells, state, scratch, bit, only_unknown, shape, wraps, offsets, strides):
+    """The distinct neighbours of ``cells`` (flat indices), only UNKNOWN ones when
+    ``only_unknown``; ``bit`` of ``scratch`` (one byte per cell) is used and cleared."""
+    idx = np.zeros(shape.shape[0], dtype=np.int64)
+    out = np.empty(cells.shape[0] * offsets.shape[0], dtype=np.int64)
+    k = 0
+    for i in range(cells.shape[0]):
+        _unravel_into(cells[i], strides, idx)
+        for o in range(offsets.shape[0]):
+            nb = _neighbour(cells[i], o, shape, wraps, offsets, strides, idx)
+            if nb >= 0 and (state[nb] == 0 or not only_unknown) and (scratch[nb] & bit) == 0:
+                scratch[nb] |= bit
+                out[k] = nb
+                k += 1
+    for i in range(k):
+        scratch[out[i]] &= ~bit
+    return out[:k]
+
+
+@numba.njit(cache=True)
+def _new_boundary(checked, state, mark, level, shape, wraps, offsets, strides):
+    """Boundary cells revealed by the cells ``checked``; they get mark ``level`` (1 or 2).
+
+    A checked BLOCKED cell with a FREE neighbour, and the BLOCKED neighbours of a
+    checked FREE cell, are boundary cells; those already marked ``level`` or above
+    are skipped.
+    """
+    idx = np.zeros(shape.shape[0], dtype=np.int64)
+    out = np.empty(16, dtype=np.int64)
+    k = 0
+    for i in range(checked.shape[0]):
+        c = checked[i]
+        s = state[c]
+        if s == 0:
+            continue
+        if s == 2 and (mark[c] & 3) >= level:
+            continue
+        _unravel_into(c, strides, idx)
+        for o in range(offsets.shape[0]):
+            nb = _neighbour(c, o, shape, wraps, offsets, strides, idx)
+            if nb < 0:
+                continue
+            if s == 2:
+                if state[nb] == 1:
+                    cand = c
+                else:
+                    continue
+            elif state[nb] == 2 and (mark[nb] & 3) < level:
+                cand = nb
+            else:
+                continue
+            if (mark[cand] & 3) >= level:
+                continue
+            mark[cand] = (mark[cand] & 252) | level
+            out = _append(out, k, cand)
+            k += 1
+            if s == 2:
+                break
+    return out[:k]
+
+
+class _Fifo:
+    """A first-in first-out queue of flat cell indices, stored as a list of arrays."""
+
+    def __init__(self) -> None:
+        self._parts: list[np.ndarray] = []
+        self._head = 0
+        self.size = 0
+
+    def push(self, flat: np.ndarray) -> None:
+        if flat.size:
+            self._parts.append(flat)
+            self.size += int(flat.size)
+
+    def push_front(self, flat: np.ndarray) -> None:
+        if flat.size:
+            if self._parts and self._head:
+                self._parts[0] = self._parts[0][self._head:]
+                self._head = 0
+            self._parts.insert(0, flat)
+            self.size += int(flat.size)
+
+    def pop(self, k: int) -> np.ndarray:
+        out = []
+        while k > 0 and self._parts:
+            part = self._parts[0]
+            take = part[self._head:self._head + k]
+            out.append(take)
+            k -= take.size
+            self._head += take.size
+            if self._head >= part.size:
+                self._parts.pop(0)
+                self._head = 0
+        got = np.concatenate(out) if out else np.empty(0, dtype=np.int64)
+        self.size -= int(got.size)
+        return got
+
+
+class SurfaceTracer:
+    """Grows pieces of the C-obstacle's boundary by checking their cells' neighbours.
+
+    Args:
+        grid: The grid.
+        bitmap: The bitmap (read only: the caller's ``check`` records results).
+
+    Attributes:
+        mark: ``uint8`` per cell (flat): 1 = waiting seed, 2 = in a piece.
+        closed_pieces: Pieces whose queue ran empty (each a candidate closed surface).
+        closed_checks: Checks made by the most recently closed piece.
+        checks: Checks this tracer made.
+    """
+
+    BYTES_PER_CELL = 1
+
+    def __init__(self, grid: Grid, bitmap: Bitmap):
+        self.grid = grid
+        self.bitmap = bitmap
+        # np.zeros maps pages lazily: only the pages around the surface become resident
+        self.mark = lazy_zeros(grid.size, np.uint8)
+        self._args = neighbour_kernel_args(grid)
+        self._pool = _Fifo()
+        self._piece = _Fifo()
+        self._piece_open = False
+        self._piece_checks = 0
+        self._ratio = float(len(self._args[2])) / 2  # unknown neighbours per expanded cell
+        self.closed_pieces = 0
+        self.closed_checks = 0
+        self.checks = 0
+
+    def notify(self, flat: np.ndarray) -> None:
+        """Look at cells just checked by someone else: boundary cells among them become seeds."""
+        flat = np.asarray(flat, dtype=np.int64)
+        if flat.size:
+            self._pool.push(_new_boundary(flat, self.bitmap.state.reshape(-1), self.mark, 1, *self._args))
+
+    @property
+    def front_size(self) -> int:
+        """Cells waiting in the open piece's queue (the pool's seeds when none is open)."""
+        return self._piece.size if self._piece_open else self._pool.size
+
+    @property
+    def idle(self) -> bool:
+        """No piece is open and no seed waits."""
+        return not self._piece_open and self._pool.size == 0
+
+    def _next_seed(self, k: int = 4096) -> bool:
+        """Open a piece from up to ``k`` waiting seeds (one piece per seed would mean one
+        tiny batch of checks each)."""
+        while self._pool.size:
+            seeds = self._pool.pop(k)
+            seeds = seeds[(self.mark[seeds] & 3) == _POOL]
+            if seeds.size:
+                self.mark[seeds] = (self.mark[seeds] & 252) | _PIECE
+                self._piece.push(seeds)
+                self._piece_open = True
+                self._piece_checks = 0
+                return True
+        return False
+
+    def step(self, check: Callable[[np.ndarray], np.ndarray], budget: int,
+             should_stop: Callable[[], bool] | None = None, max_batch: int = 8192) -> int:
+        """Expand boundary cells until about ``budget`` cells were checked.
+
+        Args:
+            check: ``check(flat)`` checks cell centres and records them in the bitmap.
+            budget: Checks this step may make.
+            should_stop: Polled between batches; a true answer ends the step.
+            max_batch: Most cells per call of ``check``.
+
+        Returns:
+            The number of cells checked.
+        """
+        state = self.bitmap.state.reshape(-1)
+        checked = 0
+        while checked < budget:
+            if not self._piece_open and not self._next_seed():
+                break
+            if self._piece.size == 0:
+                self._piece_open = False
+                self.closed_pieces += 1
+                self.closed_checks = self._piece_checks
+                log.debug("surface piece closed after %d checks", self._piece_checks)
+                continue
+            if should_stop is not None and should_stop():
+                break
+            want = min(budget - checked, max_batch)
+            take = int(np.clip(want / max(self._ratio, 0.05), 1, self._piece.size))
+            cells = self._piece.pop(take)
+            unknown = collect_neighbours(cells, state, self.mark, np.uint8(_SEEN), True, *self._args)
+            self._ratio = 0.5 * self._ratio + 0.5 * unknown.size / cells.size
+            for lo in range(0, unknown.size, max_batch):
+                part = unknown[lo:lo + max_batch]
+                check(part)
+                self._piece.push(_new_boundary(part, state, self.mark, 2, *self._args))
+            checked += unknown.size
+            self._piece_checks += unknown.size
+        self.checks += checked
+        return checked
+
+
+# -- sheets across the last axis --------------------------------------------------------------
+@numba.njit(cache=True)
+def _signed(d, m, wraps):
+    """``d`` as the shorter signed step on a circle of ``m`` cells (when ``wraps``)."""
+    if wraps:
+        d = d % m
+        if d > m // 2:
+            d -= m
+    return d
+
+
+@numba.njit(cache=True)
+def _pos(p, m, wraps):
+    """Position ``p`` on the last axis, or -1 outside a non-wrapping axis."""
+    if wraps:
+        return p % m
+    if p < 0 or p >= m:
+        return -1
+    return p
+
+
+@numba.njit(cache=True)
+def _free_between(line, anc, up, dn, target, state, m, last_wraps):
+    """Whether a known FREE cell (or a face) lies between a line's run and ``target`` (offset)."""
+    if target > up:
+        for o in range(up + 1, target + 1):
+            p = _pos(anc + o, m, last_wraps)
+            if p < 0 or state[line * m + p] == 1:
+                return True
+    elif -target > dn:
+        for o in range(-dn - 1, target - 1, -1):
+            p = _pos(anc + o, m, last_wraps)
+            if p < 0 or state[line * m + p] == 1:
+                return True
+    return False
+
+
+@numba.njit(cache=True)
+def _extend(line, anchor, lo_o, hi_o, step, state, seen, m, last_wraps, chunk, out, k):
+    """Ask for up to ``chunk`` unknown cells of a line at offsets ``lo_o..hi_o`` from its
+    anchor, walking from the run outwards (``step`` = +1 up, -1 down), stopping at a
+    free cell or a face. Returns the grown ``(out, k)``."""
+    o2 = lo_o if step == 1 else hi_o
+    asked = 0
+    while ((step == 1 and o2 <= hi_o) or (step == -1 and o2 >= lo_o)) and asked < chunk:
+        p = _pos(anchor + o2, m, last_wraps)
+        if p < 0:
+            break
+        c = line * m + p
+        s = state[c]
+        if s == 1:
+            break
+        if s == 0 and (seen[c] & 1) == 0:
+            asked += 1
+            seen[c] |= 1
+            out = _append(out, k, c)
+            k += 1
+        o2 += step
+    return out, k
+
+
+@numba.njit(cache=True)
+def _probe(line, anc, dn, up, ppos, tries, state, seen, m, last_wraps, shifts, new, kn, out, k):
+    """Try the line's next probe position around ``ppos[line]``.
+
+    A known blocked cell anchors the line now (it joins ``new``); an unknown one joins
+    ``out``, the cells to check. Returns the grown ``(new, kn, out, k)``.
+    """
+    while tries[line] < shifts.shape[0]:
+        p = _pos(ppos[line] + shifts[tries[line]], m, last_wraps)
+        tries[line] += 1
+        if p < 0:
+            continue
+        c = line * m + p
+        s = state[c]
+        if s == 2:
+            anc[line] = p
+            dn[line] = 0
+            up[line] = 0
+            new = _append(new, kn, line)
+            return new, kn + 1, out, k
+        if s == 0:
+            if (seen[c] & 1) == 0:
+                seen[c] |= 1
+                out = _append(out, k, c)
+                k += 1
+            break
+    return new, kn, out, k
+
+
+@numba.njit(cache=True)
+def _sheet_plan(lines, anc, dn, up, ppos, tries, state, seen, m, last_wraps, shape, wraps, offsets, strides,
+                shifts, chunk):
+    """Cells to check for one round of :class:`SheetTracer`.
+
+    ``lines`` are the active lines (just anchored) and the lines whose probe missed.
+    Returns ``(cells, anchored, busy)``: unknown cells to check, lines anchored on
+    cells already known blocked, and anchored lines that asked for cells to extend
+    their runs (they stay active until their runs overlap their neighbours').
+    """
+    nd = shape.shape[0]
+    idx = np.zeros(nd, dtype=np.int64)
+    out = np.empty(64, dtype=np.int64)
+    k = 0
+    new = np.empty(16, dtype=np.int64)
+    kn = 0
+    busy = np.empty(lines.shape[0], dtype=np.int64)
+    kb = 0
+    for i in range(lines.shape[0]):
+        a = lines[i]
+        k_before = k
+        _unravel_into(a, strides, idx)
+        if anc[a] < 0:
+            # a missed probe: try the next shift around the proposer's anchor
+            new, kn, out, k = _probe(a, anc, dn, up, ppos, tries, state, seen, m, last_wraps, shifts,
+                                    new, kn, out, k)
+            if anc[a] < 0 and tries[a] >= shifts.shape[0] and seen[a * m] < 2:
+                # given up: wake the anchored neighbours, whose runs must now reach a face
+                seen[a * m] |= 2
+                for o in range(offsets.shape[0]):
+                    b = _neighbour(0, o, shape, wraps, offsets, strides, idx, 1)
+                    ok = b >= 0
+                    if ok and anc[b] >= 0:
+                        new = _append(new, kn, b)
+                        kn += 1
+            continue
+        for o in range(offsets.shape[0]):
+            b = _neighbour(0, o, shape, wraps, offsets, strides, idx, 1)
+            ok = b >= 0
+            if not ok:
+                continue
+            if anc[b] < 0 and tries[b] >= shifts.shape[0] and not last_wraps:
+                # a neighbour without a blocked run near ours: its cells may join our run's
+                # two sides, so our run must reach a face (the nearer one)
+                if anc[a] - dn[a] == 0 or anc[a] + up[a] == m - 1:
+                    continue  # it does
+                down = anc[a] - dn[a] <= m - 1 - (anc[a] + up[a])
+                if _free_between(a, anc[a], up[a], dn[a], -anc[a] if down else m - 1 - anc[a],
+                                 state, m, last_wraps):
+                    down = not down  # the nearer face is cut off by a free cell: try the other
+                if down:
+                    lo_o, hi_o, step = -anc[a], -dn[a] - 1, -1
+                else:
+                    lo_o, hi_o, step = up[a] + 1, m - 1 - anc[a], 1
+                out, k = _extend(a, anc[a], lo_o, hi_o, step, state, seen, m, last_wraps, chunk, out, k)
+                continue
+            if anc[b] < 0:
+                if tries[b] == 0:
+                    # probe at the middle of a's known blocked run
+                    pred = anc[a] + (up[a] - dn[a]) // 2
+                    if not last_wraps:
+                        pred = min(max(pred, 0), m - 1)
+                    ppos[b] = pred
+                    new, kn, out, k = _probe(b, anc, dn, up, ppos, tries, state, seen, m, last_wraps, shifts,
+                                            new, kn, out, k)
+                continue
+            # both anchored: the known blocked runs must overlap; extend both to the
+            # midpoint, or one of them all the way when the other meets a free cell
+            dd = _signed(anc[b] - anc[a], m, last_wraps)
+            if dd >= 0 and anc[a] + up[a] >= anc[b] - dn[b] + (0 if dd >= 0 else 0) and dd <= up[a] + dn[b]:
+                continue  # overlapping already
+            if dd < 0 and -dd <= dn[a] + up[b]:
+                continue
+            half = dd // 2
+            stuck = _free_between(a, anc[a], up[a], dn[a], half, state, m, last_wraps)
+            stuck_b = _free_between(b, anc[b], up[b], dn[b], half - dd, state, m, last_wraps)
+            if stuck and stuck_b:
+                continue
+            for side in range(2):
+                line = a if side == 0 else b
+                target = half if side == 0 else half - dd  # offset from the line's anchor
+                if side == 0 and stuck_b:
+                    target = dd - dn[b] if dd > 0 else dd + up[b]  # reach b's run
+                if side == 1 and stuck:
+                    target = up[a] - dd if dd > 0 else -dn[a] - dd  # reach a's run
+                if (side == 0 and stuck) or (side == 1 and stuck_b):
+                    continue
+                if target > up[line]:
+                    lo_o, hi_o = up[line] + 1, target
+                elif -target > dn[line]:
+                    lo_o, hi_o = target, -dn[line] - 1
+                else:
+                    continue
+                step = 1 if target > 0 else -1
+                out, k = _extend(line, anc[line], lo_o, hi_o, step, state, seen, m, last_wraps, chunk, out, k)
+        if anc[a] >= 0 and k > k_before:
+            busy[kb] = a
+            kb += 1
+    for i in range(k):
+        seen[out[i]] &= 254
+    return out[:k], new[:kn], busy[:kb]
+
+
+@numba.njit(cache=True)
+def _sheet_apply(cells, anc, dn, up, tries, state, m, last_wraps, nshifts):
+    """After the checks of a round: anchor probed lines, re-measure the known blocked runs.
+
+    Returns ``(anchored, missed)``: lines anchored now, and lines whose probe missed
+    and that have shifts left to try.
+    """
+    anchored = np.empty(cells.shape[0], dtype=np.int64)
+    missed = np.empty(cells.shape[0], dtype=np.int64)
+    ka = 0
+    km = 0
+    for i in range(cells.shape[0]):
+        line = cells[i] // m
+        p = cells[i] - line * m
+        if anc[line] < 0:
+            if state[cells[i]] == 2:
+                anc[line] = p
+                dn[line] = 0
+                up[line] = 0
+                anchored[ka] = line
+                ka += 1
+            elif tries[line] < nshifts:
+                missed[km] = line
+                km += 1
+    for i in range(cells.shape[0]):
+        line = cells[i] // m
+        if anc[line] < 0:
+            continue
+        # grow the run around the anchor while cells are known blocked
+        while up[line] + dn[line] + 1 < m:
+            p = _pos(anc[line] + up[line] + 1, m, last_wraps)
+            if p < 0 or state[line * m + p] != 2:
+                break
+            up[line] += 1
+        while up[line] + dn[line] + 1 < m:
+            p = _pos(anc[line] - dn[line] - 1, m, last_wraps)
+            if p < 0 or state[line * m + p] != 2:
+                break
+            dn[line] += 1
+    return anchored[:ka], missed[:km]
+
+
+class SheetTracer:
+    """Certifies C-obstacle sheets that cross the last joint's axis, a few checks per line.
+
+    A *line* is the set of cells that share their first ``n - 1`` joint values. Two
+    neighbouring lines cannot be crossed between their free parts when their known
+    blocked runs overlap (full ``3^n`` neighbourhood: a free cell just below one run
+    and a free cell just above the other are then at least two cells apart along the
+    last axis). So a sheet of C-obstacle that crosses every line of a region needs
+    only a short run of known blocked cells per line, not its surface:
+
+    * each line gets an *anchor*, a blocked cell; anchors spread from line to
+      neighbouring line by probing the same position (then shifted by up to
+      ``max_shift`` cells either way when the probe is free);
+    * the runs of neighbouring anchored lines are extended towards each other's
+      anchor, up to their midpoint, by checking the cells between.
+
+    The cost is a few checks per line, about ``N^(n-1)`` for an ``N^n`` grid, where
+    tracing a diagonal sheet's surface costs several times the cells of its
+    Chebyshev shell on each side. Like :class:`SurfaceTracer` it only chooses cells
+    to check; a separation is only ever concluded from the bitmap.
+
+    Args:
+        grid: The grid (at least two joints).
+        bitmap: The bitmap (read only: the caller's ``check`` records results).
+        max_shift: Largest probe shift along the last axis (cells).
+    """
+
+    BYTES_PER_CELL = 1
+    #: Most cells one run asks for per round and direction: runs grow a little at a
+    #: time, so that they stop at the sheet's edge instead of checking free cells.
+    CHUNK = 2
+    #: Checks one active line asks for in a round, about (sizes rounds to the budget).
+    CELLS_PER_LINE = 8
+
+    def __init__(self, grid: Grid, bitmap: Bitmap, max_shift: int = 8):
+        if grid.ndim < 2:
+            raise ValueError("SheetTracer needs at least two joints")
+        self.grid = grid
+        self.bitmap = bitmap
+        self.m = int(grid.shape[-1])
+        lines = int(np.prod(grid.shape[:-1]))
+        lgrid = Grid(grid.names[:-1], grid.lower[:-1], grid.upper[:-1], grid.cells[:-1], grid.wraps[:-1])
+        self._largs = neighbour_kernel_args(lgrid)
+        self.anc = np.full(lines, -1, dtype=np.int64)
+        self.dn = np.zeros(lines, dtype=np.int64)
+        self.up = np.zeros(lines, dtype=np.int64)
+        self.ppos = np.zeros(lines, dtype=np.int64)
+        self.tries = np.zeros(lines, dtype=np.int64)
+        self.seen = lazy_zeros(grid.size, np.uint8)
+        shifts = [0]
+        for s in list(range(1, min(4, max_shift) + 1)) + list(range(6, max_shift + 1, 2)):
+            shifts += [s, -s]
+        self.shifts = np.array(shifts, dtype=np.int64)
+        self._active = np.empty(0, dtype=np.int64)
+        self.rounds = 0
+        self.checks = 0
+        self.waves = 0  # times the active set ran empty (a candidate closed sheet)
+
+    @property
+    def front_size(self) -> int:
+        """Lines waiting to spread their anchor."""
+        return int(self._active.size)
+
+    def seed(self, flat: np.ndarray) -> None:
+        """Anchor the lines of blocked cells (flat indices) that have no anchor yet."""
+        flat = np.asarray(flat, dtype=np.int64)
+        state = self.bitmap.state.reshape(-1)
+        flat = flat[state[flat] == 2]
+        lines = flat // self.m
+        keep = self.anc[lines] < 0
+        lines, pos = lines[keep], flat[keep] - lines[keep] * self.m
+        lines, first = np.unique(lines, return_index=True)
+        if lines.size:
+            self.anc[lines] = pos[first]
+            self._active = np.concatenate([self._active, lines])
+
+    def step(self, check: Callable[[np.ndarray], np.ndarray], budget: int,
+             should_stop: Callable[[], bool] | None = None, max_batch: int = 8192) -> int:
+        """Run rounds until about ``budget`` cells were checked or no line is active."""
+        state = self.bitmap.state.reshape(-1)
+        checked = 0
+        while self._active.size and checked < budget:
+            if should_stop is not None and should_stop():
+                break
+            lines = np.unique(self._active)
+            # about CELLS_PER_LINE checks per line: a round stays within the budget
+            take = max(1, (budget - checked) // self.CELLS_PER_LINE)
+            lines, rest = lines[:take], lines[take:]
+            cells, anchored, busy = _sheet_plan(lines, self.anc, self.dn, self.up, self.ppos, self.tries, state,
+                                          self.seen, self.m, bool(self.grid.wraps[-1]), *self._largs, self.shifts, self.CHUNK)
+            for lo in range(0, cells.size, max_batch):
+                check(cells[lo:lo + max_batch])
+            new, missed = _sheet_apply(cells, self.anc, self.dn, self.up, self.tries, state, self.m,
+                                       bool(self.grid.wraps[-1]), self.shifts.size)
+            self._active = np.concatenate([rest, anchored, new, missed, busy])
+            self.rounds += 1
+            checked += cells.size
+            if self._active.size == 0:
+                self.waves += 1
+        self.checks += checked
+        return checked

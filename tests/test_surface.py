@@ -1,0 +1,101 @@
+"""Ground truth for the default strategy's check choosers: surface tracing, sheet tracing, floods.
+
+Each of them only chooses which cells to check; these tests run each one alone to
+exhaustion on random small grids (wrap-around and joint limits) and compare the
+bitmap with brute force: no free cell is ever blocked, and the bitmap never
+separates start and goal when the complete grid connects them.
+"""
+
+import numpy as np
+import pytest
+
+from ground_truth import brute_force_free, connected
+from nopath import Detector, Options
+from nopath.bitmap import BLOCKED, FREE
+from nopath.collision import LinkwiseChecker
+from nopath.scene import load_scene
+from nopath.surface import SheetTracer, SurfaceTracer
+from test_detector import _grid, _pick_ends, _random_chain_problem
+
+
+def _problem(seed, n, cells):
+    rng = np.random.default_rng(seed)
+    robot, obstacles = _random_chain_problem(rng, n)
+    grid = _grid(robot, cells)
+    free = brute_force_free(robot, obstacles, grid)
+    if free.sum() < 2 or free.all():
+        pytest.skip("degenerate random problem")
+    start, goal, sc, gc = _pick_ends(rng, grid, free)
+    det = Detector(LinkwiseChecker(robot, obstacles), grid, start, goal, Options(seed=seed, ns=5, d=2))
+    return det, free, sc, gc
+
+
+def _assert_sound(det, free, sc, gc):
+    state = det.bitmap.state
+    assert not np.any((state == BLOCKED) & free), "a free cell was blocked"
+    assert not np.any((state == FREE) & ~free), "a colliding cell was marked free"
+    if connected(free, det.grid.wraps, sc, gc):
+        assert det.connected(), "separated although the grid connects start and goal"
+
+
+CASES = [(s, 3, [9, 8, 7]) for s in range(6)] + [(10 + s, 4, [6, 5, 6, 5]) for s in range(4)]
+
+
+@pytest.mark.parametrize("seed,n,cells", CASES)
+def test_surface_tracer_alone_is_sound(seed, n, cells):
+    det, free, sc, gc = _problem(seed, n, cells)
+    tracer = SurfaceTracer(det.grid, det.bitmap)
+    det.sampler.on_checked = tracer.notify
+    det.sampler.sample(5, np.inf)
+    quiet = lambda flat: det.sampler.check_cells(flat, notify=False)  # noqa: E731
+    while not tracer.idle:
+        tracer.step(quiet, 50)
+    # every traced boundary cell (BLOCKED with a FREE neighbour) has all its neighbours known
+    flat_state = det.bitmap.state.reshape(-1)
+    traced = np.flatnonzero((tracer.mark & 3) == 2)
+    for c in traced:
+        nb, valid = det.grid.shift(det.grid.unravel(np.array([c])), det.grid.neighbour_offsets())
+        assert np.all(flat_state[det.grid.ravel(nb[valid])] != 0)
+    _assert_sound(det, free, sc, gc)
+
+
+@pytest.mark.parametrize("seed,n,cells", CASES)
+def test_sheet_tracer_alone_is_sound(seed, n, cells):
+    det, free, sc, gc = _problem(seed, n, cells)
+    sheet = SheetTracer(det.grid, det.bitmap)
+    det.sampler.sample(5, np.inf)
+    sheet.seed(np.flatnonzero(det.bitmap.state.reshape(-1) == BLOCKED))
+    quiet = lambda flat: det.sampler.check_cells(flat, notify=False)  # noqa: E731
+    while sheet.front_size:
+        sheet.step(quiet, 40)
+    # every run [anchor - dn, anchor + up] is known blocked (and truly collides)
+    m = det.grid.shape[-1]
+    lines = det.bitmap.state.reshape(-1, m)
+    for line in np.flatnonzero(sheet.anc >= 0):
+        pos = np.arange(sheet.anc[line] - sheet.dn[line], sheet.anc[line] + sheet.up[line] + 1)
+        pos = pos % m if det.grid.wraps[-1] else pos
+        assert np.all(lines[line, pos] == BLOCKED)
+    _assert_sound(det, free, sc, gc)
+
+
+@pytest.mark.parametrize("seed,n,cells", CASES[:6])
+def test_floods_alone_are_sound(seed, n, cells):
+    det, free, sc, gc = _problem(seed, n, cells)
+    floods = det.floods
+    while not (floods.met or floods.separated):
+        floods.step(det.bitmap, det.sampler.check_cells, 30)
+    truth = connected(free, det.grid.wraps, sc, gc)
+    assert floods.met == truth
+    _assert_sound(det, free, sc, gc)
+
+
+def test_wall4_matches_brute_force_on_a_coarse_grid():
+    """The stress scene: both halves huge; the default strategy proves it like brute force says."""
+    scene = load_scene(__import__("nopath.bench", fromlist=["SCENES_DIR"]).SCENES_DIR / "wall4.yaml")
+    grid = scene.grid(20)
+    free = brute_force_free(scene.robot, scene.obstacles, grid)
+    sc, gc = grid.cell_of(scene.start), grid.cell_of(scene.goal)
+    free[sc] = free[gc] = True
+    truth = connected(free, grid.wraps, sc, gc)
+    res = Detector(scene.checker(), grid, scene.start, scene.goal, Options(seed=0)).run()
+    assert res.verdict == ("feasible" if truth else "infeasible")
