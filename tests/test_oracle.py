@@ -13,6 +13,7 @@ from nopath.worker import warm_up
 
 ROOT = Path(__file__).resolve().parents[1]
 TORUS = ROOT / "data" / "scenes" / "two_link_torus.yaml"
+SAME_COMPONENT_GOAL = [1.2, -0.5]
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -59,9 +60,24 @@ def test_repeat_query_is_answered_from_the_cache():
     with Oracle(scene) as oracle:
         first = oracle.query(scene.start, scene.goal, 20.0)
         assert first.verdict == "infeasible" and first.winner == "nopath"
-        oracle.query(scene.start, scene.goal, 20.0)  # labels the bitmap once
         again = oracle.query(scene.start, scene.goal, 20.0)
         assert again.verdict == "infeasible" and again.winner == "cache"
+        assert again.time_s < first.time_s / 10
+
+
+def test_repeat_feasible_query_returns_the_checked_path():
+    scene = load_scene(TORUS)
+    with Oracle(scene) as oracle:
+        first = oracle.query(scene.start, SAME_COMPONENT_GOAL, 20.0)
+        assert first.verdict == "feasible" and first.winner != "cache"
+        again = oracle.query(scene.start, SAME_COMPONENT_GOAL, 20.0)
+        back = oracle.query(SAME_COMPONENT_GOAL, scene.start, 20.0)
+        assert again.winner == back.winner == "cache" and again.verdict == back.verdict == "feasible"
+        assert np.allclose(again.path, first.path) and np.allclose(back.path, first.path[::-1])
+        assert not oracle._checker.in_collision(oracle.grid.densify(again.path)).any()
+        oracle.move_obstacle("post_120", position=(-0.9, 1.4, 0.0))
+        after = oracle.query(scene.start, SAME_COMPONENT_GOAL, 20.0)
+        assert after.winner != "cache"  # paths are forgotten when an obstacle moves
 
 
 def test_moving_an_obstacle_forgets_every_cell():

@@ -10,6 +10,9 @@ RRT-Connect against Algorithm 1 (:func:`nopath.race.race`), and keeps what it le
   not yet checked) of the current bitmap, once per change of the bitmap. Blocked
   cells are known to collide, so start and goal in different labels is a proof of
   infeasibility, answered without starting either planner.
+* **the paths** — a path found for a start and goal (RRT-Connect's, re-checked every
+  half cell) answers the same query again, reversed too, for as long as the
+  obstacles do not change.
 
 Changing the obstacles invalidates exactly this:
 
@@ -21,7 +24,7 @@ change                 what is forgotten
 ``move_obstacle``      every cell becomes unknown (a move removes and adds)
 =====================  =======================================================
 
-and the component labels are always recomputed. No cell is ever reused across a
+and the component labels and the paths are always forgotten. No cell is ever reused across a
 change that could have altered its true state.
 
 On robots with more than :data:`~nopath.quotient.LADDER_ABOVE` active joints the
@@ -39,7 +42,7 @@ import time
 import numpy as np
 
 from .bitmap import BLOCKED, FREE, UNKNOWN
-from .detector import INFEASIBLE, Options
+from .detector import FEASIBLE, INFEASIBLE, Options
 from .exceptions import ConfigurationError, NopathError
 from .grid import Grid
 from .obstacles import Obstacle
@@ -77,6 +80,7 @@ class Oracle:
         self._labels: np.ndarray | None = None
         self._labels_key: int | None = None
         self._segmenter: RunSegmenter | None = None
+        self._paths: dict[tuple[bytes, bytes], np.ndarray] = {}
         self.queries = 0
 
     # -- lifecycle ----------------------------------------------------------------------------
@@ -104,11 +108,16 @@ class Oracle:
         return None if self._worker is None else self._worker.state
 
     def _cached_separation(self, start_cell, goal_cell) -> bool:
-        """Start and goal lie in different components of the current passable cells."""
+        """Start and goal lie in different components of the current passable cells.
+
+        The start and goal cells count as passable even where their centres collide:
+        they stand for the start and goal themselves (as in Algorithm 1).
+        """
         state = self.state
         if state is None:
             return False
-        key = int(np.count_nonzero(state == BLOCKED))
+        ends = tuple(c for c in (start_cell, goal_cell) if state[c] == BLOCKED)
+        key = (int(np.count_nonzero(state == BLOCKED)), ends)
         if self._labels is None or self._labels_key != key:
             try:
                 self.grid.check_fits(5, what="oracle component labels")
@@ -116,7 +125,10 @@ class Oracle:
                 return False
             if self._segmenter is None:
                 self._segmenter = RunSegmenter(self.grid.shape, self.grid.wraps)
-            self._labels, _ = self._segmenter.labels(state != BLOCKED)
+            passable = state != BLOCKED
+            for c in ends:
+                passable[c] = True
+            self._labels, _ = self._segmenter.labels(passable)
             self._labels_key = key
         a, b = self._labels[start_cell], self._labels[goal_cell]
         return bool(a and b and a != b)
@@ -143,17 +155,26 @@ class Oracle:
         if not self.cache:
             return race(self.scene, time_limit, grid=self.grid, options=self.options, start=start, goal=goal,
                         checker=self._checker)
+        key = (start.tobytes(), goal.tobytes())
+        if key in self._paths:
+            return RaceResult(FEASIBLE, CACHE, time.perf_counter() - t0, self._paths[key].copy())
         if self._cached_separation(sc, gc):
             return RaceResult(INFEASIBLE, CACHE, time.perf_counter() - t0)
         worker = self._ensure_worker()
-        return race(self.scene, time_limit, grid=self.grid, options=self.options, worker=worker,
-                    start=start, goal=goal, checker=self._checker)
+        res = race(self.scene, time_limit, grid=self.grid, options=self.options, worker=worker,
+                   start=start, goal=goal, checker=self._checker)
+        if res.verdict == FEASIBLE and res.path is not None:
+            path = np.asarray(res.path, dtype=float)
+            self._paths[key] = path
+            self._paths[(goal.tobytes(), start.tobytes())] = path[::-1].copy()
+        return res
 
     # -- scene changes ------------------------------------------------------------------------
     def _apply(self, obstacles: tuple[Obstacle, ...], forget: tuple[int, ...]) -> None:
         self.scene = self.scene.with_obstacles(obstacles)
         self._checker = self.scene.checker()
         self._labels = None
+        self._paths.clear()
         if self._worker is not None:
             self._worker.stop()
             state = self._worker.state  # None for a reducing worker: it forgets its levels itself
