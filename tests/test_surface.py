@@ -99,3 +99,40 @@ def test_wall4_matches_brute_force_on_a_coarse_grid():
     truth = connected(free, grid.wraps, sc, gc)
     res = Detector(scene.checker(), grid, scene.start, scene.goal, Options(seed=0)).run()
     assert res.verdict == ("feasible" if truth else "infeasible")
+
+
+def test_deferred_boxes_are_written_by_materialise():
+    from nopath.bitmap import Bitmap
+    from nopath.grid import Grid
+
+    grid = Grid(("a", "b", "c"), (0, 0, 0), (1, 1, 1), (5, 6, 7), (False, True, False))
+    now, later = Bitmap(grid), Bitmap(grid)
+    later.defer_cells = 0
+    for bm in (now, later):
+        bm.set_free(np.array([3, 50, 100]))
+        bm.block_box(np.array([1, 2, 3]), (2,))      # strided: deferred
+        bm.block_box(np.array([4, 0, 0]), (0,))      # link-prefix box: written at once
+    assert later.deferred == 1 and np.count_nonzero(later.state == BLOCKED) < np.count_nonzero(now.state == BLOCKED)
+    later.materialise()
+    assert later.deferred == 0
+    assert np.array_equal(now.state, later.state) and now.unknown == later.unknown
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_big_grid_schedule_matches_brute_force(seed, monkeypatch):
+    """The big-grid path (deferred boxes, full segmentation only on schedule) on small grids."""
+    monkeypatch.setattr(Detector, "FULL_SEGMENT_CELLS", 0)
+    rng = np.random.default_rng(400 + seed)
+    robot, obstacles = _random_chain_problem(rng, 3)
+    grid = _grid(robot, [8, 7, 9])
+    free = brute_force_free(robot, obstacles, grid)
+    if free.sum() < 2:
+        pytest.skip("degenerate random problem")
+    checker = LinkwiseChecker(robot, obstacles)
+    for _ in range(2):
+        start, goal, sc, gc = _pick_ends(rng, grid, free)
+        truth = connected(free, grid.wraps, sc, gc)
+        det = Detector(checker, grid, start, goal, Options(seed=seed, ns=5, d=2))
+        res = det.run()
+        assert res.verdict == ("feasible" if truth else "infeasible")
+        assert not np.any((det.bitmap.state == BLOCKED) & free)

@@ -66,6 +66,13 @@ class Bitmap:
         self.unknown = grid.size if fresh else self.count(UNKNOWN)
         self.speedup_blocked = 0
         self._boxes: set[tuple] = set()
+        #: SpeedUp boxes that are not link-prefix boxes and span more than this many
+        #: cells are kept aside instead of written (``None``: always written). Such a box
+        #: (a self-collision group on the last joints, say) is strided across the state
+        #: array: a few of them make every page of a 72^5 bitmap resident. Leaving
+        #: cells UNKNOWN is always sound; :meth:`materialise` writes them.
+        self.defer_cells: int | None = None
+        self._deferred: list[tuple] = []
         # prefix[k - 1][q_1..q_k] is True when every cell (q_1..q_k, *) is known blocked
         self.prefix = [np.zeros(grid.shape[:k], dtype=bool) for k in range(1, grid.ndim)]
         if grid.ndim > 1 and not fresh and self.unknown < grid.size:
@@ -122,6 +129,14 @@ class Bitmap:
             return 0
         self._boxes.add(key)
         index = tuple(int(cell[i]) if i in axes else slice(None) for i in range(self.grid.ndim))
+        j = len(axes)
+        if (self.defer_cells is not None and axes != tuple(range(j))
+                and self.grid.size // int(np.prod([self.grid.shape[a] for a in axes])) > self.defer_cells):
+            self._deferred.append(index)
+            return 0
+        return self._write_box(index, axes, cell)
+
+    def _write_box(self, index: tuple, axes: tuple[int, ...], cell) -> int:
         box = self.state[index]
         unknown = box == UNKNOWN
         new = int(np.count_nonzero(unknown))
@@ -131,10 +146,24 @@ class Bitmap:
         self.unknown -= new
         self.speedup_blocked += new
         j = len(axes)
-        if axes == tuple(range(j)) and not np.any(box == FREE):
+        if cell is not None and axes == tuple(range(j)) and not np.any(box == FREE):
             head = tuple(int(c) for c in cell[:j])
             for k in range(j, self.grid.ndim):
                 self.prefix[k - 1][head] = True
+        return new
+
+    @property
+    def deferred(self) -> int:
+        """SpeedUp boxes kept aside (see :attr:`defer_cells`), not yet in :attr:`state`."""
+        return len(self._deferred)
+
+    def materialise(self) -> int:
+        """Write the boxes kept aside into :attr:`state`; returns the cells newly blocked."""
+        new = 0
+        for index in self._deferred:
+            axes = tuple(i for i, x in enumerate(index) if not isinstance(x, slice))
+            new += self._write_box(index, axes, None)
+        self._deferred.clear()
         return new
 
     def prefix_passable(self, k: int) -> np.ndarray:

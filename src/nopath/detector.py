@@ -44,8 +44,8 @@ log = logging.getLogger(__name__)
 #: Strategy name -> what it does.
 STRATEGIES = {
     "default": "random C-obstacle sampling with SpeedUp, lazy floods from start and goal, surface "
-               "tracing along the known C-obstacle, first-k-joints bitmaps, run-length union-find "
-               "connectivity (numba) on a schedule",
+               "and sheet tracing along the known C-obstacle, first-k-joints bitmaps, run-length "
+               "union-find connectivity (numba) on a schedule",
     "paper": "the paper's Algorithms 1-3: random sampling, SpeedUp, full scipy relabel every iteration",
 }
 
@@ -207,6 +207,10 @@ class Detector:
                                  int(grid.ravel(np.array([self.goal_cell]))[0]))
                        if options.strategy == "default" else None)
         self.tracer = SurfaceTracer(grid, self.bitmap) if options.strategy == "default" else None
+        if self.tracer is not None and grid.size > self.FULL_SEGMENT_CELLS:
+            # on a big grid, SpeedUp boxes other than link-prefix ones (strided across
+            # the state array) wait until a full segmentation needs them
+            self.bitmap.defer_cells = 0
         self.sheet = (SheetTracer(grid, self.bitmap)
                       if self.tracer is not None and 1 < grid.ndim and grid.size // grid.shape[-1] <= self.MAX_SHEET_LINES
                       else None)
@@ -246,6 +250,7 @@ class Detector:
                 return False
         if not full:
             return True
+        self.bitmap.materialise()
         return self._segmenter.connected(self._passable(), self.start_cell, self.goal_cell)
 
     def run(self, progress: Callable[[Result], None] | None = None,
@@ -266,6 +271,12 @@ class Detector:
 
         def finish(verdict: str, reason: str) -> Result:
             res.verdict, res.reason = verdict, reason
+            if self.grid.size <= self.FULL_SEGMENT_CELLS:
+                self.bitmap.materialise()  # state == BLOCKED holds every known blocked cell
+            elif self.bitmap.deferred:
+                log.info("%d SpeedUp boxes strided across the whole %s bitmap were not written into "
+                         "its state (their cells stay UNKNOWN, which is always sound)",
+                         self.bitmap.deferred, "x".join(map(str, self.grid.shape)))
             res.collision_checks = self.checker.checks - checks0
             res.speedup_blocked = self.bitmap.speedup_blocked
             res.blocked_cells = self.bitmap.count(BLOCKED)
