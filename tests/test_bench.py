@@ -11,7 +11,7 @@ import pytest
 
 from nopath.baselines import astar_connected, brute_force
 from nopath.bench_paper import PAPER_TABLE1, PAPER_TABLE2, PAPER_TABLE3, PAPER_TABLE4, SWEEP_D, SWEEP_NS
-from nopath.bench_suites import SUITES
+from nopath.bench import SUITES
 from nopath.bench_tasks import obstacle_volume, scaled_obstacles
 from nopath.cli import main
 from nopath.exceptions import NopathError

@@ -22,6 +22,8 @@ Suites (:data:`nopath.bench_suites.SUITES`), run in this order:
   Algorithm 1, (d) RRT-Connect, in the same run, with the ratio to nopath.
 * ``ompl``: nopath's OMPL planner against RRT-Connect in ``ompl.tools.Benchmark``; the
   log is parsed by ``ompl_benchmark_statistics`` into a Planner Arena database.
+* ``speed``: issue 7's targets at 72 cells per joint (:mod:`nopath.bench_targets`).
+* ``oracle``: the feasibility oracle's first query against a repeat (issue 3).
 
 Every trial runs in a child process of its own, one at a time (see
 :mod:`nopath.bench_tasks`, which also says how peak memory is measured). With
@@ -65,16 +67,21 @@ from dataclasses import replace
 from pathlib import Path
 
 from .bench_paper import PAPER_TABLE1
-from .bench_suites import OUR_S1_GRIDS, PLANS, SUITES, SuiteResult
+from .bench_suites import OUR_S1_GRIDS, PLANS, SuiteResult
+from .bench_suites import SUITES as _PAPER_SUITES
+from .bench_targets import TARGET_SUITES
 from .bench_tasks import scenes_dir
 from .detector import STRATEGIES
 from .exceptions import NopathError
 
-__all__ = ["OUR_S1_GRIDS", "PAPER_TABLE1", "SCENES_DIR", "add_arguments", "machine", "run", "run_suites"]
+__all__ = ["OUR_S1_GRIDS", "PAPER_TABLE1", "SCENES_DIR", "SUITES", "add_arguments", "machine", "run", "run_suites"]
 
 log = logging.getLogger(__name__)
 
 SCENES_DIR = scenes_dir()
+
+#: Every suite, in the order ``all`` runs them.
+SUITES = {**_PAPER_SUITES, **TARGET_SUITES}
 
 
 def machine() -> str:

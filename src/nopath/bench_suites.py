@@ -28,7 +28,7 @@ from .bench_tasks import (BenchError, in_child, load_variant, obstacle_volume, s
                           task_detector, task_ladder, task_ompl, task_race, task_rrt, task_scaling)
 from .detector import STRATEGIES, Options
 
-__all__ = ["OUR_S1_GRIDS", "PLANS", "Plan", "SUITES", "SuiteResult", "THIN_THICK", "TABLE4_TARGETS",
+__all__ = ["OUR_S1_GRIDS", "PLANS", "Plan", "RACE_OVERHEAD_TARGET", "SUITES", "SuiteResult", "THIN_THICK", "TABLE4_TARGETS",
            "table1_cells"]
 
 log = logging.getLogger(__name__)
@@ -39,6 +39,9 @@ OUR_S1_GRIDS = [(34, 20, 36), (45, 27, 48), (68, 40, 72)]
 
 #: Obstacle volume factors of the paper's Fig. ``fig:dis``: thin (4/11) and thick (2.4).
 THIN_THICK = {"as bundled": 1.0, "thin (4/11 volume)": 4.0 / 11.0, "thick (2.4x volume)": 2.4}
+
+#: Issue 3's target: a race on a feasible scene takes at most this much longer than RRT-Connect alone.
+RACE_OVERHEAD_TARGET = 0.15
 
 #: Issue 5's targets for the ladder on this 2-core machine: cells per joint -> seconds (median).
 TABLE4_TARGETS = {36: 0.5, 72: 2.0}
@@ -501,21 +504,33 @@ def suite_table5(plan: Plan, out: Path | None) -> SuiteResult:
     limit = plan.race_limit + 60.0
     rows = []
     for name in plan.feasible_scenes:
-        rs = []
+        rs, alone = [], []
         for seed in range(plan.race_trials):
             rs += _tag(in_child(task_race, name, plan.race_limit, seed, limit=limit), suite="table5", scene=name,
                        kind="race")
-        runs += rs
+            alone += _tag(in_child(task_rrt, name, plan.race_limit, seed, limit=limit), suite="table5",
+                          scene=name, kind="rrt_connect")
+        runs += rs + alone
         med = _median(_vals(rs, "time_s"))
+        solo = _median([r["time_s"] for r in alone if r.get("solved")])
+        overhead = None if med is None or not solo else (med - solo) / solo
         paper = PAPER_TABLE5.get(name)
         rows.append([name, len(rs), _verdicts(rs), _verdicts(rs, "winner"), _mstd(_vals(rs, "time_s")),
-                     _tmed(rs), _verdicts(rs, "rrt_status"), f"{paper:.2f}" if paper else "-",
+                     _tmed(rs), _verdicts(alone, "status"), _fmt(solo),
+                     "-" if overhead is None else f"{100 * overhead:+.0f}%",
+                     "-" if overhead is None else ("yes" if overhead <= RACE_OVERHEAD_TARGET else "no"),
+                     f"{paper:.2f}" if paper else "-",
                      _ratio(paper, med) if paper and not _undecided(rs) else "-"])
     md = ""
     if rows:
-        md += "**Feasible variants: race (RRT-Connect against the detector)**\n\n" + _table(
-            ["scene", "trials", "verdicts", "winner", "time (s)", "median (s)", "RRT-Connect status",
-             "paper RRT-Connect (s)", "paper / ours (median)"], rows) + "\n"
+        md += "**Feasible variants: race (RRT-Connect against the detector) and RRT-Connect alone**\n\n" + _table(
+            ["scene", "trials", "verdicts", "winner", "race time (s)", "race median (s)", "RRT-Connect alone",
+             "RRT-Connect alone median (s)", "race overhead", f"overhead ≤ {100 * RACE_OVERHEAD_TARGET:.0f}%",
+             "paper RRT-Connect (s)", "paper / ours (median)"], rows)
+        md += ("\nRRT-Connect alone runs in a fresh process with the trial's OMPL seed; the race's RRT-Connect "
+               "runs after a warm-up race, so the two grow different trees and, over few trials, the overhead "
+               "(race median over RRT-Connect's alone) carries RRT-Connect's own spread. Issue 3 target: at "
+               f"most {100 * RACE_OVERHEAD_TARGET:.0f}%.\n\n")
     rows = []
     for name in plan.race_infeasible_scenes:
         race_runs, rrt_runs = [], []

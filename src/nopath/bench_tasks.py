@@ -43,6 +43,7 @@ __all__ = [
     "task_detector",
     "task_ladder",
     "task_ompl",
+    "task_oracle",
     "task_race",
     "task_rrt",
     "task_scaling",
@@ -346,6 +347,35 @@ def task_race(name: str, time_limit: float, seed: int, cells=None) -> list[dict]
     return [d]
 
 
+def task_oracle(name: str, time_limit: float, seed: int) -> list[dict]:
+    """The oracle's first query on a scene's start and goal, then the same query again.
+
+    Like :func:`task_race`, it runs after a warm-up (two oracle queries on the two-link
+    torus), so the detector's fork server is up and the numba kernels are loaded; the
+    first query still starts the oracle's own detector process.
+    """
+    from .detector import Options
+    from .oracle import Oracle
+    from .worker import warm_up
+
+    warm_up()
+    torus = load_variant(("two_link_torus", 1.0))
+    with Oracle(torus, options=Options(seed=seed, timeout=5.0)) as warm:  # loads the labelling kernels too
+        for _ in range(2):
+            warm.query(torus.start, torus.goal, 5.0)
+    scene = load_variant((name, 1.0))
+    with Oracle(scene, options=Options(seed=seed, timeout=time_limit)) as oracle:
+        t0 = time.perf_counter()
+        first = oracle.query(scene.start, scene.goal, time_limit)
+        t1 = time.perf_counter()
+        repeat = oracle.query(scene.start, scene.goal, time_limit)
+        t2 = time.perf_counter()
+    return [{"seed": seed, "first_s": t1 - t0, "repeat_s": t2 - t1, "first_verdict": first.verdict,
+             "first_winner": first.winner, "repeat_verdict": repeat.verdict, "repeat_winner": repeat.winner,
+             "verdict": repeat.verdict if repeat.verdict == first.verdict else "disagree",
+             "resolution": list(oracle.grid.shape)}]
+
+
 def task_rrt(name: str, time_limit: float, seed: int, cells=None) -> list[dict]:
     """RRT-Connect alone (:func:`nopath.race.rrt_connect`) with a time budget."""
     from .race import rrt_connect
@@ -357,11 +387,12 @@ def task_rrt(name: str, time_limit: float, seed: int, cells=None) -> list[dict]:
              "time_limit": time_limit, "resolution": list(grid.shape)}]
 
 
-def task_scaling(name: str, cells: int, with_scipy: bool, repeats: int) -> list[dict]:
+def task_scaling(name: str, cells: int, scipy_max_cells: int, repeats: int) -> list[dict]:
     """One start/goal connectivity check on the default strategy's final bitmap (seed 0).
 
-    Times :class:`~nopath.segmentation.RunSegmenter` (best of ``repeats``) and, when
-    ``with_scipy``, :func:`~nopath.segmentation.scipy_connected` (best of ``repeats``).
+    Times :class:`~nopath.segmentation.RunSegmenter` (best of ``repeats``) and, on
+    grids of at most ``scipy_max_cells`` cells, :func:`~nopath.segmentation.scipy_connected`
+    (best of ``repeats``).
     """
     from .bitmap import BLOCKED
     from .detector import Detector, Options
@@ -380,7 +411,8 @@ def task_scaling(name: str, cells: int, with_scipy: bool, repeats: int) -> list[
            "blocked_fraction": float(np.count_nonzero(det.bitmap.state == BLOCKED)) / grid.size,
            "detector_s": res.time_s, "collision_checks": res.collision_checks}
     for label, fn, run in (("run_union_find", lambda: seg.connected(free, s, g), True),
-                           ("scipy_label", lambda: scipy_connected(free, grid.wraps, s, g), with_scipy)):
+                           ("scipy_label", lambda: scipy_connected(free, grid.wraps, s, g),
+                            grid.size <= scipy_max_cells)):
         if not run:
             out[label + "_s"] = None
             continue

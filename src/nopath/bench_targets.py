@@ -1,0 +1,149 @@
+"""Suites of ``nopath bench`` that check the issues' targets: ``speed`` and ``oracle``.
+
+* ``speed`` (issue 7): the default strategy at 72 cells per joint on S2-S6 and the
+  stress scene ``wall4``, medians over 5 seeds in full mode (1 in quick mode), with
+  peak memory and checks as a share of the cells, beside each target; the time of one
+  start/goal connectivity check on a 72^5 bitmap; and ``--strategy paper`` on S3 at
+  72^4 for the 50x ratio (its budget makes that time a lower bound when it runs out).
+* ``oracle`` (issue 3): the feasibility oracle's first query against the same query
+  repeated in the unchanged scene, on an infeasible and a feasible scene (target:
+  the repeat at least 10x faster).
+
+Every trial runs in a child process (:func:`nopath.bench_tasks.in_child`).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import replace
+from pathlib import Path
+
+from .bench_suites import (Plan, SuiteResult, _count, _dims, _fmt, _max, _median, _options, _ratio, _table, _tag,
+                           _detector_runs, _undecided, _vals, _verdicts)
+from .bench_tasks import BenchError, in_child, scenes_dir, task_oracle, task_scaling
+
+__all__ = ["ORACLE_TARGET", "SPEED_TARGETS", "TARGET_SUITES", "suite_oracle", "suite_speed"]
+
+log = logging.getLogger(__name__)
+
+#: Issue 7: (scene, cells per joint) -> (median seconds, peak MB or None, largest share of cells checked or None).
+SPEED_TARGETS: dict[tuple[str, int], tuple[float, float | None, float | None]] = {
+    ("s2", 72): (0.2, None, None),
+    ("s3", 72): (1.0, None, 0.02),
+    ("s4", 72): (1.0, None, None),
+    ("s5", 72): (3.0, 1500.0, None),
+    ("s6", 72): (3.0, 1500.0, None),
+    ("wall4", 72): (5.0, None, None),
+}
+#: Issue 7: one start/goal connectivity check of a 72^5 bitmap (s).
+SEGMENTATION_TARGET = 5.0
+#: Issue 7: the default strategy at least this many times faster than the paper's on S3 at 72^4.
+PAPER_RATIO_TARGET = 50.0
+#: Issue 3: a repeated oracle query at least this many times faster than the first.
+ORACLE_TARGET = 10.0
+
+#: mode -> (speed rows, seeds, paper-strategy budget (s), segmentation scene or None)
+_SPEED = {
+    "tiny": ([("two_link_torus", 72)], 1, 5.0, None),
+    "quick": ([("s2", 72), ("s3", 72), ("s4", 72), ("s5", 72), ("s6", 72), ("wall4", 72)], 1, 60.0, "s5"),
+    "full": ([("s2", 72), ("s3", 72), ("s4", 72), ("s5", 72), ("s6", 72), ("wall4", 72)], 5, 300.0, "s5"),
+}
+#: mode -> (oracle scenes, trials)
+_ORACLE = {
+    "tiny": (("two_link_torus",), 1),
+    "quick": (("s2", "s4_feasible"), 1),
+    "full": (("s2", "s3", "s4", "s3_feasible", "s4_feasible", "s6_feasible"), 5),
+}
+
+
+def _met(ok: bool | None) -> str:
+    return "-" if ok is None else ("yes" if ok else "no")
+
+
+def suite_speed(plan: Plan, out: Path | None) -> SuiteResult:
+    """Issue 7's targets for the default strategy, measured side by side with the paper strategy on S3."""
+    rows_spec, seeds, paper_budget, seg_scene = _SPEED[plan.mode]
+    if plan.trials != {"tiny": 1, "quick": 3, "full": 30}[plan.mode]:
+        seeds = plan.trials  # --trials overrides
+    runs: list[dict] = []
+    rows = []
+    medians: dict[str, float | None] = {}
+    for name, cells in rows_spec:
+        if not (scenes_dir() / f"{name}.yaml").is_file():
+            continue
+        rs = _tag(_detector_runs(plan, (name, 1.0), cells, _options(plan, "default", seeds=list(range(seeds)))),
+                  suite="speed", scene=name)
+        runs += rs
+        med = _median(_vals(rs, "time_s"))
+        medians[name] = med
+        peak = max(_vals(rs, "peak_rss_mb"), default=None)
+        share = _median([r["collision_checks"] / r["cells"] for r in rs if r.get("cells")])
+        t_target, mem_target, share_target = SPEED_TARGETS.get((name, cells), (None, None, None))
+        ok_t = None if t_target is None or med is None else (med <= t_target and not _undecided(rs))
+        ok_m = None if mem_target is None or peak is None else peak <= mem_target
+        ok_s = None if share_target is None or share is None else share <= share_target
+        rows.append([name, _dims(rs[0]["resolution"]), len(rs), _verdicts(rs), _fmt(med),
+                     "-" if t_target is None else f"≤ {t_target:g}", _met(ok_t),
+                     _max(rs, "peak_rss_mb"), "-" if mem_target is None else f"≤ {mem_target:,.0f}", _met(ok_m),
+                     _count(rs, "collision_checks"), "-" if share is None else f"{100 * share:.3f}%",
+                     "-" if share_target is None else f"≤ {100 * share_target:g}%", _met(ok_s)])
+    md = "**Default strategy at 72 cells per joint**\n\n" + _table(
+        ["scene", "grid", "seeds", "verdicts", "median (s)", "target (s)", "met", "peak MB", "target MB", "met",
+         "checks (median)", "checks / cells", "target", "met"], rows)
+    extra = []
+    if seg_scene is not None:
+        try:
+            r = in_child(task_scaling, seg_scene, 72, 0, 3, limit=900.0)[0]
+            runs.append({**r, "suite": "speed", "kind": "segmentation"})
+            t = r["run_union_find_s"]
+            extra.append([f"one start/goal connectivity check, {seg_scene} 72^5 final bitmap", _fmt(t),
+                          f"≤ {SEGMENTATION_TARGET:g}", _met(t is not None and t <= SEGMENTATION_TARGET)])
+        except BenchError as exc:
+            log.warning("%s", exc)
+            runs.append({"suite": "speed", "kind": "segmentation", "error": str(exc)})
+    scene = "s3" if plan.mode != "tiny" else "two_link_torus"
+    if scene in medians and medians[scene]:
+        opts = [replace(o, timeout=paper_budget) for o in _options(plan, "paper", seeds=[0])]
+        paper = _tag(_detector_runs(plan, (scene, 1.0), 72, opts), suite="speed", scene=scene, kind="paper")
+        runs += paper
+        pt = _median(_vals(paper, "time_s"))
+        bound = bool(_undecided(paper))
+        ratio = None if pt is None else pt / medians[scene]
+        extra.append([f"--strategy paper on {scene} 72^4 (seed 0, budget {paper_budget:g} s): "
+                      f"{_verdicts(paper)} in {('≥ ' if bound else '')}{_fmt(pt)} s; ratio to default",
+                      _ratio(pt, medians[scene], bound), f"≥ {PAPER_RATIO_TARGET:g}x",
+                      _met(None if ratio is None else ratio >= PAPER_RATIO_TARGET)])
+    if extra:
+        md += "\n**Segmentation and the paper strategy**\n\n" + _table(["what", "measured", "target", "met"], extra)
+    md += ("\nTargets from issue 7 (this 2-core machine). Peak memory is the trial's resident high-water mark "
+           "beyond what its process held before (`nopath.bench_tasks`). The paper's own times for these rows "
+           "(4-core laptop, MATLAB) are in Table 1 (`table1.md`).\n")
+    return SuiteResult("speed", "Speed targets (issue 7)", f"seeds 0..{seeds - 1}", md, runs)
+
+
+def suite_oracle(plan: Plan, out: Path | None) -> SuiteResult:
+    """The oracle's first query against the same query repeated (issue 3)."""
+    scenes, trials = _ORACLE[plan.mode]
+    runs: list[dict] = []
+    rows = []
+    for name in scenes:
+        rs = []
+        for seed in range(trials):
+            rs += _tag(in_child(task_oracle, name, 30.0, seed, limit=120.0), suite="oracle", scene=name)
+        runs += rs
+        first, repeat = _median(_vals(rs, "first_s")), _median(_vals(rs, "repeat_s"))
+        speedup = None if not first or not repeat else first / repeat
+        rows.append([name, len(rs), _verdicts(rs, "first_verdict"), _verdicts(rs, "first_winner"), _fmt(first),
+                     _verdicts(rs, "repeat_winner"), _fmt(repeat, 5), _ratio(first, repeat),
+                     f"≥ {ORACLE_TARGET:g}x", _met(None if speedup is None else speedup >= ORACLE_TARGET)])
+    md = _table(["scene", "trials", "verdict", "first: winner", "first (s)", "repeat: winner", "repeat (s)",
+                 "first / repeat", "target", "met"], rows)
+    md += ("\nThe first query includes the oracle's detector process start (its fork server already up). A repeat "
+           "is answered from the oracle's component labels (infeasible) or its checked-path cache (feasible), "
+           "without planning.\n")
+    return SuiteResult("oracle", "Feasibility oracle: first against repeated query", f"seeds 0..{trials - 1}",
+                       md, runs)
+
+
+#: Registered beside :data:`nopath.bench_suites.SUITES` by :mod:`nopath.bench`.
+TARGET_SUITES = {"speed": suite_speed, "oracle": suite_oracle}
