@@ -52,7 +52,7 @@ def _context():
     global _CONTEXT
     if _CONTEXT is None:
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["nopath.worker", "nopath.scene"])
+        ctx.set_forkserver_preload(["nopath.worker", "nopath.scene", "nopath.worker_preload"])
         _CONTEXT = ctx
     return _CONTEXT
 
