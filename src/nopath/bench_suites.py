@@ -512,7 +512,7 @@ def suite_table5(plan: Plan, out: Path | None) -> SuiteResult:
                           scene=name, kind="rrt_connect")
         runs += rs + alone
         med = _median(_vals(rs, "time_s"))
-        solo = _median([r["time_s"] for r in alone if r.get("solved")])
+        solo = _median([r["wall_s"] for r in alone if r.get("solved")])
         overhead = None if med is None or not solo else (med - solo) / solo
         paper = PAPER_TABLE5.get(name)
         rows.append([name, len(rs), _verdicts(rs), _verdicts(rs, "winner"), _mstd(_vals(rs, "time_s")),
@@ -527,7 +527,8 @@ def suite_table5(plan: Plan, out: Path | None) -> SuiteResult:
             ["scene", "trials", "verdicts", "winner", "race time (s)", "race median (s)", "RRT-Connect alone",
              "RRT-Connect alone median (s)", "race overhead", f"overhead ≤ {100 * RACE_OVERHEAD_TARGET:.0f}%",
              "paper RRT-Connect (s)", "paper / ours (median)"], rows)
-        md += ("\nRRT-Connect alone runs in a fresh process with the trial's OMPL seed; the race's RRT-Connect "
+        md += ("\nBoth times run from the loaded scene to the answer, the collision checker's construction and "
+               "OMPL's setup included. RRT-Connect alone runs in a fresh process with the trial's OMPL seed; the race's RRT-Connect "
                "runs after a warm-up race, so the two grow different trees and, over few trials, the overhead "
                "(race median over RRT-Connect's alone) carries RRT-Connect's own spread. Issue 3 target: at "
                f"most {100 * RACE_OVERHEAD_TARGET:.0f}%.\n\n")

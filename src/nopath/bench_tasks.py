@@ -382,9 +382,11 @@ def task_rrt(name: str, time_limit: float, seed: int, cells=None) -> list[dict]:
 
     scene = load_variant((name, 1.0))
     grid = _cells(scene, cells)
+    t0 = time.perf_counter()
     status, path, seconds = rrt_connect(scene, time_limit, grid=grid, seed=seed)
-    return [{"status": status, "time_s": seconds, "solved": path is not None, "seed": seed,
-             "time_limit": time_limit, "resolution": list(grid.shape)}]
+    # wall_s counts what race() counts too: the collision checker's construction and OMPL's setup
+    return [{"status": status, "time_s": seconds, "wall_s": time.perf_counter() - t0, "solved": path is not None,
+             "seed": seed, "time_limit": time_limit, "resolution": list(grid.shape)}]
 
 
 def task_scaling(name: str, cells: int, scipy_max_cells: int, repeats: int) -> list[dict]:
