@@ -321,12 +321,12 @@ class Detector:
             if self.tracer is not None and self.bitmap.unknown > 0:
                 big = self.grid.size > self.FULL_SEGMENT_CELLS
                 if res.iterations > self.STEADY_ITERATIONS or big:
-                    # segment the full bitmap when a traced surface closed, or when the
+                    # segment the full bitmap when a traced surface or sheet closed, or when the
                     # checks doubled since the last time: at most log2(checks) full
                     # segmentations; on a big grid, only after a grid-sized share of checks
                     gap = checks - checks_at_full
                     min_gap = max(opts.ns * (1 + opts.d), self.grid.size // 4096)
-                    closed = self.tracer.closed_pieces > closed_seen and gap >= min_gap
+                    closed = self._closures() > closed_seen and gap >= min_gap
                     ending = stats.stopped or stats.timed_out or time.perf_counter() >= deadline
                     full = closed or (checks >= 2 * checks_at_full and gap >= (min_gap if big else 0)) \
                         or (ending and not big)
@@ -334,7 +334,7 @@ class Detector:
             if full:
                 checks_at_full = checks
                 if self.tracer is not None:
-                    closed_seen = self.tracer.closed_pieces
+                    closed_seen = self._closures()
             connected = self.connected(full)
             res.segmentation_time_s += time.perf_counter() - tg
             res.collision_checks = self.checker.checks - checks0
@@ -355,6 +355,10 @@ class Detector:
                 return finish(UNKNOWN, "stopped before a verdict")
             if stats.timed_out or time.perf_counter() >= deadline:
                 return finish(UNKNOWN, f"time budget of {opts.timeout:g} s ran out before a verdict")
+
+    def _closures(self) -> int:
+        """Surface pieces closed plus sheet waves ended: moments a separation may be complete."""
+        return self.tracer.closed_pieces + (self.sheet.waves if self.sheet is not None else 0)
 
     def _on_checked(self, flat: np.ndarray) -> None:
         self.tracer.notify(flat)
