@@ -362,8 +362,10 @@ class Detector:
 
     def _on_checked(self, flat: np.ndarray) -> None:
         self.tracer.notify(flat)
-        if self.sheet is not None:
-            self.sheet.seed(flat)
+        if self.sheet is not None and self.sheet.front_size == 0:
+            # one wave at a time, from one seed: seeds on the traced surface's edge
+            # (most of what the floods and the tracer find) make runs that cannot meet
+            self.sheet.seed(flat, limit=1)
 
     def _grow(self, budget: int, should_stop: Callable[[], bool]) -> None:
         """Default strategy: grow the two floods and the surface tracer by ``2 budget`` checks.

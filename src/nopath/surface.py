@@ -543,7 +543,10 @@ class SheetTracer:
       neighbouring line by probing the same position (then shifted by up to
       ``max_shift`` cells either way when the probe is free);
     * the runs of neighbouring anchored lines are extended towards each other's
-      anchor, up to their midpoint, by checking the cells between.
+      anchor, up to their midpoint, by checking the cells between;
+    * where that fails (a sheet's edge, where it leaves through a face of the grid),
+      a few gap lines are left; when a wave ends, every cell of the lines around
+      them is checked, so the bitmap is exact there.
 
     The cost is a few checks per line, about ``N^(n-1)`` for an ``N^n`` grid, where
     tracing a diagonal sheet's surface costs several times the cells of its
@@ -562,6 +565,8 @@ class SheetTracer:
     CHUNK = 2
     #: Checks one active line asks for in a round, about (sizes rounds to the budget).
     CELLS_PER_LINE = 8
+    #: Most gap lines a wave's repair completes (more means no sheet across this axis).
+    MAX_GAPS = 256
 
     def __init__(self, grid: Grid, bitmap: Bitmap, max_shift: int = 8):
         if grid.ndim < 2:
@@ -571,6 +576,7 @@ class SheetTracer:
         self.m = int(grid.shape[-1])
         lines = int(np.prod(grid.shape[:-1]))
         lgrid = Grid(grid.names[:-1], grid.lower[:-1], grid.upper[:-1], grid.cells[:-1], grid.wraps[:-1])
+        self._lgrid = lgrid
         self._largs = neighbour_kernel_args(lgrid)
         self.anc = np.full(lines, -1, dtype=np.int64)
         self.dn = np.zeros(lines, dtype=np.int64)
@@ -587,13 +593,63 @@ class SheetTracer:
         self.checks = 0
         self.waves = 0  # times the active set ran empty (a candidate closed sheet)
 
+    def _gaps(self) -> np.ndarray:
+        """Anchored lines whose run misses a neighbour's (the runs do not overlap, or the
+        neighbour has no run and ours reaches no face): where the sheet may leak."""
+        lg = self._lgrid
+        lines = np.flatnonzero(self.anc >= 0)
+        if lines.size == 0:
+            return lines
+        lo, hi = self.anc[lines] - self.dn[lines], self.anc[lines] + self.up[lines]
+        at_face = (lo <= 0) | (hi >= self.m - 1)
+        cells = lg.unravel(lines)
+        bad = np.zeros(lines.size, dtype=bool)
+        for off in lg.neighbour_offsets():
+            nb, valid = lg.shift(cells, off)
+            b = np.full(lines.size, -1, dtype=np.int64)
+            b[valid] = lg.ravel(nb[valid])
+            has = valid & (self.anc[np.maximum(b, 0)] >= 0)
+            bb = np.maximum(b, 0)
+            blo, bhi = self.anc[bb] - self.dn[bb], self.anc[bb] + self.up[bb]
+            if self.grid.wraps[-1]:
+                continue  # runs on a circle: no overlap test here
+            bad |= has & ((hi < blo) | (bhi < lo))
+            bad |= valid & ~has & (self.tries[bb] >= self.shifts.size) & ~at_face
+        return lines[bad]
+
+    def _repair(self, check: Callable[[np.ndarray], np.ndarray], max_batch: int) -> int:
+        """At the end of a wave, check every cell of the lines around the sheet's gaps
+        (within one line of them), so that the bitmap is exact there; returns the checks."""
+        gaps = self._gaps()
+        if gaps.size == 0 or gaps.size > self.MAX_GAPS:
+            log.debug("sheet: %d gap lines, no repair", gaps.size)
+            return 0
+        lg = self._lgrid
+        around = [gaps]
+        cells = lg.unravel(gaps)
+        for off in lg.neighbour_offsets():
+            nb, valid = lg.shift(cells, off)
+            around.append(lg.ravel(nb[valid]))
+        lines = np.unique(np.concatenate(around))
+        flat = (lines[:, None] * self.m + np.arange(self.m)[None, :]).reshape(-1)
+        flat = flat[self.bitmap.state.reshape(-1)[flat] == 0]
+        for lo in range(0, flat.size, max_batch):
+            check(flat[lo:lo + max_batch])
+        log.debug("sheet: %d gap lines, %d cells checked around them", gaps.size, flat.size)
+        return int(flat.size)
+
     @property
     def front_size(self) -> int:
         """Lines waiting to spread their anchor."""
         return int(self._active.size)
 
-    def seed(self, flat: np.ndarray) -> None:
-        """Anchor the lines of blocked cells (flat indices) that have no anchor yet."""
+    def seed(self, flat: np.ndarray, limit: int | None = None) -> None:
+        """Anchor the lines of blocked cells (flat indices) that have no anchor yet.
+
+        Args:
+            flat: Cells just checked (the blocked ones seed).
+            limit: Seed at most this many lines (``None``: all).
+        """
         flat = np.asarray(flat, dtype=np.int64)
         state = self.bitmap.state.reshape(-1)
         flat = flat[state[flat] == 2]
@@ -601,6 +657,8 @@ class SheetTracer:
         keep = self.anc[lines] < 0
         lines, pos = lines[keep], flat[keep] - lines[keep] * self.m
         lines, first = np.unique(lines, return_index=True)
+        if limit is not None:
+            lines, first = lines[:limit], first[:limit]
         if lines.size:
             self.anc[lines] = pos[first]
             self._active = np.concatenate([self._active, lines])
@@ -627,6 +685,7 @@ class SheetTracer:
             self.rounds += 1
             checked += cells.size
             if self._active.size == 0:
+                checked += self._repair(check, max_batch)
                 self.waves += 1
         self.checks += checked
         return checked
