@@ -70,7 +70,7 @@ from .bench_paper import PAPER_TABLE1
 from .bench_suites import OUR_S1_GRIDS, PLANS, SuiteResult
 from .bench_suites import SUITES as _PAPER_SUITES
 from .bench_targets import TARGET_SUITES
-from .bench_tasks import scenes_dir
+from .bench_tasks import BenchError, scenes_dir
 from .detector import STRATEGIES
 from .exceptions import NopathError
 
@@ -188,7 +188,12 @@ def run_suites(names: list[str], plan, out: Path | None, progress=None) -> list[
     for name in names:
         t0 = time.perf_counter()
         log.info("suite %s (%s mode)", name, plan.mode)
-        res = SUITES[name](plan, out)
+        try:
+            res = SUITES[name](plan, out)
+        except BenchError as exc:  # one suite's failure is reported; the others still run
+            log.warning("suite %s failed: %s", name, exc)
+            res = SuiteResult(name, f"{name} (failed)", "-", f"The suite failed: {exc}\n",
+                              [{"suite": name, "error": str(exc)}])
         results.append((res, time.perf_counter() - t0))
         if progress is not None:
             progress(res, results[-1][1])

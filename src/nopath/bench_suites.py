@@ -293,6 +293,19 @@ def _tag(runs: list[dict], **fields) -> list[dict]:
     return runs
 
 
+def _trial(fn: Callable, *args, limit: float, **tags) -> list[dict]:
+    """:func:`in_child` for tasks that return trial dicts; a failure becomes one error row.
+
+    A row that fails (a child killed for memory, a task that raised) is reported in its
+    table and under "Failed rows"; it never stops the suite.
+    """
+    try:
+        return in_child(fn, *args, limit=limit)
+    except BenchError as exc:
+        log.warning("%s", exc)
+        return [{"verdict": "error", "error": str(exc), **tags}]
+
+
 def _detector_runs(plan: Plan, spec: tuple[str, float], cells, options: list[Options], threads=None,
                    method: str = "detector") -> list[dict]:
     budget = sum(o.timeout for o in options)
@@ -471,8 +484,8 @@ def suite_table4(plan: Plan, out: Path | None) -> SuiteResult:
     seeds = list(range(plan.ladder_seeds))
     for name in plan.ladder_scenes:
         for cells in plan.ladder_cells:
-            rs = _tag(in_child(task_ladder, name, cells, seeds, plan.timeout,
-                               limit=len(seeds) * plan.timeout + 60.0), suite="table4", scene=name)
+            rs = _tag(_trial(task_ladder, name, cells, seeds, plan.timeout,
+                             limit=len(seeds) * plan.timeout + 60.0, proved_at=None), suite="table4", scene=name)
             runs += rs
             times = _vals(rs, "time_s")
             med = _median(times)
@@ -506,9 +519,9 @@ def suite_table5(plan: Plan, out: Path | None) -> SuiteResult:
     for name in plan.feasible_scenes:
         rs, alone = [], []
         for seed in range(plan.race_trials):
-            rs += _tag(in_child(task_race, name, plan.race_limit, seed, limit=limit), suite="table5", scene=name,
+            rs += _tag(_trial(task_race, name, plan.race_limit, seed, limit=limit), suite="table5", scene=name,
                        kind="race")
-            alone += _tag(in_child(task_rrt, name, plan.race_limit, seed, limit=limit), suite="table5",
+            alone += _tag(_trial(task_rrt, name, plan.race_limit, seed, limit=limit), suite="table5",
                           scene=name, kind="rrt_connect")
         runs += rs + alone
         med = _median(_vals(rs, "time_s"))
@@ -536,9 +549,9 @@ def suite_table5(plan: Plan, out: Path | None) -> SuiteResult:
     for name in plan.race_infeasible_scenes:
         race_runs, rrt_runs = [], []
         for seed in range(plan.race_trials):
-            race_runs += _tag(in_child(task_race, name, plan.race_limit, seed, limit=limit), suite="table5",
+            race_runs += _tag(_trial(task_race, name, plan.race_limit, seed, limit=limit), suite="table5",
                               scene=name, kind="race")
-            rrt_runs += _tag(in_child(task_rrt, name, plan.rrt_budget, seed, limit=plan.rrt_budget + 60.0),
+            rrt_runs += _tag(_trial(task_rrt, name, plan.rrt_budget, seed, limit=plan.rrt_budget + 60.0),
                              suite="table5", scene=name, kind="rrt_connect")
         alone = _tag(_detector_runs(plan, (name, 1.0), None, _options(plan, "default",
                                                                         seeds=list(range(plan.race_trials)))),

@@ -18,7 +18,7 @@ import logging
 from dataclasses import replace
 from pathlib import Path
 
-from .bench_suites import (Plan, SuiteResult, _count, _dims, _fmt, _max, _median, _options, _ratio, _table, _tag,
+from .bench_suites import (Plan, SuiteResult, _count, _trial, _dims, _fmt, _max, _median, _options, _ratio, _table, _tag,
                            _detector_runs, _undecided, _vals, _verdicts)
 from .bench_tasks import BenchError, in_child, scenes_dir, task_oracle, task_scaling
 
@@ -129,7 +129,7 @@ def suite_oracle(plan: Plan, out: Path | None) -> SuiteResult:
     for name in scenes:
         rs = []
         for seed in range(trials):
-            rs += _tag(in_child(task_oracle, name, 30.0, seed, limit=120.0), suite="oracle", scene=name)
+            rs += _tag(_trial(task_oracle, name, 30.0, seed, limit=120.0), suite="oracle", scene=name)
         runs += rs
         first, repeat = _median(_vals(rs, "first_s")), _median(_vals(rs, "repeat_s"))
         speedup = None if not first or not repeat else first / repeat
