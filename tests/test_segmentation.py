@@ -67,3 +67,91 @@ def test_wraparound_joins_opposite_faces_and_corners():
     assert RunSegmenter((5, 5), (True, True)).connected(free, (0, 0), (4, 4))
     assert not RunSegmenter((5, 5), (True, False)).connected(free, (0, 0), (4, 4))
     assert not RunSegmenter((5, 5), (False, False)).connected(free, (0, 0), (4, 4))
+
+
+# -- start/goal search, state input, full-line shortcuts ---------------------------------------
+def _structured(rng, shape, density):
+    """Random bitmap whose lines (along the last axis) are mostly all free or all blocked."""
+    lines = rng.random(shape[:-1] + (1,))
+    free = np.broadcast_to(lines < density, shape).copy()
+    mixed = rng.random(shape[:-1]) < 0.15
+    free[mixed] = rng.random((int(mixed.sum()), shape[-1])) < density
+    return free
+
+
+def _wrap_mixes(ndim):
+    return list(itertools.product((False, True), repeat=ndim))
+
+
+SHAPES = [(3, 8), (5, 16), (4, 3, 8), (3, 4, 5), (2, 3, 3, 8), (3, 3, 4, 5), (3, 2, 3, 2, 8), (2, 3, 3, 2, 5)]
+BUDGETS = (0.0, RunSegmenter.SEARCH_BUDGET, 1e9)  # union-find only, default, search only
+
+
+@pytest.mark.parametrize("shape", SHAPES)
+def test_start_goal_connectivity_every_wrap_mix(shape):
+    rng = np.random.default_rng(abs(hash(shape)) % 2**32)
+    cells = list(itertools.product(*(range(n) for n in shape)))
+    for wraps in _wrap_mixes(len(shape)):
+        segs = [RunSegmenter(shape, wraps) for _ in BUDGETS]
+        for seg, budget in zip(segs, BUDGETS):
+            seg.SEARCH_BUDGET = budget
+        seg = segs[0]
+        for trial in range(3):
+            free = (_structured(rng, shape, rng.choice([0.4, 0.6, 0.8])) if trial % 2 == 0
+                    else rng.random(shape) < rng.choice([0.35, 0.55]))
+            truth = bfs_labels(free, wraps)
+            labs, count = seg.labels(free)
+            assert _same_partition(truth, labs) and count == truth.max()
+            state = np.where(free, rng.choice([0, 1], size=shape), 2).astype(np.uint8)
+            pairs = [tuple(cells[i] for i in rng.choice(len(cells), 2)) for _ in range(6)]
+            on = [c for c in cells if free[c]]
+            if on:
+                c = on[rng.integers(len(on))]
+                pairs.append((c, c))  # start == goal
+                same = [d for d in on if truth[d] == truth[c]]
+                pairs.append((c, same[rng.integers(len(same))]))  # same component
+            for s, g in pairs:
+                expected = bool(free[s] and free[g] and truth[s] == truth[g])
+                for seg in segs:
+                    assert seg.connected(free, s, g) == expected, (wraps, s, g, seg.SEARCH_BUDGET)
+                # the state reading: start and goal passable whatever their state
+                if free[s] and free[g]:
+                    t = truth
+                else:
+                    over = free.copy()
+                    over[s] = over[g] = True
+                    t = bfs_labels(over, wraps)
+                for seg in segs:
+                    assert seg.connected_state(state, s, g) == bool(t[s] == t[g]), (wraps, s, g, seg.SEARCH_BUDGET)
+
+
+def test_connected_state_overrides_blocked_start_and_goal():
+    state = np.full((4, 8), 2, dtype=np.uint8)
+    seg = RunSegmenter((4, 8), (False, False))
+    assert seg.connected_state(state, (1, 3), (1, 3))
+    assert seg.connected_state(state, (1, 3), (2, 4))  # diagonal neighbours
+    assert not seg.connected_state(state, (0, 0), (2, 0))
+    state[1, :] = 0
+    assert seg.connected_state(state, (0, 0), (2, 7))
+    seg.SEARCH_BUDGET = 0.0
+    assert seg.connected_state(state, (0, 0), (2, 7))
+    state[1, :] = 2
+    assert not seg.connected_state(state, (0, 0), (2, 7))
+
+
+def test_full_lines_joined_through_diagonals_only():
+    # two full lines that touch only diagonally (the lines between them are empty)
+    free = np.zeros((4, 4, 8), dtype=bool)
+    free[0, 0] = free[1, 1] = True
+    for budget in (0.0, 1e9):
+        seg = RunSegmenter(free.shape, (False, False, False))
+        seg.SEARCH_BUDGET = budget
+        assert seg.connected(free, (0, 0, 3), (1, 1, 5))
+        assert seg.labels(free)[1] == 1
+    free[1, 1] = False
+    free[2, 2] = True
+    seg = RunSegmenter(free.shape, (False, False, False))
+    assert not seg.connected(free, (0, 0, 3), (2, 2, 5))
+    assert RunSegmenter(free.shape, (True, True, False)).connected(free, (0, 0, 3), (2, 2, 5)) is False
+    free[3, 3] = True  # (3, 3) touches (0, 0) across both seams
+    assert RunSegmenter(free.shape, (True, True, False)).connected(free, (0, 0, 3), (2, 2, 5))

@@ -392,7 +392,8 @@ def task_rrt(name: str, time_limit: float, seed: int, cells=None) -> list[dict]:
 def task_scaling(name: str, cells: int, scipy_max_cells: int, repeats: int) -> list[dict]:
     """One start/goal connectivity check on the default strategy's final bitmap (seed 0).
 
-    Times :class:`~nopath.segmentation.RunSegmenter` (best of ``repeats``) and, on
+    Times :class:`~nopath.segmentation.RunSegmenter` on the boolean mask and, as the
+    detector calls it, on the state array (``run_state``; best of ``repeats`` each) and, on
     grids of at most ``scipy_max_cells`` cells, :func:`~nopath.segmentation.scipy_connected`
     (best of ``repeats``).
     """
@@ -413,6 +414,7 @@ def task_scaling(name: str, cells: int, scipy_max_cells: int, repeats: int) -> l
            "blocked_fraction": float(np.count_nonzero(det.bitmap.state == BLOCKED)) / grid.size,
            "detector_s": res.time_s, "collision_checks": res.collision_checks}
     for label, fn, run in (("run_union_find", lambda: seg.connected(free, s, g), True),
+                           ("run_state", lambda: seg.connected_state(det.bitmap.state, s, g), True),
                            ("scipy_label", lambda: scipy_connected(free, grid.wraps, s, g),
                             grid.size <= scipy_max_cells)):
         if not run:

@@ -251,7 +251,8 @@ class Detector:
         if not full:
             return True
         self.bitmap.materialise()
-        return self._segmenter.connected(self._passable(), self.start_cell, self.goal_cell)
+        # reads the state directly (start and goal passable): no boolean mask of the grid's size
+        return self._segmenter.connected_state(self.bitmap.state, self.start_cell, self.goal_cell)
 
     def run(self, progress: Callable[[Result], None] | None = None,
             stop: Callable[[], bool] | None = None) -> Result:

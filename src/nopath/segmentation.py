@@ -9,7 +9,13 @@ Two implementations:
   cells along the last axis are grouped into runs, and runs are joined with the runs of
   neighbouring lines. The work is proportional to the number of runs times
   ``(3^(n-1) - 1) / 2`` neighbour lines, not to cells times ``3^n``, and the scratch
-  memory is a few bytes per run instead of 4 bytes per cell.
+  memory is a few bytes per run instead of 4 bytes per cell. Lines that are free
+  throughout are recognised eight cells at a time, and two such lines that touch
+  diagonally are not joined directly when a non-empty line between them joins both.
+  :meth:`RunSegmenter.connected` first searches runs from start and goal at once (a
+  closed pocket ends the search after about twice its own size) and labels the whole
+  grid only when that search has not answered within a share of the grid's size;
+  :meth:`RunSegmenter.connected_state` reads a ``uint8`` state array directly.
 * :func:`scipy_connected`: ``scipy.ndimage.label`` (the paper's ``bwlabeln``) followed
   by a merge of the labels across wrap-around faces. The ``paper`` strategy uses it as
   the faithful baseline.
@@ -24,39 +30,132 @@ import numpy as np
 from scipy import ndimage, sparse
 from scipy.sparse import csgraph
 
+from .bitmap import lazy_zeros
+from .grid import BLOCKED
+
 __all__ = ["RunSegmenter", "scipy_connected", "component_labels", "grid_path"]
 
 
 # -- numba kernels --------------------------------------------------------------------------
 @numba.njit(cache=True)
-def _extract_runs(free2d):
-    """Runs of True along axis 1 of a ``(lines, N)`` bool array, as CSR arrays."""
-    lines, n = free2d.shape
+def _line_kinds(a2d, w2d, block):
+    """Per line: 0 when every cell holds ``block``, 1 when none does, 2 otherwise.
+
+    ``w2d`` is ``a2d`` seen as ``uint64`` words (``(lines, N / 8)``), or has no columns,
+    when ``N`` is not a multiple of 8 or the array is not aligned: then bytes are read.
+    """
+    lines, n = a2d.shape
+    nw = w2d.shape[1]
+    kind = np.empty(lines, dtype=np.uint8)
+    ones = np.uint64(0x0101010101010101)
+    highs = np.uint64(0x8080808080808080)
+    bword = ones * np.uint64(block)
+    for line in range(lines):
+        if nw > 0:
+            all_block = True
+            none_block = True
+            for i in range(nw):
+                w = w2d[line, i]
+                if w != bword:
+                    all_block = False
+                x = w ^ bword
+                if ((x - ones) & ~x & highs) != 0:  # a byte equals block
+                    none_block = False
+            kind[line] = 0 if all_block else (1 if none_block else 2)
+        else:
+            nb = 0
+            for k in range(n):
+                if a2d[line, k] == block:
+                    nb += 1
+            kind[line] = 0 if nb == n else (1 if nb == 0 else 2)
+    return kind
+
+
+@numba.njit(cache=True)
+def _extract_runs(a2d, w2d, block, s_cell, g_cell):
+    """Runs of passable cells along axis 1 of a ``(lines, N)`` ``uint8`` array, as CSR arrays.
+
+    A cell is passable when its value is not ``block``, or when it is the flat cell
+    ``s_cell`` or ``g_cell`` (``-1``: none). Also returns the lines' kinds: 0 empty,
+    1 one run over the whole line, 2 otherwise.
+    """
+    lines, n = a2d.shape
+    kind = _line_kinds(a2d, w2d, block)
+    for c in (s_cell, g_cell):
+        if c >= 0 and kind[c // n] == 0:
+            kind[c // n] = 2
     ptr = np.zeros(lines + 1, dtype=np.int64)
+    rs = np.empty(0, dtype=np.int32)
+    re = rs
     count = 0
     for line in range(lines):
-        prev = False
-        for k in range(n):
-            cur = free2d[line, k]
-            if cur and not prev:
-                count += 1
-            prev = cur
+        kd = kind[line]
+        if kd == 1:
+            count += 1
+        elif kd == 2:
+            found = _scan_line(a2d, line, block, s_cell, g_cell, rs, re, 0, False)
+            count += found
+            if found == 1 and _scan_line(a2d, line, block, s_cell, g_cell, rs, re, -1, False) == n:
+                kind[line] = 1
         ptr[line + 1] = count
     rs = np.empty(count, dtype=np.int32)
     re = np.empty(count, dtype=np.int32)
     r = 0
     for line in range(lines):
-        k = 0
-        while k < n:
-            if free2d[line, k]:
-                s = k
-                while k + 1 < n and free2d[line, k + 1]:
-                    k += 1
-                rs[r] = s
-                re[r] = k
-                r += 1
-            k += 1
-    return ptr, rs, re
+        kd = kind[line]
+        if kd == 0:
+            continue
+        if kd == 1:
+            rs[r] = 0
+            re[r] = n - 1
+            r += 1
+            continue
+        r += _scan_line(a2d, line, block, s_cell, g_cell, rs, re, r, True)
+    return ptr, rs, re, kind
+
+
+@numba.njit(cache=True, inline="always")
+def _scan_line(a2d, line, block, s_cell, g_cell, rs, re, r, write):
+    """The runs of passable cells on one line (see :func:`_extract_runs`): their number,
+    written into ``rs``/``re`` from ``r`` when ``write``; with ``r == -1``, the number of
+    passable cells instead."""
+    n = a2d.shape[1]
+    base = line * n
+    special = s_cell // n == line or g_cell // n == line
+    prev = False
+    count = 0
+    cells = 0
+    for k in range(n):
+        cur = a2d[line, k] != block
+        if special and not cur:
+            cur = base + k == s_cell or base + k == g_cell
+        cells += cur
+        if cur and not prev:
+            if write:
+                rs[r + count] = k
+            count += 1
+        if prev and not cur and write:
+            re[r + count - 1] = k - 1
+        prev = cur
+    if prev and write:
+        re[r + count - 1] = n - 1
+    return cells if r == -1 else count
+
+
+@numba.njit(cache=True)
+def _step(idx, offsets, o, shape, wraps, keep):
+    """Flat (row-major) index of ``idx + offsets[o]``, wrapping on ``wraps`` axes; -1 when
+    it leaves a bounded axis. Component ``keep`` (if ``>= 0``) stays at ``idx``'s value."""
+    flat = 0
+    for d in range(shape.shape[0]):
+        v = idx[d] + (offsets[o, d] if d != keep else 0)
+        if v < 0 or v >= shape[d]:
+            if wraps[d]:
+                v = v % shape[d]
+            else:
+                return -1
+        flat = flat * shape[d] + v
+    return flat
 
 
 @numba.njit(cache=True, inline="always")
@@ -79,14 +178,21 @@ def _union(parent, a, b):
 
 
 @numba.njit(cache=True)
-def _join_runs(ptr, rs, re, line_shape, line_wraps, offsets, n_last, last_wraps):
-    """Union-find over runs: join runs of neighbouring lines (and across the last axis' seam)."""
+def _join_runs(ptr, rs, re, kind, line_shape, line_wraps, offsets, first_nz, delta, dmid, n_last, last_wraps):
+    """Union-find over runs: join runs of neighbouring lines (and across the last axis' seam).
+
+    Two full lines (``kind`` 1) that are diagonal neighbours (offset with two or more
+    non-zero components) are not joined directly when the line between them that
+    drops the offset's first non-zero component (``first_nz``) is not empty: both are
+    joined with it anyway (a full line touches every run of a neighbouring line).
+    ``delta`` and ``dmid`` are the offsets' (and those lines between') flat line steps,
+    used away from the faces of the line grid.
+    """
     nruns = rs.shape[0]
     parent = np.arange(nruns, dtype=np.int32)
     nd = line_shape.shape[0]
     lines = ptr.shape[0] - 1
     idx = np.zeros(nd, dtype=np.int64)
-    nb = np.zeros(nd, dtype=np.int64)
     for a in range(lines):
         a0, a1 = ptr[a], ptr[a + 1]
         if a0 == a1:
@@ -100,24 +206,30 @@ def _join_runs(ptr, rs, re, line_shape, line_wraps, offsets, n_last, last_wraps)
         # the same line: join across the seam of a wrapping last axis
         if last_wraps and a1 - a0 > 1 and rs[a0] == 0 and re[a1 - 1] == n_last - 1:
             _union(parent, a0, a1 - 1)
+        full = kind[a] == 1
+        interior = True
+        for d in range(nd):
+            if idx[d] < 1 or idx[d] > line_shape[d] - 2:
+                interior = False
         for o in range(offsets.shape[0]):
-            ok = True
-            flat = 0
-            for d in range(nd):
-                v = idx[d] + offsets[o, d]
-                if v < 0 or v >= line_shape[d]:
-                    if line_wraps[d]:
-                        v = v % line_shape[d]
-                    else:
-                        ok = False
-                        break
-                nb[d] = v
-                flat = flat * line_shape[d] + v
-            if not ok:
+            f = first_nz[o]
+            if interior:
+                flat = a + delta[o]
+                mid = a + dmid[o]
+            else:
+                flat = _step(idx, offsets, o, line_shape, line_wraps, -1)
+                if flat < 0:
+                    continue
+                mid = _step(idx, offsets, o, line_shape, line_wraps, f)
+            kb = kind[flat]
+            if kb == 0:
+                continue
+            if full and kb == 1:
+                if f >= 0 and kind[mid] != 0:
+                    continue
+                _union(parent, a0, ptr[flat])
                 continue
             b0, b1 = ptr[flat], ptr[flat + 1]
-            if b0 == b1:
-                continue
             i, j = a0, b0
             while i < a1 and j < b1:
                 if rs[i] <= re[j] + 1 and rs[j] <= re[i] + 1:
@@ -139,6 +251,169 @@ def _join_runs(ptr, rs, re, line_shape, line_wraps, offsets, n_last, last_wraps)
     for r in range(nruns):
         parent[r] = _find(parent, r)
     return parent
+
+
+@numba.njit(cache=True, inline="always")
+def _open(flat, block, s_cell, g_cell, c):
+    """Whether flat cell ``c`` is passable: its value is not ``block``, or it is start or goal."""
+    return flat[c] != block or c == s_cell or c == g_cell
+
+
+@numba.njit(cache=True, inline="always")
+def _seen(vis, c):
+    return (vis[c >> 6] >> np.uint64(c & 63)) & np.uint64(1)
+
+
+@numba.njit(cache=True)
+def _grow(qs, ql, tail):
+    if tail < qs.shape[0]:
+        return qs, ql
+    ns = np.empty(2 * qs.shape[0], dtype=np.int64)
+    nl = np.empty(2 * qs.shape[0], dtype=np.int32)
+    ns[:tail] = qs[:tail]
+    nl[:tail] = ql[:tail]
+    return ns, nl
+
+
+@numba.njit(cache=True)
+def _claim(flat, block, s_cell, g_cell, n_last, last_wraps, vis, other, base, k):
+    """Mark the maximal run through cell ``base + k`` (passable, not yet seen) as seen.
+
+    Returns ``(first cell along the line, length, whether ``other`` has seen it)``.
+    A run is always marked whole, so it is seen by ``other`` iff its seed is.
+    """
+    met = _seen(other, base + k) != 0
+    lo = k
+    length = 1
+    while length < n_last:
+        j = lo - 1
+        if j < 0:
+            if not last_wraps:
+                break
+            j += n_last
+        if not _open(flat, block, s_cell, g_cell, base + j):
+            break
+        lo = j
+        length += 1
+    hi = k
+    while length < n_last:
+        j = hi + 1
+        if j >= n_last:
+            if not last_wraps:
+                break
+            j -= n_last
+        if not _open(flat, block, s_cell, g_cell, base + j):
+            break
+        hi = j
+        length += 1
+    j = lo
+    for _ in range(length):
+        c = base + j
+        vis[c >> 6] |= np.uint64(1) << np.uint64(c & 63)
+        j += 1
+        if j == n_last:
+            j = 0
+    return lo, length, met
+
+
+@numba.njit(cache=True)
+def _bidirectional(flat, block, line_shape, line_wraps, offsets, n_last, last_wraps, s_cell, g_cell,
+                   vis_s, vis_g, budget):
+    """Breadth-first search over runs from the start's run and the goal's run at once.
+
+    The side that has done less work so far takes the next step, so a closed pocket
+    is exhausted after about twice its own work. Returns 1 (connected), 0 (separated)
+    or -1 (``budget`` cell reads spent without an answer).
+    """
+    nd = line_shape.shape[0]
+    qs_s = np.empty(1024, dtype=np.int64)
+    ql_s = np.empty(1024, dtype=np.int32)
+    qs_g = np.empty(1024, dtype=np.int64)
+    ql_g = np.empty(1024, dtype=np.int32)
+    k0 = s_cell % n_last
+    lo, length, met = _claim(flat, block, s_cell, g_cell, n_last, last_wraps, vis_s, vis_g, s_cell - k0, k0)
+    qs_s[0] = s_cell - k0 + lo
+    ql_s[0] = length
+    k0 = g_cell % n_last
+    lo, length, met = _claim(flat, block, s_cell, g_cell, n_last, last_wraps, vis_g, vis_s, g_cell - k0, k0)
+    if met:
+        return 1
+    qs_g[0] = g_cell - k0 + lo
+    ql_g[0] = length
+    head_s, tail_s, head_g, tail_g = 0, 1, 0, 1
+    work_s, work_g = 0, 0
+    idx = np.zeros(nd, dtype=np.int64)
+    while True:
+        if head_s == tail_s or head_g == tail_g:
+            return 0
+        if work_s + work_g > budget:
+            return -1
+        side_s = work_s <= work_g
+        if side_s:
+            start = qs_s[head_s]
+            length = ql_s[head_s]
+            head_s += 1
+            vis, other = vis_s, vis_g
+        else:
+            start = qs_g[head_g]
+            length = ql_g[head_g]
+            head_g += 1
+            vis, other = vis_g, vis_s
+        k = start % n_last
+        line = start // n_last
+        rem = line
+        for d in range(nd - 1, -1, -1):
+            idx[d] = rem % line_shape[d]
+            rem //= line_shape[d]
+        # the window of the last axis this run touches on a neighbouring line
+        if last_wraps:
+            if length + 2 >= n_last:
+                w0, wn = 0, n_last
+            else:
+                w0, wn = k - 1, length + 2
+        else:
+            w0 = max(k - 1, 0)
+            wn = min(k + length, n_last - 1) - w0 + 1
+        work = 0
+        met = False
+        # the run's own line holds nothing more: runs are maximal (across the seam too)
+        for o in range(offsets.shape[0]):
+            flat_line = _step(idx, offsets, o, line_shape, line_wraps, -1)
+            if flat_line < 0:
+                continue
+            base = flat_line * n_last
+            work += wn
+            for i in range(wn):
+                j = w0 + i
+                if j < 0:
+                    j += n_last
+                elif j >= n_last:
+                    j -= n_last
+                c = base + j
+                if _seen(vis, c) != 0 or not _open(flat, block, s_cell, g_cell, c):
+                    continue
+                lo, ln, m = _claim(flat, block, s_cell, g_cell, n_last, last_wraps, vis, other, base, j)
+                if m:
+                    met = True
+                    break
+                if side_s:
+                    qs_s, ql_s = _grow(qs_s, ql_s, tail_s)
+                    qs_s[tail_s] = base + lo
+                    ql_s[tail_s] = ln
+                    tail_s += 1
+                else:
+                    qs_g, ql_g = _grow(qs_g, ql_g, tail_g)
+                    qs_g[tail_g] = base + lo
+                    ql_g[tail_g] = ln
+                    tail_g += 1
+            if met:
+                break
+        if met:
+            return 1
+        if side_s:
+            work_s += work + 1
+        else:
+            work_g += work + 1
 
 
 @numba.njit(cache=True)
@@ -176,18 +451,8 @@ def _bfs(free_flat, shape, wraps, offsets, start, goal):
             idx[d] = rem // strides[d]
             rem -= idx[d] * strides[d]
         for o in range(offsets.shape[0]):
-            flat = 0
-            ok = True
-            for d in range(n):
-                v = idx[d] + offsets[o, d]
-                if v < 0 or v >= shape[d]:
-                    if wraps[d]:
-                        v = v % shape[d]
-                    else:
-                        ok = False
-                        break
-                flat += v * strides[d]
-            if ok and free_flat[flat] and parent[flat] < 0:
+            flat = _step(idx, offsets, o, shape, wraps, -1)
+            if flat >= 0 and free_flat[flat] and parent[flat] < 0:
                 parent[flat] = cur
                 queue[tail] = flat
                 tail += 1
@@ -207,6 +472,11 @@ def _bfs(free_flat, shape, wraps, offsets, start, goal):
 
 
 # -- public API -----------------------------------------------------------------------------
+def _as_uint8(values: np.ndarray) -> np.ndarray:
+    values = np.ascontiguousarray(values)
+    return values.view(np.uint8) if values.dtype == np.bool_ else values
+
+
 def _offsets(ndim: int, *, half: bool) -> np.ndarray:
     offs = [o for o in itertools.product((-1, 0, 1), repeat=ndim) if any(o)]
     if half:
@@ -223,7 +493,11 @@ class RunSegmenter:
     """
 
     #: Scratch bytes per cell in the worst case (one run per cell): run bounds and parents.
+    #: (The search before it holds two visited bits per cell, freed before the labelling.)
     WORST_BYTES_PER_CELL = 0.5 * (4 + 4 + 4 + 8)
+    #: Cell reads (per cell of the grid) the bidirectional run search may spend before
+    #: :meth:`connected` falls back to labelling the whole grid by union-find.
+    SEARCH_BUDGET = 0.02
 
     def __init__(self, shape: tuple[int, ...], wraps: tuple[bool, ...]):
         self.shape = tuple(int(s) for s in shape)
@@ -231,12 +505,30 @@ class RunSegmenter:
         self._line_shape = np.array(self.shape[:-1], dtype=np.int64)
         self._line_wraps = np.array(self.wraps[:-1], dtype=np.bool_)
         self._offsets = _offsets(len(self.shape) - 1, half=True)
+        self._full_offsets = _offsets(len(self.shape) - 1, half=False)
+        # per half offset: its first non-zero component where it has two or more, else -1
+        nz = self._offsets != 0
+        self._first_nz = (np.where(nz.sum(axis=1) >= 2, np.argmax(nz, axis=1), -1).astype(np.int64)
+                          if nz.size else np.full(len(self._offsets), -1, dtype=np.int64))
+        strides = np.array([int(np.prod(self.shape[d + 1:-1])) for d in range(len(self.shape) - 1)], dtype=np.int64)
+        mid_offsets = self._offsets.copy()
+        mid_offsets[self._first_nz >= 0, self._first_nz[self._first_nz >= 0]] = 0
+        self._delta = (self._offsets @ strides).astype(np.int64)
+        self._dmid = (mid_offsets @ strides).astype(np.int64)
+        #: Which method answered the last :meth:`connected` call: ``"search"`` or ``"union_find"``.
+        self.last_method: str | None = None
 
-    def _runs(self, free: np.ndarray):
-        free2d = free.reshape(-1, self.shape[-1])
-        ptr, rs, re = _extract_runs(free2d)
+    def _runs(self, values: np.ndarray, block: int = 0, s_cell: int = -1, g_cell: int = -1):
+        a2d = _as_uint8(values).reshape(-1, self.shape[-1])
+        n = a2d.shape[1]
+        if n % 8 == 0 and a2d.ctypes.data % 8 == 0:
+            w2d = a2d.view(np.uint64)
+        else:
+            w2d = np.empty((a2d.shape[0], 0), dtype=np.uint64)
+        ptr, rs, re, kind = _extract_runs(a2d, w2d, np.uint8(block), s_cell, g_cell)
         roots = _join_runs(
-            ptr, rs, re, self._line_shape, self._line_wraps, self._offsets, self.shape[-1], self.wraps[-1]
+            ptr, rs, re, kind, self._line_shape, self._line_wraps, self._offsets, self._first_nz,
+            self._delta, self._dmid, self.shape[-1], self.wraps[-1]
         )
         return ptr, rs, re, roots
 
@@ -248,12 +540,44 @@ class RunSegmenter:
                 return r
         return -1
 
+    def _connected(self, values: np.ndarray, block: int, start, goal, s_over: bool) -> bool:
+        values = _as_uint8(values)
+        s_cell = int(np.ravel_multi_index(tuple(start), self.shape))
+        g_cell = int(np.ravel_multi_index(tuple(goal), self.shape))
+        flat = values.reshape(-1)
+        budget = int(self.SEARCH_BUDGET * flat.size)
+        self.last_method = "search"
+        if budget > 0:
+            words = (flat.size + 63) // 64
+            found = _bidirectional(
+                flat, np.uint8(block), self._line_shape, self._line_wraps, self._full_offsets,
+                self.shape[-1], self.wraps[-1], s_cell, g_cell,
+                lazy_zeros((words,), np.uint64), lazy_zeros((words,), np.uint64), budget,
+            )
+            if found >= 0:
+                return bool(found)
+        self.last_method = "union_find"
+        over_s, over_g = (s_cell, g_cell) if s_over else (-1, -1)
+        ptr, rs, re, roots = self._runs(values, block, over_s, over_g)
+        return bool(roots[self._run_of(ptr, rs, re, start)] == roots[self._run_of(ptr, rs, re, goal)])
+
     def connected(self, free: np.ndarray, start: tuple[int, ...], goal: tuple[int, ...]) -> bool:
         """Whether ``start`` and ``goal`` lie in one component of ``free`` (bool, bitmap shape)."""
         if not (free[start] and free[goal]):
             return False
-        ptr, rs, re, roots = self._runs(np.ascontiguousarray(free))
-        return bool(roots[self._run_of(ptr, rs, re, start)] == roots[self._run_of(ptr, rs, re, goal)])
+        return self._connected(free, 0, start, goal, False)
+
+    def connected_state(self, state: np.ndarray, start: tuple[int, ...], goal: tuple[int, ...],
+                        blocked: int = BLOCKED) -> bool:
+        """:meth:`connected` on the cells of a ``uint8`` state array whose value is not
+        ``blocked``, with ``start`` and ``goal`` passable whatever their state.
+
+        Reads the state directly: no boolean mask of the grid's size is built.
+        """
+        state = np.asarray(state)
+        if state.dtype != np.uint8 or state.shape != self.shape:
+            raise ValueError(f"state must be a uint8 array of shape {self.shape}, got {state.dtype} {state.shape}")
+        return self._connected(state, blocked, start, goal, True)
 
     def labels(self, free: np.ndarray) -> tuple[np.ndarray, int]:
         """Component labels (0 for blocked cells, 1..k for components) and their count."""
