@@ -95,8 +95,10 @@ def suite_speed(plan: Plan, out: Path | None) -> SuiteResult:
         try:
             r = in_child(task_scaling, seg_scene, 72, 0, 3, limit=900.0)[0]
             runs.append({**r, "suite": "speed", "kind": "segmentation"})
-            t = r["run_union_find_s"]
-            extra.append([f"one start/goal connectivity check, {seg_scene} 72^5 final bitmap", _fmt(t),
+            t = r.get("run_state_s")
+            extra.append([f"one start/goal connectivity check of {seg_scene}'s final 72^5 bitmap (as the detector "
+                          f"runs it, on the uint8 state; {_fmt(r.get('run_state_peak_mb'), 0)} MB scratch); on a "
+                          f"bool mask: {_fmt(r.get('run_union_find_s'))} s", _fmt(t),
                           f"≤ {SEGMENTATION_TARGET:g}", _met(t is not None and t <= SEGMENTATION_TARGET)])
         except BenchError as exc:
             log.warning("%s", exc)
