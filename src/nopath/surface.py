@@ -667,13 +667,14 @@ class SheetTracer:
              should_stop: Callable[[], bool] | None = None, max_batch: int = 8192) -> int:
         """Run rounds until about ``budget`` cells were checked or no line is active."""
         state = self.bitmap.state.reshape(-1)
-        checked = 0
-        while self._active.size and checked < budget:
+        checked = 0  # real checks
+        work = 0  # checks, or CELLS_PER_LINE per line spread through known cells without a check
+        while self._active.size and work < budget:
             if should_stop is not None and should_stop():
                 break
             lines = np.unique(self._active)
             # about CELLS_PER_LINE checks per line: a round stays within the budget
-            take = max(1, (budget - checked) // self.CELLS_PER_LINE)
+            take = max(1, (budget - work) // self.CELLS_PER_LINE)
             lines, rest = lines[:take], lines[take:]
             cells, anchored, busy = _sheet_plan(lines, self.anc, self.dn, self.up, self.ppos, self.tries, state,
                                           self.seen, self.m, bool(self.grid.wraps[-1]), *self._largs, self.shifts, self.CHUNK)
@@ -684,8 +685,13 @@ class SheetTracer:
             self._active = np.concatenate([rest, anchored, new, missed, busy])
             self.rounds += 1
             checked += cells.size
+            # A round through SpeedUp-blocked lines checks nothing but still costs a sort of
+            # the front: charge it by its lines, so a step's time stays bounded by its budget.
+            work += max(int(cells.size), self.CELLS_PER_LINE * int(lines.size))
             if self._active.size == 0:
-                checked += self._repair(check, max_batch)
+                repaired = self._repair(check, max_batch)
+                checked += repaired
+                work += repaired
                 self.waves += 1
         self.checks += checked
         return checked
