@@ -27,11 +27,7 @@ def main() -> None:
     space = JointSpace(grid)  # SO2 for joints without limits, bounded reals otherwise
     si, validity = space.space_information(checker)
 
-    ss = og.SimpleSetup(si)
-    start, goal = si.allocState(), si.allocState()
-    space.fill(start, scene.start)
-    space.fill(goal, scene.goal)
-    ss.setStartAndGoalStates(start, goal)
+    ss = space.simple_setup(si, scene.start, scene.goal)
     planner = InfeasibilityPlanner(si, space, checker)
     ss.setPlanner(planner)
     status = ss.solve(30.0)

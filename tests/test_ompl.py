@@ -27,11 +27,7 @@ def _setup(scene, grid, goal=None):
     checker = scene.checker()
     js = JointSpace(grid)
     si, validity = js.space_information(checker)
-    ss = og.SimpleSetup(si)
-    s, g = si.allocState(), si.allocState()
-    js.fill(s, scene.start)
-    js.fill(g, scene.goal if goal is None else goal)
-    ss.setStartAndGoalStates(s, g)
+    ss = js.simple_setup(si, scene.start, scene.goal if goal is None else goal)
     planner = InfeasibilityPlanner(si, js, checker)
     ss.setPlanner(planner)
     return ss, planner, js, si, validity, checker

@@ -5,7 +5,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from ompl import geometric as og
 
 from nopath import load_scene
 from nopath.cli import main
@@ -103,11 +102,7 @@ def test_ompl_planner_reduces_a_7dof_space():
     checker = scene.checker()
     js = JointSpace(grid)
     si, validity = js.space_information(checker)
-    ss = og.SimpleSetup(si)
-    s, g = si.allocState(), si.allocState()
-    js.fill(s, scene.start)
-    js.fill(g, scene.goal)
-    ss.setStartAndGoalStates(s, g)
+    ss = js.simple_setup(si, scene.start, scene.goal)
     planner = InfeasibilityPlanner(si, js, checker)
     ss.setPlanner(planner)
     assert planner.reduce

@@ -98,6 +98,18 @@ class JointSpace:
         si.setup()
         return si, validity
 
+    def simple_setup(self, si: ob.SpaceInformation, start, goal) -> og.SimpleSetup:
+        """A ``SimpleSetup`` on ``si`` with the start and goal configurations (rad / m) set.
+
+        ``setStartAndGoalStates`` copies the states, so none has to outlive this call.
+        """
+        ss = og.SimpleSetup(si)
+        s, g = si.allocState(), si.allocState()
+        self.fill(s, start)
+        self.fill(g, goal)
+        ss.setStartAndGoalStates(s, g)
+        return ss
+
     def motion_resolution(self) -> float:
         """Segment-check step as a fraction of the space's extent: half the smallest cell."""
         return float(0.5 * np.min(self._step) / self.space.getMaximumExtent())
