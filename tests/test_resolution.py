@@ -275,3 +275,22 @@ def test_other_bad_input():
         DeltaOptions(safety=1.5)
     with pytest.raises(ResolutionError, match="unknown delta"):
         delta_star(one_link_scene([slab()]), "magic")
+
+
+def test_markdown_table_of_several_scenes_and_bad_markdown_path(tmp_path, capsys):
+    from nopath.cli import main
+
+    torus = str(SCENES / "two_link_torus.yaml")
+    out = tmp_path / "delta.md"
+    assert main(["resolution", torus, torus, "--method", "algorithm4", "--samples", "20",
+                 "--markdown", str(out)]) == 0
+    rows = [line for line in out.read_text(encoding="utf-8").splitlines() if line.startswith("| two_link_torus")]
+    assert len(rows) == 2 and "nopath resolution" in out.read_text(encoding="utf-8")
+    capsys.readouterr()
+    assert main(["resolution", torus, "--markdown", str(tmp_path)]) == 2
+    assert "--markdown must name a .md file" in capsys.readouterr().err
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    assert main(["resolution", torus, "--method", "algorithm4", "--samples", "20",
+                 "--markdown", str(blocker / "sub" / "t.md")]) == 2
+    assert "cannot write" in capsys.readouterr().err

@@ -851,6 +851,10 @@ def run(args) -> int:
     """``nopath resolution``: print delta* (Algorithm 4 and/or eq. delta_star) and the grid it implies."""
     from .scene import load_scene
 
+    if args.markdown:
+        target = Path(args.markdown)
+        if target.is_dir() or target.suffix.lower() != ".md":
+            raise ResolutionError(f"--markdown must name a .md file to write, got '{args.markdown}'")
     options = DeltaOptions(samples=args.samples, configs=args.configs, seed=args.seed, safety=args.safety)
     methods = METHODS if args.method == "both" else (args.method,)
     rows = []
@@ -872,6 +876,9 @@ def run(args) -> int:
         command = (f"nopath resolution {' '.join(args.scene)} --method {args.method} --samples {args.samples} "
                    f"--configs {args.configs} --safety {args.safety:g} --seed {args.seed} --markdown {args.markdown}")
         out_path = Path(args.markdown)
-        out_path.parent.mkdir(parents=True, exist_ok=True)
-        out_path.write_text(markdown_table(rows, command), encoding="utf-8")
+        try:
+            out_path.parent.mkdir(parents=True, exist_ok=True)
+            out_path.write_text(markdown_table(rows, command), encoding="utf-8")
+        except OSError as exc:
+            raise ResolutionError(f"--markdown: cannot write '{args.markdown}': {exc.strerror or exc}") from exc
     return 0
