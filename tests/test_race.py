@@ -113,3 +113,22 @@ def test_bad_start_fails_before_any_process():
     scene = load_scene(TORUS)
     with pytest.raises(ConfigurationError, match="start configuration is in collision"):
         race(scene, 1.0, start=[0.0, 0.0])
+
+
+def test_halt_leaves_no_writer_after_a_stop_during_start_up():
+    # A query stopped while its process is still starting runs its first batch later; the
+    # oracle resets cells for new obstacles only after halt(), which must end that process.
+    scene = load_scene(TORUS)
+    worker = DetectorWorker(scene, scene.grid())
+    try:
+        worker.submit(scene.start, scene.goal, 10.0)
+        assert worker.stop() is None  # not ready yet: nothing to wait for
+        assert worker._unsettled
+        old = worker._proc.pid if worker._proc.pid is not None else worker.pid
+        worker.halt()
+        assert _gone(old) and not worker._unsettled
+        before = worker.state.copy()
+        time.sleep(0.5)
+        assert np.array_equal(worker.state, before)  # nobody writes the bitmap any more
+    finally:
+        worker.close()

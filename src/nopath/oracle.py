@@ -176,7 +176,7 @@ class Oracle:
         self._labels = None
         self._paths.clear()
         if self._worker is not None:
-            self._worker.stop()
+            self._worker.halt()  # nothing may write old-obstacle cells after the reset below
             state = self._worker.state  # None for a reducing worker: it forgets its levels itself
             for s in forget if state is not None else ():
                 state[state == s] = UNKNOWN

@@ -269,6 +269,7 @@ class DetectorWorker:
                                            (self._state_shm, self._hints_shm), self._conn)
         self._ready = False
         self._busy = False
+        self._unsettled = 0  # id of a stopped query that may still run (see stop()), else 0
         self._qid = 0
         self._pending = None
 
@@ -308,6 +309,8 @@ class DetectorWorker:
             elif qid == self._qid:
                 self._pending = (kind, payload)
             else:
+                if self._unsettled and qid >= self._unsettled:
+                    self._unsettled = 0  # the stopped query has answered: it writes no more
                 log.debug("dropping a stale %s message from the detector worker", kind)
 
     def _take(self, timeout: float | None):
@@ -379,8 +382,10 @@ class DetectorWorker:
         self._stop.value = self._qid
         if not self._ready:
             # Still starting up: the query will stop at its first batch; its late answer
-            # is dropped as stale. Killing would only cost a restart.
+            # is dropped as stale. Killing would only cost a restart, but until then the
+            # process may still write (true) cells for the current obstacles: see halt().
             self._busy = False
+            self._unsettled = self._qid
             return None
         msg = self._take(grace)
         if msg is not None:
@@ -388,6 +393,20 @@ class DetectorWorker:
         log.debug("detector worker did not stop within %.0f ms: restarting it", grace * 1e3)
         self._restart()
         return None
+
+    def halt(self, grace: float = 0.1) -> None:
+        """Stop the running query and make sure the process writes nothing more to the bitmap.
+
+        Call it before the bitmap's cells are reset for new obstacles: a query that was
+        stopped while the process was still starting would otherwise run its first batch
+        later, with the old obstacles, after the reset. Such a process is killed (it
+        restarts on the next query).
+        """
+        if self._unsettled or (self._busy and not self._ready):
+            self._busy = False
+            self._restart()
+            return
+        self.stop(grace)
 
     def _restart(self) -> None:
         self._finalizer.detach()
