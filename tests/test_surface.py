@@ -101,6 +101,32 @@ def test_wall4_matches_brute_force_on_a_coarse_grid():
     assert res.verdict == ("feasible" if truth else "infeasible")
 
 
+@pytest.mark.parametrize("cells", [16, 24])
+def test_sheet_tracer_alone_separates_wall4_at_the_cost_of_its_surface(cells):
+    """One wave from one blocked cell certifies wall4's diagonal sheet: the bitmap then
+    separates start and goal, after fewer checks than twice the cells of the
+    separating surface (blocked cells next to the start's component; wall4 has no
+    wrapping joint, so scipy's labelling is the ground truth)."""
+    from scipy import ndimage
+
+    scene = load_scene(__import__("nopath.bench", fromlist=["SCENES_DIR"]).SCENES_DIR / "wall4.yaml")
+    grid = scene.grid(cells)
+    free = brute_force_free(scene.robot, scene.obstacles, grid)
+    labels, _ = ndimage.label(free, structure=np.ones((3,) * grid.ndim))
+    side = labels == labels[grid.cell_of(scene.start)]
+    surface = int((ndimage.binary_dilation(side, structure=np.ones((3,) * grid.ndim)) & ~free).sum())
+    det = Detector(scene.checker(), grid, scene.start, scene.goal, Options(seed=0))
+    det.sampler.sample(100, np.inf)
+    det.sheet.seed(np.flatnonzero(det.bitmap.state.reshape(-1) == BLOCKED), limit=1)
+    quiet = lambda flat: det.sampler.check_cells(flat, notify=False)  # noqa: E731
+    while det.sheet.front_size:
+        det.sheet.step(quiet, 1000)
+    assert det.sheet.waves == 1
+    assert not det.connected()
+    assert det.sheet.checks <= 2 * surface
+    assert not np.any((det.bitmap.state == BLOCKED) & free)
+
+
 def test_deferred_boxes_are_written_by_materialise():
     from nopath.bitmap import Bitmap
     from nopath.grid import Grid

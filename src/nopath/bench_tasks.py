@@ -268,12 +268,14 @@ def task_detector(spec: tuple[str, float], cells, options: list, threads: int | 
 
     _warm_up(astar=method == "astar")
     scene = load_variant(spec)
-    checker = scene.checker(threads)
     grid = _cells(scene, cells)
     cls = AStarDetector if method == "astar" else Detector
     peak = _Peak()
     out = []
     for opts in options:
+        # a fresh checker per trial: one remembers group answers per grid
+        # (LinkwiseChecker.first_hits_cells), which would speed up later seeds
+        checker = scene.checker(threads)
         with peak:
             t0 = time.perf_counter()
             det = cls(checker, grid, scene.start, scene.goal, opts)

@@ -11,6 +11,13 @@ each group with Pinocchio's ``computeCollisionsInParallel`` on its own small
 ``GeometryPool``: configurations that hit a group leave the batch, the rest go on to
 the next group. The result is, for each configuration, the first group it hits (or
 ``-1`` when free), and Python never loops over pairs or configurations.
+
+A group of a robot's links against :data:`BROADPHASE_MIN_PAIRS` or more obstacle
+pairs is checked through Pinocchio's broad phase (a dynamic AABB tree,
+``BroadPhaseManagerPool``) instead: only pairs whose bounding boxes overlap reach
+the exact test, which makes a Kinova's forearm-and-hand group against a shelf about
+6x cheaper (``tests/test_collision.py`` checks that both give the same answers).
+Self-collision groups stay on the plain pool, where the links' boxes overlap anyway.
 """
 
 from __future__ import annotations
@@ -23,14 +30,22 @@ from typing import Sequence
 import numpy as np
 import pinocchio as pin
 
+from .bitmap import lazy_zeros
+from .grid import Grid
 from .obstacles import Obstacle
 from .robot import Robot
 
-__all__ = ["CheckGroup", "LinkwiseChecker", "default_threads"]
+__all__ = ["BROADPHASE_MIN_PAIRS", "MEMO_MAX_ENTRIES", "CheckGroup", "LinkwiseChecker", "default_threads"]
 
 log = logging.getLogger(__name__)
 
 _PARALLEL_MIN_BATCH = 256
+
+#: Obstacle groups with at least this many pairs use the broad phase.
+BROADPHASE_MIN_PAIRS = 4
+#: Largest table of remembered group answers (:meth:`LinkwiseChecker.first_hits_cells`).
+MEMO_MAX_ENTRIES = 1 << 26
+_MEMO_FREE, _MEMO_HIT = np.uint8(1), np.uint8(2)
 
 
 def default_threads() -> int:
@@ -77,6 +92,7 @@ class LinkwiseChecker:
         self._pools = [self._make_pool(g) for g in self.groups]
         self._single = None
         self._single_ids: dict[tuple[str, int], int] = {}
+        self._memos: dict[tuple, list] = {}  # per grid: remembered group answers
         self.checks = 0  # configurations checked so far
 
     # -- construction -----------------------------------------------------------------------
@@ -114,7 +130,9 @@ class LinkwiseChecker:
             groups.append(CheckGroup(label, tuple(sorted(axes)), kind, tuple(pairs)))
         return groups
 
-    def _make_pool(self, group: CheckGroup) -> pin.GeometryPool:
+    def _make_pool(self, group: CheckGroup, broadphase: bool | None = None):
+        """The C++ batch checker of one group: a ``GeometryPool``, or a broad-phase pool
+        (``broadphase=None``: for obstacle groups of :data:`BROADPHASE_MIN_PAIRS` pairs or more)."""
         robot = self.robot
         gm = pin.GeometryModel()
         index: dict[tuple[str, int], int] = {}
@@ -135,6 +153,10 @@ class LinkwiseChecker:
             else:
                 ia, ib = add_robot(a), add_obstacle(b)
             gm.addCollisionPair(pin.CollisionPair(ia, ib))
+        if broadphase is None:
+            broadphase = group.kind == "obstacle" and len(group.pairs) >= BROADPHASE_MIN_PAIRS
+        if broadphase:
+            return pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager(robot.model, gm, self.threads)
         return pin.GeometryPool(robot.model, gm, self.threads)
 
     # -- queries ----------------------------------------------------------------------------
@@ -159,14 +181,84 @@ class LinkwiseChecker:
         for gi, pool in enumerate(self._pools):
             if remaining.size == 0:
                 break
-            qs = q if remaining.size == m else np.asfortranarray(q[:, remaining])
-            # A parallel region costs tens of microseconds, and far more when another
-            # process holds a core: small batches run on one thread.
-            threads = self.threads if remaining.size >= _PARALLEL_MIN_BATCH else 1
-            hit = np.asarray(pin.computeCollisionsInParallel(threads, pool, qs, True), dtype=bool)
+            hit = self._run(pool, q if remaining.size == m else q[:, remaining])
             out[remaining[hit]] = gi
             remaining = remaining[~hit]
         return out
+
+    def first_hits_cells(self, grid: Grid, cells: np.ndarray) -> np.ndarray:
+        """:meth:`first_hits` at the centres of grid cells, remembering each group's answers.
+
+        A group's answer depends only on the cell's indices on the group's axes (the
+        premise of SpeedUp, Algorithm 3), so it is kept in a table over those indices:
+        a Kinova's first links are checked once per cell of their first joints, not once
+        per cell, and only the groups that depend on every joint are checked per cell.
+        Tables are kept per grid, for groups whose table has at most
+        :data:`MEMO_MAX_ENTRIES` entries (one byte each, mapped lazily).
+
+        Args:
+            grid: The grid the cells belong to.
+            cells: ``(m, n)`` int cell indices.
+
+        Returns:
+            ``(m,)`` int array, as :meth:`first_hits` returns for the cell centres.
+        """
+        cells = np.atleast_2d(np.asarray(cells, dtype=np.int64))
+        m = cells.shape[0]
+        out = np.full(m, -1, dtype=np.int64)
+        if m == 0:
+            return out
+        self.checks += m
+        memos = self._memos_for(grid)
+        q = self.robot.to_q(grid.centres(cells))
+        remaining = np.arange(m)
+        for gi, pool in enumerate(self._pools):
+            if remaining.size == 0:
+                break
+            memo = memos[gi]
+            if memo is None:
+                hit = self._run(pool, q if remaining.size == m else q[:, remaining])
+            else:
+                axes, strides, table = memo
+                key = cells[remaining][:, axes] @ strides
+                answer = table[key]
+                todo = np.flatnonzero(answer == 0)
+                if todo.size:
+                    new_keys, first = np.unique(key[todo], return_index=True)
+                    rows = remaining[todo[first]]
+                    table[new_keys] = np.where(self._run(pool, q[:, rows]), _MEMO_HIT, _MEMO_FREE)
+                    answer = table[key]
+                hit = answer == _MEMO_HIT
+            out[remaining[hit]] = gi
+            remaining = remaining[~hit]
+        return out
+
+    def _run(self, pool, q: np.ndarray) -> np.ndarray:
+        """One group's C++ batch check of the Pinocchio configurations ``q`` (columns): hit mask."""
+        q = np.asfortranarray(q)
+        # A parallel region costs tens of microseconds, and far more when another
+        # process holds a core: small batches run on one thread.
+        threads = self.threads if q.shape[1] >= _PARALLEL_MIN_BATCH else 1
+        return np.asarray(pin.computeCollisionsInParallel(threads, pool, q, True), dtype=bool)
+
+    def _memos_for(self, grid: Grid) -> list:
+        """Per group: ``(axes, strides, table)`` over the grid's cells on the group's axes,
+        or ``None`` for a group that depends on every joint (or whose table is too big)."""
+        key = (tuple(map(float, grid.lower)), tuple(map(float, grid.upper)), tuple(map(int, grid.cells)))
+        if key not in self._memos:
+            memos = []
+            for group in self.groups:
+                axes = np.array(group.axes, dtype=np.int64)
+                size = int(np.prod([grid.shape[a] for a in group.axes])) if group.axes else 1
+                if len(group.axes) >= grid.ndim or size > MEMO_MAX_ENTRIES:
+                    memos.append(None)
+                    continue
+                strides = np.ones(len(axes), dtype=np.int64)
+                for i in range(len(axes) - 2, -1, -1):
+                    strides[i] = strides[i + 1] * grid.shape[axes[i + 1]]
+                memos.append((axes, strides, lazy_zeros(size, np.uint8)))
+            self._memos[key] = memos
+        return self._memos[key]
 
     def is_free(self, config: np.ndarray) -> bool:
         """Whether one configuration is collision-free: one serial C++ call over every pair.

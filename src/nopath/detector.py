@@ -44,8 +44,9 @@ log = logging.getLogger(__name__)
 #: Strategy name -> what it does.
 STRATEGIES = {
     "default": "random C-obstacle sampling with SpeedUp, lazy floods from start and goal, surface "
-               "and sheet tracing along the known C-obstacle, first-k-joints bitmaps, run-length "
-               "union-find connectivity (numba) on a schedule",
+               "and sheet tracing along the known C-obstacle, link groups' answers remembered per "
+               "joint prefix, first-k-joints bitmaps, run-length union-find connectivity (numba) on a "
+               "schedule",
     "paper": "the paper's Algorithms 1-3: random sampling, SpeedUp, full scipy relabel every iteration",
 }
 
@@ -173,14 +174,20 @@ class Detector:
     #: or the checks doubled, so the number of segmentations grows only with the
     #: logarithm of the checks a proof needs.
     BUDGET_GROWTH = 1.5
-    #: Grids above this many cells are segmented in full only on the schedule (a 72^5
-    #: relabel takes about a minute here); their first-k-joints bitmaps every iteration.
+    #: Grids above this many cells follow the schedule from the first iteration (a
+    #: 72^4 segmentation takes about 50 ms, more than most iterations' checks).
+    SCHEDULE_CELLS = 1 << 22
+    #: Grids above this many cells are segmented in full only after a grid-sized share
+    #: of checks (a 72^5 relabel takes seconds); their first-k-joints bitmaps every iteration.
     FULL_SEGMENT_CELLS = 64_000_000
     #: Most lines (cells of the first ``n - 1`` joints) for the sheet tracer, whose
     #: per-line arrays take about 40 bytes a line; larger grids go without it.
     MAX_SHEET_LINES = 4_000_000
     #: Most checks per flood and for the tracer in one iteration.
     MAX_BUDGET = 1 << 20
+    #: A flood's or tracer's share of an iteration's checks is ``front^-SHARE_EXPONENT``
+    #: (normalised); see :meth:`_grow`.
+    SHARE_EXPONENT = 2.0
 
     def __init__(self, checker: LinkwiseChecker, grid: Grid, start, goal, options: Options = Options(), *,
                  state: np.ndarray | None = None, hints: Callable[[], np.ndarray] | None = None):
@@ -201,7 +208,8 @@ class Detector:
         grid.check_fits(per_cell)
         self.bitmap = Bitmap(grid, state)
         self.rng = np.random.default_rng(options.seed)
-        self.sampler = CobstacleSampler(self.bitmap, checker, self.rng, options.d, options.speedup, hints)
+        self.sampler = CobstacleSampler(self.bitmap, checker, self.rng, options.d, options.speedup, hints,
+                                        remember=options.strategy != "paper")
         self._segmenter = RunSegmenter(grid.shape, grid.wraps)
         self.floods = (FloodPair(grid, int(grid.ravel(np.array([self.start_cell]))[0]),
                                  int(grid.ravel(np.array([self.goal_cell]))[0]))
@@ -321,7 +329,7 @@ class Detector:
             full, give_up = True, False
             if self.tracer is not None and self.bitmap.unknown > 0:
                 big = self.grid.size > self.FULL_SEGMENT_CELLS
-                if res.iterations > self.STEADY_ITERATIONS or big:
+                if res.iterations > self.STEADY_ITERATIONS or self.grid.size > self.SCHEDULE_CELLS:
                     # segment the full bitmap when a traced surface or sheet closed, or when the
                     # checks doubled since the last time: at most log2(checks) full
                     # segmentations; on a big grid, only after a grid-sized share of checks
@@ -371,18 +379,20 @@ class Detector:
     def _grow(self, budget: int, should_stop: Callable[[], bool]) -> None:
         """Default strategy: grow the two floods and the surface tracer by ``2 budget`` checks.
 
-        The share of each is inversely proportional to the size of its open front
-        (a flood's frontier, the tracer's queue): a flood in a pocket keeps a small
-        frontier and gets most of the checks, while on a scene like ``wall4``, where
-        both sides are huge, the tracer does. Shares depend on counts only, so a seed
-        always gives the same run.
+        The share of each is inversely proportional to the square of the size of its
+        open front (a flood's frontier, the tracer's queue, the sheet's active lines;
+        :attr:`SHARE_EXPONENT`): a flood in a pocket keeps a small frontier and gets
+        most of the checks, while on a scene like ``wall4``, where both sides are huge,
+        the sheet tracer does. Squaring the sizes sharpens the choice: with plain
+        inverse sizes the two floods of ``wall4`` took a quarter of all checks. Shares
+        depend on counts only, so a seed always gives the same run.
         """
         floods, tracer = self.floods, self.tracer
         fronts = [floods.start, floods.goal]
         # a closed flood, an idle tracer or sheet tracer has nothing to do: no share
         sizes = [f._size if not f.closed else 0 for f in fronts] + [tracer.front_size] + (
             [self.sheet.front_size] if self.sheet is not None else [])
-        weights = np.array([0.0 if n <= 0 else 1.0 / (1.0 + n) for n in sizes])
+        weights = np.array([0.0 if n <= 0 else (1.0 + n) ** -self.SHARE_EXPONENT for n in sizes])
         if weights.sum() == 0:
             return
         weights /= weights.sum()

@@ -50,6 +50,9 @@ class CobstacleSampler:
         speedup: Apply Algorithm 3 (disable only to measure its effect).
         hints: Optional source of cells (flat indices) to check ahead of random
             samples, e.g. the cells of configurations RRT-Connect found in collision.
+        remember: Let the checker remember each group's answers per cell prefix
+            (:meth:`~nopath.collision.LinkwiseChecker.first_hits_cells`); the paper
+            strategy checks every cell afresh.
     """
 
     #: Most cells checked in one batch. Batches are sized from the collision rate seen so
@@ -58,8 +61,9 @@ class CobstacleSampler:
     MAX_BATCH = 2048
 
     def __init__(self, bitmap: Bitmap, checker: LinkwiseChecker, rng: np.random.Generator, d: int,
-                 speedup: bool = True, hints: Callable[[], np.ndarray] | None = None):
+                 speedup: bool = True, hints: Callable[[], np.ndarray] | None = None, remember: bool = True):
         self.bitmap = bitmap
+        self.remember = remember
         self.hints = hints
         self.grid = bitmap.grid
         self.checker = checker
@@ -106,7 +110,8 @@ class CobstacleSampler:
         """
         grid = self.grid
         cells = grid.unravel(flat)
-        hits = self.checker.first_hits(grid.centres(cells))
+        hits = (self.checker.first_hits_cells(grid, cells) if self.remember
+                else self.checker.first_hits(grid.centres(cells)))
         coll = hits >= 0
         self.bitmap.set_free(flat[~coll])
         self.bitmap.set_blocked(flat[coll])

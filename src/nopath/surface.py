@@ -207,6 +207,8 @@ class SurfaceTracer:
     """
 
     BYTES_PER_CELL = 1
+    #: Most seeds that wait in the pool; :meth:`notify` adds none beyond.
+    MAX_POOL = 1 << 16
 
     def __init__(self, grid: Grid, bitmap: Bitmap):
         self.grid = grid
@@ -224,9 +226,16 @@ class SurfaceTracer:
         self.checks = 0
 
     def notify(self, flat: np.ndarray) -> None:
-        """Look at cells just checked by someone else: boundary cells among them become seeds."""
+        """Look at cells just checked by someone else: boundary cells among them become seeds.
+
+        Skipped while :attr:`MAX_POOL` seeds wait already: a piece grows from at most
+        4096 of them, and looking costs a pass over every neighbour of every cell.
+        """
         flat = np.asarray(flat, dtype=np.int64)
-        if flat.size:
+        if flat.size and self._pool.size < self.MAX_POOL:
+            # blocked cells only: a free cell's blocked neighbours were looked at when
+            # they were checked, or will be when the tracer expands them
+            flat = flat[self.bitmap.state.reshape(-1)[flat] == 2]
             self._pool.push(_new_boundary(flat, self.bitmap.state.reshape(-1), self.mark, 1, *self._args))
 
     @property
@@ -335,9 +344,12 @@ def _free_between(line, anc, up, dn, target, state, m, last_wraps):
 def _extend(line, anchor, lo_o, hi_o, step, state, seen, m, last_wraps, chunk, out, k):
     """Ask for up to ``chunk`` unknown cells of a line at offsets ``lo_o..hi_o`` from its
     anchor, walking from the run outwards (``step`` = +1 up, -1 down), stopping at a
-    free cell or a face. Returns the grown ``(out, k)``."""
+    free cell or a face. Returns ``(out, k, wanted)``: the grown cell list and whether
+    the line still needs an unknown cell there (also when another line of this round
+    already asked for it, so that the line stays active until its run is long enough)."""
     o2 = lo_o if step == 1 else hi_o
     asked = 0
+    wanted = False
     while ((step == 1 and o2 <= hi_o) or (step == -1 and o2 >= lo_o)) and asked < chunk:
         p = _pos(anchor + o2, m, last_wraps)
         if p < 0:
@@ -346,24 +358,52 @@ def _extend(line, anchor, lo_o, hi_o, step, state, seen, m, last_wraps, chunk, o
         s = state[c]
         if s == 1:
             break
-        if s == 0 and (seen[c] & 1) == 0:
-            asked += 1
-            seen[c] |= 1
-            out = _append(out, k, c)
-            k += 1
+        if s == 0:
+            wanted = True
+            if (seen[c] & 1) == 0:
+                asked += 1
+                seen[c] |= 1
+                out = _append(out, k, c)
+                k += 1
         o2 += step
-    return out, k
+    return out, k, wanted
 
 
 @numba.njit(cache=True)
-def _probe(line, anc, dn, up, ppos, tries, state, seen, m, last_wraps, shifts, new, kn, out, k):
-    """Try the line's next probe position around ``ppos[line]``.
+def _grow_run(line, anc, dn, up, state, m, last_wraps):
+    """Grow a line's run around its anchor over the cells known blocked."""
+    while up[line] + dn[line] + 1 < m:
+        p = _pos(anc[line] + up[line] + 1, m, last_wraps)
+        if p < 0 or state[line * m + p] != 2:
+            break
+        up[line] += 1
+    while up[line] + dn[line] + 1 < m:
+        p = _pos(anc[line] - dn[line] - 1, m, last_wraps)
+        if p < 0 or state[line * m + p] != 2:
+            break
+        dn[line] += 1
+
+
+@numba.njit(cache=True)
+def _grow_runs(lines, anc, dn, up, state, m, last_wraps):
+    """:func:`_grow_run` for every anchored line of ``lines``."""
+    for i in range(lines.shape[0]):
+        if anc[lines[i]] >= 0:
+            _grow_run(lines[i], anc, dn, up, state, m, last_wraps)
+
+
+@numba.njit(cache=True)
+def _probe(line, anc, dn, up, ppos, pdir, tries, state, seen, m, last_wraps, shifts, new, kn, out, k):
+    """Try the line's next probe position around ``ppos[line]``: shifts alternate up and
+    down (``shifts[0]``) when ``pdir[line]`` is 0, and go all the way in the direction
+    ``pdir[line]`` first (``shifts[1]``), towards the inside of the proposer's sheet.
 
     A known blocked cell anchors the line now (it joins ``new``); an unknown one joins
     ``out``, the cells to check. Returns the grown ``(new, kn, out, k)``.
     """
-    while tries[line] < shifts.shape[0]:
-        p = _pos(ppos[line] + shifts[tries[line]], m, last_wraps)
+    while tries[line] < shifts.shape[1]:
+        p = _pos(ppos[line] + (shifts[0, tries[line]] if pdir[line] == 0 else pdir[line] * shifts[1, tries[line]]),
+                 m, last_wraps)
         tries[line] += 1
         if p < 0:
             continue
@@ -385,11 +425,30 @@ def _probe(line, anc, dn, up, ppos, tries, state, seen, m, last_wraps, shifts, n
 
 
 @numba.njit(cache=True)
-def _sheet_plan(lines, anc, dn, up, ppos, tries, state, seen, m, last_wraps, shape, wraps, offsets, strides,
-                shifts, chunk):
+def _overlap(dd, dn_a, up_a, dn_b, up_b):
+    """Whether two runs share a position; ``dd`` is b's anchor minus a's."""
+    if dd >= 0:
+        return dd <= up_a + dn_b
+    return -dd <= dn_a + up_b
+
+
+@numba.njit(cache=True)
+def _is_face(offsets, o):
+    """Whether neighbour offset ``o`` changes a single index."""
+    nz = 0
+    for d in range(offsets.shape[1]):
+        if offsets[o, d] != 0:
+            nz += 1
+    return nz == 1
+
+
+@numba.njit(cache=True)
+def _sheet_plan(lines, anc, dn, up, ppos, pdir, tries, state, seen, m, last_wraps, shape, wraps, offsets, strides,
+                shifts, chunk, diagonal):
     """Cells to check for one round of :class:`SheetTracer`.
 
     ``lines`` are the active lines (just anchored) and the lines whose probe missed.
+    A line probes its unprobed neighbours across one joint only, unless ``diagonal``.
     Returns ``(cells, anchored, busy)``: unknown cells to check, lines anchored on
     cells already known blocked, and anchored lines that asked for cells to extend
     their runs (they stay active until their runs overlap their neighbours').
@@ -405,12 +464,13 @@ def _sheet_plan(lines, anc, dn, up, ppos, tries, state, seen, m, last_wraps, sha
     for i in range(lines.shape[0]):
         a = lines[i]
         k_before = k
+        wants = False
         _unravel_into(a, strides, idx)
         if anc[a] < 0:
             # a missed probe: try the next shift around the proposer's anchor
-            new, kn, out, k = _probe(a, anc, dn, up, ppos, tries, state, seen, m, last_wraps, shifts,
+            new, kn, out, k = _probe(a, anc, dn, up, ppos, pdir, tries, state, seen, m, last_wraps, shifts,
                                     new, kn, out, k)
-            if anc[a] < 0 and tries[a] >= shifts.shape[0] and seen[a * m] < 2:
+            if anc[a] < 0 and tries[a] >= shifts.shape[1] and seen[a * m] < 2:
                 # given up: wake the anchored neighbours, whose runs must now reach a face
                 seen[a * m] |= 2
                 for o in range(offsets.shape[0]):
@@ -420,12 +480,14 @@ def _sheet_plan(lines, anc, dn, up, ppos, tries, state, seen, m, last_wraps, sha
                         new = _append(new, kn, b)
                         kn += 1
             continue
+        # cells checked by others (floods, the surface tracer) may have grown the runs
+        _grow_run(a, anc, dn, up, state, m, last_wraps)
         for o in range(offsets.shape[0]):
             b = _neighbour(0, o, shape, wraps, offsets, strides, idx, 1)
             ok = b >= 0
             if not ok:
                 continue
-            if anc[b] < 0 and tries[b] >= shifts.shape[0] and not last_wraps:
+            if anc[b] < 0 and tries[b] >= shifts.shape[1] and not last_wraps:
                 # a neighbour without a blocked run near ours: its cells may join our run's
                 # two sides, so our run must reach a face (the nearer one)
                 if anc[a] - dn[a] == 0 or anc[a] + up[a] == m - 1:
@@ -438,24 +500,38 @@ def _sheet_plan(lines, anc, dn, up, ppos, tries, state, seen, m, last_wraps, sha
                     lo_o, hi_o, step = -anc[a], -dn[a] - 1, -1
                 else:
                     lo_o, hi_o, step = up[a] + 1, m - 1 - anc[a], 1
-                out, k = _extend(a, anc[a], lo_o, hi_o, step, state, seen, m, last_wraps, chunk, out, k)
+                out, k, w = _extend(a, anc[a], lo_o, hi_o, step, state, seen, m, last_wraps, chunk, out, k)
+                wants = wants or w
                 continue
             if anc[b] < 0:
-                if tries[b] == 0:
-                    # probe at the middle of a's known blocked run
+                if tries[b] == 0 and (diagonal or _is_face(offsets, o)):
+                    # probe at a's known blocked run (a sheet shifts least between lines
+                    # that differ in one joint, so those propose first): its middle, or,
+                    # when a known free cell ends the run on one side, its far end, which
+                    # lies deeper in the sheet (probes at the middle drift to its edge)
                     pred = anc[a] + (up[a] - dn[a]) // 2
+                    pdir[b] = 0
                     if not last_wraps:
+                        hi_a, lo_a = anc[a] + up[a], anc[a] - dn[a]
+                        free_up = hi_a + 1 < m and state[a * m + hi_a + 1] == 1
+                        free_dn = lo_a > 0 and state[a * m + lo_a - 1] == 1
+                        if free_up and not free_dn:
+                            pred, pdir[b] = lo_a, -1
+                        elif free_dn and not free_up:
+                            pred, pdir[b] = hi_a, 1
                         pred = min(max(pred, 0), m - 1)
                     ppos[b] = pred
-                    new, kn, out, k = _probe(b, anc, dn, up, ppos, tries, state, seen, m, last_wraps, shifts,
+                    new, kn, out, k = _probe(b, anc, dn, up, ppos, pdir, tries, state, seen, m, last_wraps, shifts,
                                             new, kn, out, k)
                 continue
             # both anchored: the known blocked runs must overlap; extend both to the
             # midpoint, or one of them all the way when the other meets a free cell
             dd = _signed(anc[b] - anc[a], m, last_wraps)
-            if dd >= 0 and anc[a] + up[a] >= anc[b] - dn[b] + (0 if dd >= 0 else 0) and dd <= up[a] + dn[b]:
-                continue  # overlapping already
-            if dd < 0 and -dd <= dn[a] + up[b]:
+            if _overlap(dd, dn[a], up[a], dn[b], up[b]):
+                continue
+            # b's run may be stale: others' checks grow it (runs only ever grow)
+            _grow_run(b, anc, dn, up, state, m, last_wraps)
+            if _overlap(dd, dn[a], up[a], dn[b], up[b]):
                 continue
             half = dd // 2
             stuck = _free_between(a, anc[a], up[a], dn[a], half, state, m, last_wraps)
@@ -478,8 +554,10 @@ def _sheet_plan(lines, anc, dn, up, ppos, tries, state, seen, m, last_wraps, sha
                 else:
                     continue
                 step = 1 if target > 0 else -1
-                out, k = _extend(line, anc[line], lo_o, hi_o, step, state, seen, m, last_wraps, chunk, out, k)
-        if anc[a] >= 0 and k > k_before:
+                out, k, w = _extend(line, anc[line], lo_o, hi_o, step, state, seen, m, last_wraps, chunk, out,
+                                    k)
+                wants = wants or w
+        if anc[a] >= 0 and (k > k_before or wants):
             busy[kb] = a
             kb += 1
     for i in range(k):
@@ -513,20 +591,40 @@ def _sheet_apply(cells, anc, dn, up, tries, state, m, last_wraps, nshifts):
                 km += 1
     for i in range(cells.shape[0]):
         line = cells[i] // m
-        if anc[line] < 0:
-            continue
-        # grow the run around the anchor while cells are known blocked
-        while up[line] + dn[line] + 1 < m:
-            p = _pos(anc[line] + up[line] + 1, m, last_wraps)
-            if p < 0 or state[line * m + p] != 2:
-                break
-            up[line] += 1
-        while up[line] + dn[line] + 1 < m:
-            p = _pos(anc[line] - dn[line] - 1, m, last_wraps)
-            if p < 0 or state[line * m + p] != 2:
-                break
-            dn[line] += 1
+        if anc[line] >= 0:
+            _grow_run(line, anc, dn, up, state, m, last_wraps)
     return anchored[:ka], missed[:km]
+
+
+@numba.njit(cache=True)
+def _gap_lines(lines, anc, dn, up, tries, nshifts, m, last_wraps, shape, wraps, offsets, strides):
+    """The anchored ``lines`` whose run misses a neighbour's: the two runs do not share a
+    position, or the neighbour gave up probing and our run reaches neither face. On a
+    wrapping last axis no line counts as a gap (runs on a circle are not compared)."""
+    out = np.empty(16, dtype=np.int64)
+    k = 0
+    if last_wraps:
+        return out[:0]
+    idx = np.zeros(shape.shape[0], dtype=np.int64)
+    for i in range(lines.shape[0]):
+        a = lines[i]
+        lo, hi = anc[a] - dn[a], anc[a] + up[a]
+        at_face = lo <= 0 or hi >= m - 1
+        _unravel_into(a, strides, idx)
+        for o in range(offsets.shape[0]):
+            b = _neighbour(0, o, shape, wraps, offsets, strides, idx, 1)
+            if b < 0:
+                continue
+            if anc[b] >= 0:
+                bad = hi < anc[b] - dn[b] or anc[b] + up[b] < lo
+            else:
+                # never probed (only diagonal neighbours are anchored), or given up
+                bad = tries[b] == 0 or (tries[b] >= nshifts and not at_face)
+            if bad:
+                out = _append(out, k, a)
+                k += 1
+                break
+    return out[:k]
 
 
 class SheetTracer:
@@ -567,6 +665,8 @@ class SheetTracer:
     CELLS_PER_LINE = 8
     #: Most gap lines a wave's repair completes (more means no sheet across this axis).
     MAX_GAPS = 256
+    #: Times a wave's gap lines are made active again before the wave counts as ended.
+    MAX_REVISITS = 8
 
     def __init__(self, grid: Grid, bitmap: Bitmap, max_shift: int = 8):
         if grid.ndim < 2:
@@ -582,45 +682,35 @@ class SheetTracer:
         self.dn = np.zeros(lines, dtype=np.int64)
         self.up = np.zeros(lines, dtype=np.int64)
         self.ppos = np.zeros(lines, dtype=np.int64)
+        self.pdir = np.ones(lines, dtype=np.int64)
         self.tries = np.zeros(lines, dtype=np.int64)
         self.seen = lazy_zeros(grid.size, np.uint8)
-        shifts = [0]
-        for s in list(range(1, min(4, max_shift) + 1)) + list(range(6, max_shift + 1, 2)):
-            shifts += [s, -s]
-        self.shifts = np.array(shifts, dtype=np.int64)
+        steps = list(range(1, min(4, max_shift) + 1)) + list(range(6, max_shift + 1, 2))
+        alternating = [0] + [v for s in steps for v in (s, -s)]
+        one_way_first = [0] + steps + [-s for s in steps]
+        self.shifts = np.array([alternating, one_way_first], dtype=np.int64)
         self._active = np.empty(0, dtype=np.int64)
         self.rounds = 0
         self.checks = 0
         self.waves = 0  # times the active set ran empty (a candidate closed sheet)
+        self._revisits, self._last_gaps = 0, -1  # gap revisits in the current wave
 
     def _gaps(self) -> np.ndarray:
         """Anchored lines whose run misses a neighbour's (the runs do not overlap, or the
-        neighbour has no run and ours reaches no face): where the sheet may leak."""
-        lg = self._lgrid
+        neighbour has no run and ours reaches no face): where the sheet may leak. Runs
+        are first grown over every cell known blocked, whoever checked it."""
         lines = np.flatnonzero(self.anc >= 0)
         if lines.size == 0:
             return lines
-        lo, hi = self.anc[lines] - self.dn[lines], self.anc[lines] + self.up[lines]
-        at_face = (lo <= 0) | (hi >= self.m - 1)
-        cells = lg.unravel(lines)
-        bad = np.zeros(lines.size, dtype=bool)
-        for off in lg.neighbour_offsets():
-            nb, valid = lg.shift(cells, off)
-            b = np.full(lines.size, -1, dtype=np.int64)
-            b[valid] = lg.ravel(nb[valid])
-            has = valid & (self.anc[np.maximum(b, 0)] >= 0)
-            bb = np.maximum(b, 0)
-            blo, bhi = self.anc[bb] - self.dn[bb], self.anc[bb] + self.up[bb]
-            if self.grid.wraps[-1]:
-                continue  # runs on a circle: no overlap test here
-            bad |= has & ((hi < blo) | (bhi < lo))
-            bad |= valid & ~has & (self.tries[bb] >= self.shifts.size) & ~at_face
-        return lines[bad]
+        state = self.bitmap.state.reshape(-1)
+        wraps = bool(self.grid.wraps[-1])
+        _grow_runs(lines, self.anc, self.dn, self.up, state, self.m, wraps)
+        return _gap_lines(lines, self.anc, self.dn, self.up, self.tries, self.shifts.shape[1], self.m, wraps,
+                          *self._largs)
 
-    def _repair(self, check: Callable[[np.ndarray], np.ndarray], max_batch: int) -> int:
-        """At the end of a wave, check every cell of the lines around the sheet's gaps
+    def _repair(self, gaps: np.ndarray, check: Callable[[np.ndarray], np.ndarray], max_batch: int) -> int:
+        """At the end of a wave, check every cell of the lines around the sheet's ``gaps``
         (within one line of them), so that the bitmap is exact there; returns the checks."""
-        gaps = self._gaps()
         if gaps.size == 0 or gaps.size > self.MAX_GAPS:
             log.debug("sheet: %d gap lines, no repair", gaps.size)
             return 0
@@ -676,22 +766,32 @@ class SheetTracer:
             # about CELLS_PER_LINE checks per line: a round stays within the budget
             take = max(1, (budget - work) // self.CELLS_PER_LINE)
             lines, rest = lines[:take], lines[take:]
-            cells, anchored, busy = _sheet_plan(lines, self.anc, self.dn, self.up, self.ppos, self.tries, state,
-                                          self.seen, self.m, bool(self.grid.wraps[-1]), *self._largs, self.shifts, self.CHUNK)
+            cells, anchored, busy = _sheet_plan(lines, self.anc, self.dn, self.up, self.ppos, self.pdir, self.tries, state,
+                                          self.seen, self.m, bool(self.grid.wraps[-1]), *self._largs, self.shifts, self.CHUNK,
+                                                self._revisits > 0)
             for lo in range(0, cells.size, max_batch):
                 check(cells[lo:lo + max_batch])
             new, missed = _sheet_apply(cells, self.anc, self.dn, self.up, self.tries, state, self.m,
-                                       bool(self.grid.wraps[-1]), self.shifts.size)
+                                       bool(self.grid.wraps[-1]), self.shifts.shape[1])
             self._active = np.concatenate([rest, anchored, new, missed, busy])
             self.rounds += 1
             checked += cells.size
             # A round through SpeedUp-blocked lines checks nothing but still costs a sort of
             # the front: charge it by its lines, so a step's time stays bounded by its budget.
-            work += max(int(cells.size), self.CELLS_PER_LINE * int(lines.size))
+            work += max(int(cells.size), int(lines.size))
             if self._active.size == 0:
-                repaired = self._repair(check, max_batch)
+                gaps = self._gaps()
+                if gaps.size and self._revisits < self.MAX_REVISITS and gaps.size != self._last_gaps:
+                    # lines whose runs others grew, or whose requests another line made:
+                    # give them another look before calling the wave complete
+                    self._revisits += 1
+                    self._last_gaps = int(gaps.size)
+                    self._active = gaps
+                    continue
+                repaired = self._repair(gaps, check, max_batch)
                 checked += repaired
                 work += repaired
                 self.waves += 1
+                self._revisits, self._last_gaps = 0, -1
         self.checks += checked
         return checked

@@ -43,6 +43,9 @@ class _DiscChecker:
         hits[np.abs(q[:, 0]) < 0.3] = 0
         return hits
 
+    def first_hits_cells(self, grid: Grid, cells: np.ndarray) -> np.ndarray:
+        return self.first_hits(grid.centres(cells))
+
     def in_collision(self, configs: np.ndarray) -> np.ndarray:
         return self.first_hits(configs) >= 0
 

@@ -1,0 +1,89 @@
+"""Link-wise collision checker: the broad phase answers exactly as the plain pools do."""
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from nopath.collision import BROADPHASE_MIN_PAIRS
+from nopath.scene import load_scene
+
+SCENES = Path(__file__).resolve().parents[1] / "data" / "scenes"
+BUNDLED = sorted(p.stem for p in SCENES.glob("*.yaml"))
+
+
+def _configs(scene, m: int, seed: int) -> np.ndarray:
+    """Uniform random configurations within the joint limits (rad / m)."""
+    grid = scene.grid(16)
+    rng = np.random.default_rng(seed)
+    return rng.uniform(grid.lower, grid.upper, size=(m, grid.ndim))
+
+
+@pytest.mark.parametrize("name", BUNDLED)
+def test_broadphase_groups_agree_with_plain_pools(name):
+    scene = load_scene(SCENES / f"{name}.yaml")
+    checker = scene.checker(threads=2)
+    configs = _configs(scene, 1500, seed=len(name))
+    q = np.asfortranarray(checker.robot.to_q(configs))
+    broad = 0
+    for group, pool in zip(checker.groups, checker._pools):
+        plain = checker._make_pool(group, broadphase=False)
+        other = checker._make_pool(group, broadphase=True)
+        want = np.asarray(pin.computeCollisionsInParallel(2, plain, q, True), dtype=bool)
+        for p in (pool, other):
+            got = np.asarray(pin.computeCollisionsInParallel(2, p, q, True), dtype=bool)
+            np.testing.assert_array_equal(got, want, err_msg=f"{name}: {group.label}")
+        broad += isinstance(pool, pin.BroadPhaseManagerPool_DynamicAABBTreeCollisionManager)
+    # the rule picks the broad phase for every large obstacle group, and only those
+    expected = sum(g.kind == "obstacle" and len(g.pairs) >= BROADPHASE_MIN_PAIRS for g in checker.groups)
+    assert broad == expected
+
+
+def test_first_hits_match_single_configuration_checks():
+    """first_hits (batched, broad phase where chosen) against Pinocchio's serial
+    computeCollisions on the full geometry model, one configuration at a time."""
+    scene = load_scene(SCENES / "s4.yaml")
+    checker = scene.checker(threads=2)
+    configs = _configs(scene, 400, seed=7)
+    hits = checker.first_hits(configs)
+    robot = checker.robot
+    gm = pin.GeometryModel()
+    for g in robot.geometry.geometryObjects:
+        gm.addGeometryObject(pin.GeometryObject(g))
+    first_obstacle = len(gm.geometryObjects)
+    for o in checker.obstacles:
+        gm.addGeometryObject(o.geometry_object())
+    for group in checker.groups:
+        for a, b in group.pairs:
+            gm.addCollisionPair(pin.CollisionPair(a, b if group.kind == "self" else first_obstacle + b))
+    data, gdata = robot.model.createData(), pin.GeometryData(gm)
+    q = robot.to_q(configs)
+    serial = np.array([pin.computeCollisions(robot.model, data, gm, gdata, q[:, i], True) for i in range(len(configs))])
+    np.testing.assert_array_equal(hits >= 0, serial)
+    assert 0 < serial.mean() < 1  # both outcomes occur
+
+
+@pytest.mark.parametrize("name", ["s4", "s6", "s3", "wall4"])
+def test_remembered_group_answers_match_direct_checks(name):
+    """first_hits_cells (tables of group answers) against first_hits at the cell centres,
+    in small batches of shuffled cells whose prefixes repeat within and across batches."""
+    scene = load_scene(SCENES / f"{name}.yaml")
+    checker = scene.checker(threads=2)
+    grid = scene.grid(12)
+    rng = np.random.default_rng(3)
+    # many prefixes: most batches hold keys not seen before, in no sorted order
+    prefixes = rng.integers(0, np.array(grid.shape), size=(4000, grid.ndim))
+    memoised = [m is not None for m in checker._memos_for(grid)]
+    assert any(memoised) and not all(memoised)
+    hits = 0
+    for size in list(range(1, 40)) * 3 + [200, 600]:
+        cells = prefixes[rng.integers(0, len(prefixes), size)].copy()
+        last = rng.integers(0, grid.shape[-1], size)
+        cells[:, -1] = last  # same first n-1 indices, new last index
+        cells = cells[rng.permutation(size)]
+        got = checker.first_hits_cells(grid, cells)
+        want = checker.first_hits(grid.centres(cells))
+        np.testing.assert_array_equal(got, want, err_msg=f"{name}, batch of {size}")
+        hits += int((want >= 0).sum())
+    assert hits > 0
