@@ -9,6 +9,9 @@ from nopath.bitmap import BLOCKED
 from nopath.robot_models import LinkSpec, planar_body, planar_chain
 
 STRATEGIES = ["default", "paper"]
+#: (strategy, prefix sweep): the default strategy also runs without its prefix sweep, so
+#: that the main loop (floods, tracers, segmentation) meets the ground truth on its own.
+VARIANTS = [("default", True), ("default", False), ("paper", False)]
 
 
 def _random_chain_problem(rng, n_links):
@@ -56,11 +59,13 @@ def _assert_matches_truth(robot, obstacles, grid, rng, trials=3):
     for _ in range(trials):
         start, goal, sc, gc = _pick_ends(rng, grid, free)
         truth = connected(free, grid.wraps, sc, gc)
-        for strategy in STRATEGIES:
+        for strategy, sweep in VARIANTS:
             for seed in (0, 1):
                 det = Detector(checker, grid, start, goal, Options(seed=seed, strategy=strategy, ns=7, d=3))
+                if not sweep:
+                    det.PREFIX_SWEEP_CELLS = 0
                 res = det.run()
-                assert res.verdict == ("feasible" if truth else "infeasible"), (strategy, seed, sc, gc)
+                assert res.verdict == ("feasible" if truth else "infeasible"), (strategy, sweep, seed, sc, gc)
                 # SpeedUp and direct checks only ever block cells whose centre collides
                 assert not np.any((det.bitmap.state == BLOCKED) & free)
                 if truth:
@@ -146,3 +151,23 @@ def test_off_centre_start_and_goal_stand_for_their_cells(seed):
     for strategy in STRATEGIES:
         res = Detector(checker, grid, start, goal, Options(seed=seed, strategy=strategy, ns=5)).run()
         assert res.verdict == ("feasible" if truth else "infeasible")
+
+
+@pytest.mark.parametrize("name,cells", [("s2", 10), ("s3", 18), ("s5", 8)])
+def test_prefix_sweep_proofs_match_brute_force(name, cells):
+    """Bundled scenes whose infeasibility an early link causes: the prefix sweep proves it
+    before Algorithm 1's loop starts, and brute force over the whole grid agrees."""
+    from nopath.bench import SCENES_DIR
+    from nopath.scene import load_scene
+
+    scene = load_scene(SCENES_DIR / f"{name}.yaml")
+    grid = scene.grid(cells)
+    free = brute_force_free(scene.robot, scene.obstacles, grid)
+    sc, gc = grid.cell_of(scene.start), grid.cell_of(scene.goal)
+    with_ends = free.copy()
+    with_ends[sc] = with_ends[gc] = True  # they stand for the start and goal themselves
+    det = Detector(scene.checker(), grid, scene.start, scene.goal, Options(seed=0))
+    res = det.run()
+    assert res.verdict == ("feasible" if connected(with_ends, grid.wraps, sc, gc) else "infeasible")
+    assert res.iterations == 0 and det.separated_at is not None  # decided by the sweep
+    assert not np.any((det.bitmap.state == BLOCKED) & free)

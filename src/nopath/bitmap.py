@@ -152,6 +152,33 @@ class Bitmap:
                 self.prefix[k - 1][head] = True
         return new
 
+    def block_prefix_cells(self, k: int, heads: np.ndarray, write_state: bool = True) -> int:
+        """Mark whole boxes ``(q_1..q_k, *)`` blocked: a group that only the first ``k``
+        joints move collided at each of ``heads`` (flat indices into the first-``k``-joints
+        grid), so every cell below each head collides (SpeedUp, Algorithm 3).
+
+        The first-``k``-joints bitmaps (levels ``k`` and up) always record it; the state
+        only when ``write_state`` (a box of a 72^5 grid holds 72^3 cells at ``k = 2``, and
+        cells left UNKNOWN are always sound). Returns the cells newly blocked in the state.
+        """
+        heads = np.asarray(heads, dtype=np.int64)
+        if heads.size == 0 or k >= self.grid.ndim:
+            return 0
+        index = np.unravel_index(heads, self.grid.shape[:k])
+        for level in range(k, self.grid.ndim):
+            self.prefix[level - 1][index] = True
+        if not write_state:
+            return 0
+        view = self.state.reshape(int(np.prod(self.grid.shape[:k])), -1)
+        boxes = view[heads]
+        unknown = boxes == UNKNOWN
+        new = int(np.count_nonzero(unknown))
+        boxes[unknown] = BLOCKED
+        view[heads] = boxes
+        self.unknown -= new
+        self.speedup_blocked += new
+        return new
+
     @property
     def deferred(self) -> int:
         """SpeedUp boxes kept aside (see :attr:`defer_cells`), not yet in :attr:`state`."""

@@ -186,7 +186,7 @@ class LinkwiseChecker:
             remaining = remaining[~hit]
         return out
 
-    def first_hits_cells(self, grid: Grid, cells: np.ndarray) -> np.ndarray:
+    def first_hits_cells(self, grid: Grid, cells: np.ndarray, groups: Sequence[int] | None = None) -> np.ndarray:
         """:meth:`first_hits` at the centres of grid cells, remembering each group's answers.
 
         A group's answer depends only on the cell's indices on the group's axes (the
@@ -199,9 +199,12 @@ class LinkwiseChecker:
         Args:
             grid: The grid the cells belong to.
             cells: ``(m, n)`` int cell indices.
+            groups: Check only these groups (indices into :attr:`groups`, in order);
+                default: all.
 
         Returns:
-            ``(m,)`` int array, as :meth:`first_hits` returns for the cell centres.
+            ``(m,)`` int array, as :meth:`first_hits` returns for the cell centres
+            (restricted to ``groups`` when given).
         """
         cells = np.atleast_2d(np.asarray(cells, dtype=np.int64))
         m = cells.shape[0]
@@ -212,10 +215,10 @@ class LinkwiseChecker:
         memos = self._memos_for(grid)
         q = self.robot.to_q(grid.centres(cells))
         remaining = np.arange(m)
-        for gi, pool in enumerate(self._pools):
+        for gi in range(len(self._pools)) if groups is None else groups:
             if remaining.size == 0:
                 break
-            memo = memos[gi]
+            pool, memo = self._pools[gi], memos[gi]
             if memo is None:
                 hit = self._run(pool, q if remaining.size == m else q[:, remaining])
             else:

@@ -185,6 +185,10 @@ class Detector:
     MAX_SHEET_LINES = 4_000_000
     #: Most checks per flood and for the tracer in one iteration.
     MAX_BUDGET = 1 << 20
+    #: The default strategy first checks every cell of each first-``k``-joints grid of
+    #: at most this many cells, with only the groups those joints move (see
+    #: :meth:`_sweep_prefixes`).
+    PREFIX_SWEEP_CELLS = 8192
     #: A flood's or tracer's share of an iteration's checks is ``front^-SHARE_EXPONENT``
     #: (normalised); see :meth:`_grow`.
     SHARE_EXPONENT = 2.0
@@ -293,6 +297,12 @@ class Detector:
             log.info("%s after %d iterations, %.3f s: %s", verdict, res.iterations, res.time_s, reason)
             return res
 
+        if self.floods is not None:
+            self._sweep_prefixes()
+            if not self.connected(full=False):
+                res.sampling_time_s = time.perf_counter() - t0
+                return finish(INFEASIBLE, f"the first {self.separated_at} joints' bitmap separates start and goal "
+                                          "(every cell of it checked with the links those joints move)")
         ends = np.array([self.start_cell, self.goal_cell])
         hits = self.sampler.check_cells(self.grid.ravel(ends))
         res.sampling_time_s += time.perf_counter() - t0
@@ -364,6 +374,37 @@ class Detector:
                 return finish(UNKNOWN, "stopped before a verdict")
             if stats.timed_out or time.perf_counter() >= deadline:
                 return finish(UNKNOWN, f"time budget of {opts.timeout:g} s ran out before a verdict")
+
+    def _sweep_prefixes(self) -> None:
+        """Default strategy, before Algorithm 1's loop: SpeedUp on every cell of the small
+        first-``k``-joints grids.
+
+        For ``k = 1, 2, ...`` while ``N_1 ... N_k <= PREFIX_SWEEP_CELLS``, each cell of the
+        first-``k``-joints grid that is not yet known blocked is checked with only the
+        groups whose axes lie among the first ``k`` joints (the first links, their
+        self-collisions). A hit blocks every cell below it, whatever the other joints
+        do, exactly as SpeedUp does for a random sample. When an early link causes the
+        infeasibility, the first-``k``-joints bitmap then separates start and goal at
+        ``N^k`` cheap checks: the quotient-space idea of :mod:`nopath.quotient`, applied
+        to the small ``k`` of every grid.
+        """
+        groups = self.checker.groups
+        write = self.grid.size <= self.FULL_SEGMENT_CELLS
+        for k in range(1, self.grid.ndim):
+            size = int(np.prod(self.grid.shape[:k]))
+            if size > self.PREFIX_SWEEP_CELLS:
+                break
+            sel = [gi for gi, g in enumerate(groups) if g.axes and g.axes[-1] < k]
+            if not sel:
+                continue
+            heads = np.flatnonzero(~self.bitmap.prefix[k - 1].reshape(-1))
+            if heads.size == 0:
+                continue
+            cells = np.tile(np.asarray(self.start_cell, dtype=np.int64), (heads.size, 1))
+            cells[:, :k] = np.stack(np.unravel_index(heads, self.grid.shape[:k]), axis=1)
+            hit = self.checker.first_hits_cells(self.grid, cells, sel) >= 0
+            self.bitmap.block_prefix_cells(k, heads[hit], write_state=write)
+            log.debug("prefix sweep, first %d joints: %d of %d cells blocked", k, int(hit.sum()), heads.size)
 
     def _closures(self) -> int:
         """Surface pieces closed plus sheet waves ended: moments a separation may be complete."""
