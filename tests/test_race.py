@@ -132,3 +132,15 @@ def test_halt_leaves_no_writer_after_a_stop_during_start_up():
         assert np.array_equal(worker.state, before)  # nobody writes the bitmap any more
     finally:
         worker.close()
+
+
+def test_priming_runs_every_synthetic_problem_without_error(caplog):
+    """The fork server's kernel priming (nopath.priming) must not fail silently: a failed
+    priming problem logs a warning, and workers would then pay the kernel loads."""
+    import logging
+
+    from nopath.priming import prime
+
+    with caplog.at_level(logging.WARNING, logger="nopath.priming"):
+        prime(ndims=(2, 3, 4))
+    assert not [r for r in caplog.records if r.name == "nopath.priming"]

@@ -162,3 +162,27 @@ def test_big_grid_schedule_matches_brute_force(seed, monkeypatch):
         res = det.run()
         assert res.verdict == ("feasible" if truth else "infeasible")
         assert not np.any((det.bitmap.state == BLOCKED) & free)
+
+
+@pytest.mark.parametrize("name,cells", [("wall4", 16), ("two_link_torus", 24)])
+def test_separating_surface_counts_the_blocked_cells_next_to_each_side(name, cells):
+    """nopath.baselines.separating_surface against the reference BFS labels and an explicit
+    neighbour walk (the torus wraps around; wall4 has joint limits)."""
+    from ground_truth import bfs_labels, neighbours
+    from nopath.baselines import separating_surface
+
+    scene = load_scene(__import__("nopath.bench", fromlist=["SCENES_DIR"]).SCENES_DIR / f"{name}.yaml")
+    grid = scene.grid(cells)
+    got = separating_surface(scene.checker(), grid, scene.start, scene.goal)
+    free = brute_force_free(scene.robot, scene.obstacles, grid)
+    sc, gc = grid.cell_of(scene.start), grid.cell_of(scene.goal)
+    free[sc] = free[gc] = True
+    labels = bfs_labels(free, grid.wraps)
+    want = []
+    for end in (sc, gc):
+        touching = {nb for cell in map(tuple, np.argwhere(labels == labels[end]))
+                    for nb in neighbours(cell, grid.shape, grid.wraps) if not free[nb]}
+        want.append(len(touching))
+    assert (got.start_side, got.goal_side) == tuple(want)
+    assert got.separated == (labels[sc] != labels[gc])
+    assert got.smaller > 0

@@ -27,7 +27,7 @@ from .detector import Detector
 from .grid import Grid
 from .segmentation import RunSegmenter
 
-__all__ = ["AStarDetector", "BruteForceResult", "astar_connected", "brute_force"]
+__all__ = ["AStarDetector", "BruteForceResult", "SurfaceCount", "astar_connected", "brute_force", "separating_surface"]
 
 log = logging.getLogger(__name__)
 
@@ -238,21 +238,91 @@ def brute_force(checker, grid: Grid, start, goal, budget: float, batch: int = 16
     t0 = time.perf_counter()
     size = grid.size
     grid.check_fits(2 + RunSegmenter.WORST_BYTES_PER_CELL, what="brute-force bitmap")
-    free = np.empty(size, dtype=bool)
-    done = 0
-    while done < size:
-        flat = np.arange(done, min(size, done + batch), dtype=np.int64)
-        free[flat] = checker.first_hits(grid.centres(grid.unravel(flat))) < 0
-        done += flat.size
+    free, done = _free_cells(checker, grid, budget, batch)
+    if done < size:
         elapsed = time.perf_counter() - t0
-        if elapsed > budget and done < size:
-            log.info("brute force: budget of %g s ran out after %d of %d cells", budget, done, size)
-            return BruteForceResult("unknown", size, done, elapsed, elapsed, 0.0, 0, elapsed * size / done)
+        log.info("brute force: budget of %g s ran out after %d of %d cells", budget, done, size)
+        return BruteForceResult("unknown", size, done, elapsed, elapsed, 0.0, 0, elapsed * size / done)
     t_check = time.perf_counter() - t0
-    free = free.reshape(grid.shape)
     s, g = grid.cell_of(start, label="start"), grid.cell_of(goal, label="goal")
     free[s] = free[g] = True
     labels, count = RunSegmenter(grid.shape, grid.wraps).labels(free)
     verdict = "feasible" if labels[s] == labels[g] else "infeasible"
     t_end = time.perf_counter()
     return BruteForceResult(verdict, size, size, t_end - t0, t_check, t_end - t0 - t_check, count, t_end - t0)
+
+
+def _free_cells(checker, grid: Grid, budget: float = float("inf"), batch: int = 16384) -> tuple[np.ndarray, int]:
+    """Every cell centre checked, in batches: ``(free mask of the grid's shape, cells done)``;
+    fewer than all cells are done when ``budget`` (s) runs out."""
+    t0 = time.perf_counter()
+    size = grid.size
+    free = np.zeros(size, dtype=bool)
+    done = 0
+    while done < size:
+        flat = np.arange(done, min(size, done + batch), dtype=np.int64)
+        free[flat] = checker.first_hits(grid.centres(grid.unravel(flat))) < 0
+        done += flat.size
+        if time.perf_counter() - t0 > budget and done < size:
+            break
+    return free.reshape(grid.shape), done
+
+
+@dataclass(frozen=True)
+class SurfaceCount:
+    """Outcome of :func:`separating_surface`.
+
+    Attributes:
+        cells: Cells in the grid.
+        start_side: C-obstacle cells that touch the start's free component.
+        goal_side: C-obstacle cells that touch the goal's free component.
+        separated: Whether the complete bitmap separates start and goal.
+        time_s: Wall time (s).
+    """
+
+    cells: int
+    start_side: int
+    goal_side: int
+    separated: bool
+    time_s: float
+
+    @property
+    def smaller(self) -> int:
+        """The smaller side: the fewest blocked cells that any proof must know."""
+        return min(self.start_side, self.goal_side)
+
+    def to_dict(self) -> dict:
+        return {**self.__dict__, "smaller": self.smaller}
+
+
+def separating_surface(checker, grid: Grid, start, goal, batch: int = 16384) -> SurfaceCount:
+    """The cells on the separating surface, by brute force (issue 7's check budget on ``wall4``).
+
+    Every cell centre is checked; the free components are labelled (full ``3^n``
+    neighbourhood, wrap-around), and the C-obstacle cells with a neighbour in the
+    start's component, and those with one in the goal's, are counted. A proof that
+    start and goal are separated must know the cells of one such side to be blocked.
+
+    Args:
+        checker: Link-wise collision checker of the scene.
+        grid: The grid.
+        start, goal: Start and goal configurations (rad / m); their cells count as free.
+        batch: Cells per call of ``first_hits``.
+    """
+    t0 = time.perf_counter()
+    grid.check_fits(4 + RunSegmenter.WORST_BYTES_PER_CELL, what="separating-surface count")
+    free, _ = _free_cells(checker, grid, batch=batch)
+    s, g = grid.cell_of(start, label="start"), grid.cell_of(goal, label="goal")
+    free[s] = free[g] = True
+    labels, _ = RunSegmenter(grid.shape, grid.wraps).labels(free)
+    counts = []
+    for end in (s, g):
+        near = labels == labels[end]
+        for axis, wraps in enumerate(grid.wraps):  # the 3^n box is a product of 1-D steps
+            up, down = np.roll(near, 1, axis), np.roll(near, -1, axis)
+            if not wraps:
+                np.moveaxis(up, axis, 0)[0] = False
+                np.moveaxis(down, axis, 0)[-1] = False
+            near |= up | down
+        counts.append(int(np.count_nonzero(near & ~free)))
+    return SurfaceCount(grid.size, counts[0], counts[1], bool(labels[s] != labels[g]), time.perf_counter() - t0)

@@ -5,6 +5,9 @@
   peak memory and checks as a share of the cells, beside each target; the time of one
   start/goal connectivity check on a 72^5 bitmap; and ``--strategy paper`` on S3 at
   72^4 for the 50x ratio (its budget makes that time a lower bound when it runs out).
+* ``strategies`` (issue 7): the default strategy against the paper strategy on every
+  bundled scene at its own resolution (robots above five joints through the quotient
+  ladder): at least as fast everywhere, and the verdicts agree where both decide.
 * ``oracle`` (issue 3): the feasibility oracle's first query against the same query
   repeated in the unchanged scene, on an infeasible and a feasible scene (target:
   the repeat at least 10x faster).
@@ -20,9 +23,10 @@ from pathlib import Path
 
 from .bench_suites import (Plan, SuiteResult, _count, _trial, _dims, _fmt, _max, _median, _options, _ratio, _table, _tag,
                            _detector_runs, _undecided, _vals, _verdicts)
-from .bench_tasks import BenchError, in_child, scenes_dir, task_oracle, task_scaling
+from .bench_tasks import (BenchError, in_child, load_variant, scenes_dir, task_ladder, task_oracle, task_scaling,
+                          task_surface)
 
-__all__ = ["ORACLE_TARGET", "SPEED_TARGETS", "TARGET_SUITES", "suite_oracle", "suite_speed"]
+__all__ = ["ORACLE_TARGET", "SPEED_TARGETS", "TARGET_SUITES", "suite_oracle", "suite_speed", "suite_strategies"]
 
 log = logging.getLogger(__name__)
 
@@ -37,16 +41,21 @@ SPEED_TARGETS: dict[tuple[str, int], tuple[float, float | None, float | None]] =
 }
 #: Issue 7: one start/goal connectivity check of a 72^5 bitmap (s).
 SEGMENTATION_TARGET = 5.0
+#: Issue 7: checks on ``wall4`` at 72^4 at most this many times the separating surface's cells.
+SURFACE_RATIO_TARGET = 3.0
 #: Issue 7: the default strategy at least this many times faster than the paper's on S3 at 72^4.
 PAPER_RATIO_TARGET = 50.0
 #: Issue 3: a repeated oracle query at least this many times faster than the first.
 ORACLE_TARGET = 10.0
 
-#: mode -> (speed rows, seeds, paper-strategy budget (s), segmentation scene or None)
+#: mode -> (speed rows, seeds, paper-strategy budget (s), segmentation scene or None,
+#: row whose checks are compared with its separating surface)
 _SPEED = {
-    "tiny": ([("two_link_torus", 72)], 1, 5.0, None),
-    "quick": ([("s2", 72), ("s3", 72), ("s4", 72), ("s5", 72), ("s6", 72), ("wall4", 72)], 1, 60.0, "s5"),
-    "full": ([("s2", 72), ("s3", 72), ("s4", 72), ("s5", 72), ("s6", 72), ("wall4", 72)], 5, 300.0, "s5"),
+    "tiny": ([("two_link_torus", 72)], 1, 5.0, None, ("two_link_torus", 72)),
+    "quick": ([("s2", 72), ("s3", 72), ("s4", 72), ("s5", 72), ("s6", 72), ("wall4", 72)], 1, 60.0, "s5",
+              ("wall4", 72)),
+    "full": ([("s2", 72), ("s3", 72), ("s4", 72), ("s5", 72), ("s6", 72), ("wall4", 72)], 5, 300.0, "s5",
+             ("wall4", 72)),
 }
 #: mode -> (oracle scenes, trials)
 _ORACLE = {
@@ -62,12 +71,13 @@ def _met(ok: bool | None) -> str:
 
 def suite_speed(plan: Plan, out: Path | None) -> SuiteResult:
     """Issue 7's targets for the default strategy, measured side by side with the paper strategy on S3."""
-    rows_spec, seeds, paper_budget, seg_scene = _SPEED[plan.mode]
+    rows_spec, seeds, paper_budget, seg_scene, surface_row = _SPEED[plan.mode]
     if plan.trials != {"tiny": 1, "quick": 3, "full": 30}[plan.mode]:
         seeds = plan.trials  # --trials overrides
     runs: list[dict] = []
     rows = []
     medians: dict[str, float | None] = {}
+    checks: dict[str, float | None] = {}
     for name, cells in rows_spec:
         if not (scenes_dir() / f"{name}.yaml").is_file():
             continue
@@ -76,6 +86,7 @@ def suite_speed(plan: Plan, out: Path | None) -> SuiteResult:
         runs += rs
         med = _median(_vals(rs, "time_s"))
         medians[name] = med
+        checks[name] = _median(_vals(rs, "collision_checks"))
         peak = max(_vals(rs, "peak_rss_mb"), default=None)
         share = _median([r["collision_checks"] / r["cells"] for r in rs if r.get("cells")])
         t_target, mem_target, share_target = SPEED_TARGETS.get((name, cells), (None, None, None))
@@ -103,6 +114,23 @@ def suite_speed(plan: Plan, out: Path | None) -> SuiteResult:
         except BenchError as exc:
             log.warning("%s", exc)
             runs.append({"suite": "speed", "kind": "segmentation", "error": str(exc)})
+    if surface_row is not None and checks.get(surface_row[0]):
+        name, cells = surface_row
+        try:
+            r = in_child(task_surface, name, cells, limit=1800.0)
+            runs.append({**r, "suite": "speed", "kind": "surface"})
+            ratio = checks[name] / r["smaller"] if r["smaller"] else None
+            target = SURFACE_RATIO_TARGET if name == "wall4" else None
+            side = "start" if r["start_side"] <= r["goal_side"] else "goal"
+            how = "cached" if r["cached"] else f"{r['time_s']:.0f} s"
+            extra.append([f"{name} {cells}^{len(load_variant((name, 1.0)).start)}: median checks "
+                          f"({checks[name]:,.0f}) against the cells of its separating surface ({r['smaller']:,}, "
+                          f"blocked cells next to the {side}'s component; brute force, {how})",
+                          "-" if ratio is None else f"{ratio:.2f}x", "-" if target is None else f"≤ {target:g}x",
+                          _met(None if ratio is None or target is None else ratio <= target)])
+        except BenchError as exc:
+            log.warning("%s", exc)
+            runs.append({"suite": "speed", "kind": "surface", "error": str(exc)})
     scene = "s3" if plan.mode != "tiny" else "two_link_torus"
     if scene in medians and medians[scene]:
         opts = [replace(o, timeout=paper_budget) for o in _options(plan, "paper", seeds=[0])]
@@ -111,16 +139,71 @@ def suite_speed(plan: Plan, out: Path | None) -> SuiteResult:
         pt = _median(_vals(paper, "time_s"))
         bound = bool(_undecided(paper))
         ratio = None if pt is None else pt / medians[scene]
-        extra.append([f"--strategy paper on {scene} 72^4 (seed 0, budget {paper_budget:g} s): "
+        extra.append([f"--strategy paper on {scene} 72^{len(load_variant((scene, 1.0)).start)} (seed 0, budget "
+                      f"{paper_budget:g} s): "
                       f"{_verdicts(paper)} in {('≥ ' if bound else '')}{_fmt(pt)} s; ratio to default",
                       _ratio(pt, medians[scene], bound), f"≥ {PAPER_RATIO_TARGET:g}x",
                       _met(None if ratio is None else ratio >= PAPER_RATIO_TARGET)])
     if extra:
-        md += "\n**Segmentation and the paper strategy**\n\n" + _table(["what", "measured", "target", "met"], extra)
+        md += "\n**Segmentation, checks against the surface, and the paper strategy**\n\n" + _table(["what", "measured", "target", "met"], extra)
     md += ("\nTargets from issue 7 (this 2-core machine). Peak memory is the trial's resident high-water mark "
            "beyond what its process held before (`nopath.bench_tasks`). The paper's own times for these rows "
            "(4-core laptop, MATLAB) are in Table 1 (`table1.md`).\n")
     return SuiteResult("speed", "Speed targets (issue 7)", f"seeds 0..{seeds - 1}", md, runs)
+
+
+#: mode -> (scenes or None for every bundled scene, paper-strategy budget (s))
+_STRATEGIES = {
+    "tiny": (("two_link_torus",), 5.0),
+    "quick": (None, 20.0),
+    "full": (None, 300.0),
+}
+
+
+def _strategy_runs(plan: Plan, name: str, strategy: str, seeds: list[int], budget: float) -> list[dict]:
+    """Detector runs at the scene's own resolution, or the quotient ladder (robots with
+    more than :data:`~nopath.quotient.LADDER_ABOVE` joints, as ``nopath check`` runs them)."""
+    from .quotient import LADDER_ABOVE
+
+    scene = load_variant((name, 1.0))
+    if len(scene.start) > LADDER_ABOVE:
+        rs = _trial(task_ladder, name, None, seeds, budget, strategy, limit=len(seeds) * (budget + 60.0) + 60.0)
+    else:
+        opts = [replace(o, timeout=budget) for o in _options(plan, strategy, seeds=seeds)]
+        rs = _detector_runs(plan, (name, 1.0), None, opts)
+    return _tag(rs, suite="strategies", scene=name, strategy=strategy)
+
+
+def suite_strategies(plan: Plan, out: Path | None) -> SuiteResult:
+    """The default strategy against the paper's (Algorithms 1-3) on every bundled scene (issue 7)."""
+    names, budget = _STRATEGIES[plan.mode]
+    if names is None:
+        names = tuple(sorted(p.stem for p in scenes_dir().glob("*.yaml")))
+    seeds = list(range(min(plan.trials, 3)))
+    runs: list[dict] = []
+    rows = []
+    for name in names:
+        if not (scenes_dir() / f"{name}.yaml").is_file():
+            continue
+        ours = _strategy_runs(plan, name, "default", seeds, plan.timeout)
+        paper = _strategy_runs(plan, name, "paper", [0], budget)
+        runs += ours + paper
+        t_ours, t_paper = _median(_vals(ours, "time_s")), _median(_vals(paper, "time_s"))
+        bound = bool(_undecided(paper))
+        decided = {r["verdict"] for r in ours + paper if r.get("verdict") in ("infeasible", "feasible")}
+        faster = None if t_ours is None or t_paper is None else t_ours <= t_paper
+        grid = "ladder" if ours and "levels" in ours[0] else (_dims(ours[0]["resolution"]) if ours else "-")
+        rows.append([name, grid, _verdicts(ours), _fmt(t_ours), _verdicts(paper), ("≥ " if bound else "") + _fmt(t_paper),
+                     _ratio(t_paper, t_ours, bound), _met(faster), "yes" if len(decided) <= 1 else "NO"])
+    md = _table(["scene", "grid", "default: verdicts", "default median (s)", "paper: verdict", "paper (s)",
+                 "paper / default", "default at least as fast", "verdicts agree"], rows)
+    md += (f"\nEvery bundled scene at its own resolution (robots with more than five joints through the quotient "
+           f"ladder, as `nopath check` runs them): the default strategy over seeds 0..{len(seeds) - 1}, the paper "
+           f"strategy (Algorithms 1-3: random sampling, SpeedUp, a full relabel every iteration) with seed 0 and a "
+           f"budget of {budget:g} s; `≥` marks a paper run that ran out of it, whose time is then a lower bound. "
+           "Where both decide, their verdicts must agree.\n")
+    return SuiteResult("strategies", "Default against paper strategy on every bundled scene", f"seeds 0..{len(seeds) - 1}",
+                       md, runs)
 
 
 def suite_oracle(plan: Plan, out: Path | None) -> SuiteResult:
@@ -148,4 +231,4 @@ def suite_oracle(plan: Plan, out: Path | None) -> SuiteResult:
 
 
 #: Registered beside :data:`nopath.bench_suites.SUITES` by :mod:`nopath.bench`.
-TARGET_SUITES = {"speed": suite_speed, "oracle": suite_oracle}
+TARGET_SUITES = {"speed": suite_speed, "strategies": suite_strategies, "oracle": suite_oracle}

@@ -47,6 +47,7 @@ __all__ = [
     "task_race",
     "task_rrt",
     "task_scaling",
+    "task_surface",
 ]
 
 log = logging.getLogger(__name__)
@@ -234,10 +235,16 @@ def load_variant(spec: tuple[str, float]):
     return scene
 
 
-def _warm_up(astar: bool = False) -> None:
-    """Load the numba kernels (from numba's cache) before the first timed trial."""
+def _warm_up(astar: bool = False, ndim: int | None = None) -> None:
+    """Load the numba kernels (from numba's cache) before the first timed trial: on the
+    two-link torus with the real checker, and on synthetic problems of ``ndim`` joints
+    (:func:`nopath.priming.prime`)."""
     from .baselines import AStarDetector
     from .detector import Detector, Options
+    from .priming import prime
+
+    if ndim is not None and ndim >= 2:
+        prime(ndims=(ndim,))
 
     scene = load_variant(("two_link_torus", 1.0))
     checker = scene.checker(1)
@@ -266,9 +273,9 @@ def task_detector(spec: tuple[str, float], cells, options: list, threads: int | 
     from .baselines import AStarDetector
     from .detector import Detector
 
-    _warm_up(astar=method == "astar")
     scene = load_variant(spec)
     grid = _cells(scene, cells)
+    _warm_up(astar=method == "astar", ndim=grid.ndim)
     cls = AStarDetector if method == "astar" else Detector
     peak = _Peak()
     out = []
@@ -306,21 +313,53 @@ def task_brute_force(spec: tuple[str, float], cells, budget: float) -> list[dict
     return [peak.record({**res.to_dict(), "resolution": list(grid.shape)})]
 
 
-def task_ladder(name: str, cells: int, seeds: list[int], timeout: float) -> list[dict]:
+def task_surface(name: str, cells: int) -> dict:
+    """:func:`nopath.baselines.separating_surface` of a bundled scene, cached on disk.
+
+    Brute force checks every cell (about 40 s for ``wall4`` at 72^4 here), so the counts
+    are kept in ``<cache>/surface`` (the cache of :mod:`nopath.delta_check`), keyed by the
+    scene and the grid.
+    """
+    import json
+
+    from .baselines import separating_surface
+    from .delta_check import cache_dir, cache_key
+
+    scene = load_variant((name, 1.0))
+    key = cache_key(scene, kind="surface", cells=cells)
+    path = cache_dir() / "surface" / f"{key}.json" if key else None
+    if path is not None and path.is_file():
+        try:
+            return {**json.loads(path.read_text(encoding="utf-8")), "cached": True}
+        except (OSError, ValueError):
+            pass
+    out = {"scene": name, "cells_per_joint": cells,
+           **separating_surface(scene.checker(), _cells(scene, cells), scene.start, scene.goal).to_dict()}
+    if path is not None:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(out), encoding="utf-8")
+        except OSError as exc:
+            log.debug("surface cache not written (%s)", exc)
+    return {**out, "cached": False}
+
+
+def task_ladder(name: str, cells: int, seeds: list[int], timeout: float, strategy: str = "default") -> list[dict]:
     """The quotient ladder (:func:`nopath.quotient.ladder`) once per seed."""
     from .detector import Options
     from .quotient import LadderOptions, ladder
 
-    _warm_up()
     scene = load_variant((name, 1.0))
+    _warm_up(ndim=len(scene.start))
     peak = _Peak()
     out = []
     for seed in seeds:
         with peak:
-            res = ladder(scene, LadderOptions(cells=cells, timeout=timeout, detector=Options(seed=seed)))
+            res = ladder(scene, LadderOptions(cells=cells, timeout=timeout,
+                                              detector=Options(seed=seed, strategy=strategy)))
         levels = [{k: v for k, v in lv.to_dict().items() if k != "detector"} for lv in res.levels]
         out.append(peak.record({"verdict": res.verdict, "proved_at": res.proved_at, "time_s": res.time_s,
-                                "seed": seed, "cells": cells, "levels": levels,
+                                "seed": seed, "cells": cells, "levels": levels, "strategy": strategy,
                                 "collision_checks": sum(lv["checks"] for lv in levels)}))
     return out
 
@@ -403,9 +442,9 @@ def task_scaling(name: str, cells: int, scipy_max_cells: int, repeats: int) -> l
     from .detector import Detector, Options
     from .segmentation import RunSegmenter, scipy_connected
 
-    _warm_up()
     scene = load_variant((name, 1.0))
     grid = _cells(scene, cells)
+    _warm_up(ndim=grid.ndim)
     det = Detector(scene.checker(), grid, scene.start, scene.goal, Options(seed=0, timeout=600.0))
     res = det.run()
     free = det.bitmap.passable()

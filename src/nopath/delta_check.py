@@ -29,7 +29,7 @@ from pathlib import Path
 from .exceptions import NopathError
 from .grid import Grid
 
-__all__ = ["DELTA_CHECK_SAMPLES", "ResolutionCheck", "cache_dir", "compare"]
+__all__ = ["DELTA_CHECK_SAMPLES", "ResolutionCheck", "cache_dir", "cache_key", "compare"]
 
 log = logging.getLogger(__name__)
 
@@ -82,14 +82,20 @@ def cache_dir() -> Path:
     return Path.home() / ".cache" / "nopath"
 
 
-def _key(scene, samples: int, seed: int) -> str | None:
+def cache_key(scene, **extra) -> str | None:
+    """A file name for what a scene (its spec, folder and obstacles) and ``extra`` decide,
+    or ``None`` for a scene built in code (no spec to key on)."""
     if scene.spec is None:
         return None
     from . import __version__
 
     blob = json.dumps({"spec": scene.spec, "base": str(scene.base), "obstacles": repr(scene.obstacles),
-                       "version": __version__, "format": 2, "samples": samples, "seed": seed}, sort_keys=True, default=str)
+                       "version": __version__, **extra}, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:32]
+
+
+def _key(scene, samples: int, seed: int) -> str | None:
+    return cache_key(scene, format=2, samples=samples, seed=seed)
 
 
 def _estimate(scene, samples: int, seed: int) -> tuple[float, str, bool]:
