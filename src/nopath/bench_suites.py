@@ -159,7 +159,7 @@ PLANS: dict[str, Plan] = {
         sweep_paper_scenes=("s3",),
         ladder_scenes=("s7", "s8"), ladder_cells=(36, 48, 72), ladder_seeds=3,
         feasible_scenes=_FEASIBLE, race_infeasible_scenes=("s2", "s3"), race_limit=30.0, race_trials=1,
-        scaling_scenes=("s2", "s3"), scaling_cells=(36, 48, 72), scipy_max_cells=48**4,
+        scaling_scenes=("s2", "s3", "wall4"), scaling_cells=(36, 48, 72, 96), scipy_max_cells=48**4,
         thin_scene="s3", thin_cells=(36,),
         parallel_scenes=("s3", "s4"), parallel_cells=(36,),
         baseline_scenes=("s2", "s3"), baseline_cells=(36,), brute_budget=8.0, rrt_budget=2.0,
@@ -653,7 +653,44 @@ def suite_scaling(plan: Plan, out: Path | None) -> SuiteResult:
     md += ("\nThe paper reports that a third-order polynomial in cells per joint N fits its 4-D times best, "
            "and that they follow O(n log* n) in the number of cells n: b ≈ 1 is linear in the cells. For the whole "
            "proof, b ≈ (n - 1) / n would grow like a separating boundary (N^(n-1)).\n")
-    return SuiteResult("scaling", f"Segmentation scaling ({', '.join(scenes)})", "seed 0", md, runs, {"scaling.png": fig})
+    growth, proof_fig = _proof_growth(scenes, runs)
+    md += "\n**Whole proof against cells per joint N (issue 7)**\n\n" + growth
+    return SuiteResult("scaling", f"Segmentation scaling ({', '.join(scenes)})", "seed 0", md, runs,
+                       {"scaling.png": fig, "proof_scaling.png": proof_fig})
+
+
+def _proof_growth(scenes: list[str], runs: list[dict]):
+    """Fits of the default strategy's proof time and checks against N, beside the
+    separating boundary's N^(n-1) (issue 7), as a table and a two-panel figure."""
+    rows = []
+    fig, axes = _figure(2, width=5.2)
+    for name in scenes:
+        mine = sorted((r for r in runs if r["scene"] == name and not r.get("error")), key=lambda r: r["cells_per_joint"])
+        if len(mine) < 2:
+            continue
+        n = int(round(np.log(mine[0]["cells"]) / np.log(mine[0]["cells_per_joint"])))
+        ns = [r["cells_per_joint"] for r in mine]
+        for ax, key, label in ((axes[0], "detector_s", "time"), (axes[1], "collision_checks", "checks")):
+            ys = [max(float(r[key]), 1e-6) for r in mine]
+            a, k, r2 = _power_fit(ns, ys)
+            line = ax.loglog(ns, ys, "o", label=f"{name}: {label} ∝ N^{k:.2f}")[0]
+            xs = np.geomspace(min(ns), max(ns), 20)
+            ax.loglog(xs, a * xs ** k, "-", color=line.get_color(), alpha=0.6)
+            ax.loglog(xs, ys[0] * (xs / ns[0]) ** (n - 1), ":", color=line.get_color(), alpha=0.6)
+            rows.append([name, n, f"{min(ns)}-{max(ns)}", len(ns), label, f"{k:.2f}", f"{r2:.3f}", f"≤ {n - 1}",
+                         "yes" if k <= n - 1 else "no"])
+    for ax, what in zip(axes, ("proof time (s)", "collision checks")):
+        ax.set_xlabel("cells per joint N")
+        ax.set_ylabel(what)
+        ax.legend(fontsize=7)
+    axes[0].set_title("Whole proof, default strategy (dotted: N^(n-1))")
+    axes[1].set_title("Checks, default strategy (dotted: N^(n-1))")
+    table = _table(["scene", "joints n", "N", "points", "what", "exponent k (∝ N^k)", "R² (log-log)",
+                    "target (boundary N^(n-1))", "met"], rows)
+    table += ("\nLeast-squares fits in log-log of the columns above (seed 0 at each N; `proof_scaling.png`). A "
+              "proof that only has to find the surface between start and goal grows like it, N^(n-1); a proof that "
+              "an early link decides (the prefix sweep) grows like the first-k-joints grid, N^k.\n")
+    return table, fig
 
 
 # -- thin and thick obstacles ---------------------------------------------------------------------

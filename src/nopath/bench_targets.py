@@ -104,12 +104,14 @@ def suite_speed(plan: Plan, out: Path | None) -> SuiteResult:
     extra = []
     if seg_scene is not None:
         try:
-            r = in_child(task_scaling, seg_scene, 72, 0, 3, limit=900.0)[0]
+            r = in_child(task_scaling, seg_scene, 72, 0, 3, False, limit=900.0)[0]
             runs.append({**r, "suite": "speed", "kind": "segmentation"})
             t = r.get("run_state_s")
-            extra.append([f"one start/goal connectivity check of {seg_scene}'s final 72^5 bitmap (as the detector "
-                          f"runs it, on the uint8 state; {_fmt(r.get('run_state_peak_mb'), 0)} MB scratch); on a "
-                          f"bool mask: {_fmt(r.get('run_union_find_s'))} s", _fmt(t),
+            extra.append([f"one start/goal connectivity check of the 72^5 bitmap that Algorithm 1's loop leaves on "
+                          f"{seg_scene} (prefix sweep off: with it, {seg_scene} is proved before the full grid is "
+                          f"segmented), as the detector runs it, on the uint8 state "
+                          f"({_fmt(r.get('run_state_peak_mb'), 0)} MB scratch); on a bool mask: "
+                          f"{_fmt(r.get('run_union_find_s'))} s", _fmt(t),
                           f"≤ {SEGMENTATION_TARGET:g}", _met(t is not None and t <= SEGMENTATION_TARGET)])
         except BenchError as exc:
             log.warning("%s", exc)
@@ -152,11 +154,13 @@ def suite_speed(plan: Plan, out: Path | None) -> SuiteResult:
     return SuiteResult("speed", "Speed targets (issue 7)", f"seeds 0..{seeds - 1}", md, runs)
 
 
-#: mode -> (scenes or None for every bundled scene, paper-strategy budget (s))
+#: mode -> (scenes or None for every bundled scene, scenes left out, default seeds, paper-strategy budget (s))
 _STRATEGIES = {
-    "tiny": (("two_link_torus",), 5.0),
-    "quick": (None, 20.0),
-    "full": (None, 300.0),
+    "tiny": (("two_link_torus",), (), 1, 5.0),
+    # the feasible 6/7-joint variants take the ladder up to the full grid (tens of
+    # seconds; the race of Table 5 answers them): full mode only
+    "quick": (None, ("s7_feasible", "s8_feasible"), 1, 10.0),
+    "full": (None, (), 3, 300.0),
 }
 
 
@@ -176,10 +180,10 @@ def _strategy_runs(plan: Plan, name: str, strategy: str, seeds: list[int], budge
 
 def suite_strategies(plan: Plan, out: Path | None) -> SuiteResult:
     """The default strategy against the paper's (Algorithms 1-3) on every bundled scene (issue 7)."""
-    names, budget = _STRATEGIES[plan.mode]
+    names, left_out, n_seeds, budget = _STRATEGIES[plan.mode]
     if names is None:
-        names = tuple(sorted(p.stem for p in scenes_dir().glob("*.yaml")))
-    seeds = list(range(min(plan.trials, 3)))
+        names = tuple(sorted(p.stem for p in scenes_dir().glob("*.yaml") if p.stem not in left_out))
+    seeds = list(range(n_seeds))
     runs: list[dict] = []
     rows = []
     for name in names:
@@ -191,7 +195,9 @@ def suite_strategies(plan: Plan, out: Path | None) -> SuiteResult:
         t_ours, t_paper = _median(_vals(ours, "time_s")), _median(_vals(paper, "time_s"))
         bound = bool(_undecided(paper))
         decided = {r["verdict"] for r in ours + paper if r.get("verdict") in ("infeasible", "feasible")}
-        faster = None if t_ours is None or t_paper is None else t_ours <= t_paper
+        # nothing to compare when neither decided within its budget
+        faster = (None if t_ours is None or t_paper is None or (_undecided(ours) and bound)
+                  else t_ours <= t_paper and not _undecided(ours))
         grid = "ladder" if ours and "levels" in ours[0] else (_dims(ours[0]["resolution"]) if ours else "-")
         rows.append([name, grid, _verdicts(ours), _fmt(t_ours), _verdicts(paper), ("≥ " if bound else "") + _fmt(t_paper),
                      _ratio(t_paper, t_ours, bound), _met(faster), "yes" if len(decided) <= 1 else "NO"])
@@ -201,7 +207,9 @@ def suite_strategies(plan: Plan, out: Path | None) -> SuiteResult:
            f"ladder, as `nopath check` runs them): the default strategy over seeds 0..{len(seeds) - 1}, the paper "
            f"strategy (Algorithms 1-3: random sampling, SpeedUp, a full relabel every iteration) with seed 0 and a "
            f"budget of {budget:g} s; `≥` marks a paper run that ran out of it, whose time is then a lower bound. "
-           "Where both decide, their verdicts must agree.\n")
+           "Where both decide, their verdicts must agree."
+           + (f" Left out in this mode: {', '.join(left_out)} (their ladder climbs to the full 6- or 7-joint grid; "
+              "the race of Table 5 answers them)." if left_out else "") + "\n")
     return SuiteResult("strategies", "Default against paper strategy on every bundled scene", f"seeds 0..{len(seeds) - 1}",
                        md, runs)
 

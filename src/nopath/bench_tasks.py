@@ -430,8 +430,12 @@ def task_rrt(name: str, time_limit: float, seed: int, cells=None) -> list[dict]:
              "seed": seed, "time_limit": time_limit, "resolution": list(grid.shape)}]
 
 
-def task_scaling(name: str, cells: int, scipy_max_cells: int, repeats: int) -> list[dict]:
+def task_scaling(name: str, cells: int, scipy_max_cells: int, repeats: int, sweep: bool = True) -> list[dict]:
     """One start/goal connectivity check on the default strategy's final bitmap (seed 0).
+
+    With ``sweep=False`` the detector runs without its prefix sweep, so that the bitmap
+    is the one Algorithm 1's loop leaves (on S5 the sweep proves infeasibility before
+    any cell of the full grid is checked, leaving it all but empty).
 
     Times :class:`~nopath.segmentation.RunSegmenter` on the boolean mask and, as the
     detector calls it, on the state array (``run_state``; best of ``repeats`` each) and, on
@@ -446,12 +450,14 @@ def task_scaling(name: str, cells: int, scipy_max_cells: int, repeats: int) -> l
     grid = _cells(scene, cells)
     _warm_up(ndim=grid.ndim)
     det = Detector(scene.checker(), grid, scene.start, scene.goal, Options(seed=0, timeout=600.0))
+    if not sweep:
+        det.PREFIX_SWEEP_CELLS = 0
     res = det.run()
     free = det.bitmap.passable()
     s, g = det.start_cell, det.goal_cell
     free[s] = free[g] = True
     seg = RunSegmenter(grid.shape, grid.wraps)
-    out = {"scene": name, "cells_per_joint": cells, "cells": grid.size, "verdict": res.verdict,
+    out = {"scene": name, "cells_per_joint": cells, "cells": grid.size, "verdict": res.verdict, "sweep": sweep,
            "blocked_fraction": float(np.count_nonzero(det.bitmap.state == BLOCKED)) / grid.size,
            "detector_s": res.time_s, "collision_checks": res.collision_checks}
     for label, fn, run in (("run_union_find", lambda: seg.connected(free, s, g), True),

@@ -22,6 +22,7 @@ being lost to a coarse grid (the paper's equivalence conditions 3 and 4).
 from __future__ import annotations
 
 import logging
+import math
 import time
 from dataclasses import asdict, dataclass, field
 from typing import Callable
@@ -186,8 +187,8 @@ class Detector:
     #: Most checks per flood and for the tracer in one iteration.
     MAX_BUDGET = 1 << 20
     #: The default strategy first checks every cell of each first-``k``-joints grid of
-    #: at most this many cells, with only the groups those joints move (see
-    #: :meth:`_sweep_prefixes`).
+    #: at most this many cells, or the square root of the grid's cells if that is more,
+    #: with only the groups those joints move (see :meth:`_sweep_prefixes`).
     PREFIX_SWEEP_CELLS = 8192
     #: A flood's or tracer's share of an iteration's checks is ``front^-SHARE_EXPONENT``
     #: (normalised); see :meth:`_grow`.
@@ -379,7 +380,9 @@ class Detector:
         """Default strategy, before Algorithm 1's loop: SpeedUp on every cell of the small
         first-``k``-joints grids.
 
-        For ``k = 1, 2, ...`` while ``N_1 ... N_k <= PREFIX_SWEEP_CELLS``, each cell of the
+        For ``k = 1, 2, ...`` while ``N_1 ... N_k`` is at most :attr:`PREFIX_SWEEP_CELLS`
+        or the square root of the grid's cells (so the sweep never costs more than a
+        vanishing share of the grid: 144^2 cells of a 144^4 grid), each cell of the
         first-``k``-joints grid that is not yet known blocked is checked with only the
         groups whose axes lie among the first ``k`` joints (the first links, their
         self-collisions). A hit blocks every cell below it, whatever the other joints
@@ -390,9 +393,10 @@ class Detector:
         """
         groups = self.checker.groups
         write = self.grid.size <= self.FULL_SEGMENT_CELLS
+        limit = max(self.PREFIX_SWEEP_CELLS, math.isqrt(self.grid.size)) if self.PREFIX_SWEEP_CELLS > 0 else 0
         for k in range(1, self.grid.ndim):
             size = int(np.prod(self.grid.shape[:k]))
-            if size > self.PREFIX_SWEEP_CELLS:
+            if size > limit:
                 break
             sel = [gi for gi, g in enumerate(groups) if g.axes and g.axes[-1] < k]
             if not sel:

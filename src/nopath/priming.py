@@ -18,9 +18,11 @@ import logging
 
 import numpy as np
 
+from .bitmap import BLOCKED, FREE
 from .collision import CheckGroup
 from .detector import Detector, Options
 from .grid import Grid
+from .segmentation import RunSegmenter
 
 __all__ = ["prime"]
 
@@ -65,6 +67,7 @@ def prime(ndims=(2, 3, 4, 5), cells: tuple[int, ...] = (6, 8)) -> None:
             the byte path.
     """
     for n in ndims:
+        _prime_segmentation(n)
         for m in cells:
             for wraps in (True, False):
                 grid = Grid(tuple(f"j{i}" for i in range(n)), (-np.pi,) * n, (np.pi,) * n, (6,) * (n - 1) + (m,),
@@ -77,3 +80,23 @@ def prime(ndims=(2, 3, 4, 5), cells: tuple[int, ...] = (6, 8)) -> None:
                                                                                 strategy=strategy)).run()
                         except Exception as exc:  # noqa: BLE001 - priming must never break the fork server
                             log.warning("kernel priming (%d joints, %d cells, %s) failed: %s", n, m, strategy, exc)
+
+
+def _prime_segmentation(n: int) -> None:
+    """The connectivity kernels on random bitmaps of 1 to ``n`` dimensions: both line
+    paths (bytes, 64-bit words), the bidirectional search and the union-find."""
+    rng = np.random.default_rng(0)
+    for d in range(1, n + 1):
+        for m in (15, 16):
+            shape = (6,) * (d - 1) + (m,)
+            for wraps in (True, False):
+                seg = RunSegmenter(shape, (wraps,) * d)
+                free = rng.random(shape) < 0.7
+                start, goal = (0,) * d, tuple(s - 1 for s in shape)
+                free[start] = free[goal] = True
+                state = np.where(free, FREE, BLOCKED).astype(np.uint8)
+                for budget in (0.0, RunSegmenter.SEARCH_BUDGET):
+                    seg.SEARCH_BUDGET = budget  # 0: straight to the union-find
+                    seg.connected(free, start, goal)
+                    seg.connected_state(state, start, goal)
+                seg.labels(free)
