@@ -9,9 +9,10 @@ from nopath.bitmap import BLOCKED
 from nopath.robot_models import LinkSpec, planar_body, planar_chain
 
 STRATEGIES = ["default", "paper"]
-#: (strategy, prefix sweep): the default strategy also runs without its prefix sweep, so
-#: that the main loop (floods, tracers, segmentation) meets the ground truth on its own.
-VARIANTS = [("default", True), ("default", False), ("paper", False)]
+#: (strategy, prefix sweep, small grids checked in full): the default strategy also runs
+#: with each shortcut alone and without both, so that the full check of small grids and
+#: the main loop (floods, tracers, segmentation) each meet the ground truth on their own.
+VARIANTS = [("default", True, True), ("default", False, True), ("default", False, False), ("paper", False, False)]
 
 
 def _random_chain_problem(rng, n_links):
@@ -59,13 +60,15 @@ def _assert_matches_truth(robot, obstacles, grid, rng, trials=3):
     for _ in range(trials):
         start, goal, sc, gc = _pick_ends(rng, grid, free)
         truth = connected(free, grid.wraps, sc, gc)
-        for strategy, sweep in VARIANTS:
+        for strategy, sweep, complete in VARIANTS:
             for seed in (0, 1):
                 det = Detector(checker, grid, start, goal, Options(seed=seed, strategy=strategy, ns=7, d=3))
                 if not sweep:
                     det.PREFIX_SWEEP_CELLS = 0
+                if not complete:
+                    det.COMPLETE_CELLS = 0
                 res = det.run()
-                assert res.verdict == ("feasible" if truth else "infeasible"), (strategy, sweep, seed, sc, gc)
+                assert res.verdict == ("feasible" if truth else "infeasible"), (strategy, sweep, complete, seed, sc, gc)
                 # SpeedUp and direct checks only ever block cells whose centre collides
                 assert not np.any((det.bitmap.state == BLOCKED) & free)
                 if truth:

@@ -244,7 +244,7 @@ def _warm_up(astar: bool = False, ndim: int | None = None) -> None:
     from .priming import prime
 
     if ndim is not None and ndim >= 2:
-        prime(ndims=(ndim,))
+        prime(ndims=(min(ndim, 5),))  # beyond 5 joints the synthetic problems take seconds
 
     scene = load_variant(("two_link_torus", 1.0))
     checker = scene.checker(1)

@@ -30,6 +30,7 @@ from typing import Callable
 import numpy as np
 
 from .bitmap import BLOCKED, FREE, Bitmap
+from .bitmap import UNKNOWN as UNCHECKED  # a cell's state; UNKNOWN below is a verdict
 from .collision import LinkwiseChecker
 from .exceptions import ConfigurationError, GridTooLargeError
 from .flood import FloodPair
@@ -190,6 +191,9 @@ class Detector:
     #: at most this many cells, or the square root of the grid's cells if that is more,
     #: with only the groups those joints move (see :meth:`_sweep_prefixes`).
     PREFIX_SWEEP_CELLS = 8192
+    #: Grids of at most this many cells are checked in full by the default strategy
+    #: after its prefix sweep (see :meth:`_complete`).
+    COMPLETE_CELLS = 1 << 15
     #: A flood's or tracer's share of an iteration's checks is ``front^-SHARE_EXPONENT``
     #: (normalised); see :meth:`_grow`.
     SHARE_EXPONENT = 2.0
@@ -311,6 +315,8 @@ class Detector:
             if h >= 0:
                 log.info("the centre of the %s cell collides (%s); the cell stands for the %s itself",
                          label, self.checker.describe(h), label)
+        if self.floods is not None and self.grid.size <= self.COMPLETE_CELLS:
+            return self._complete(res, finish, deadline, stop)
         budget = opts.ns * (1 + opts.d)  # checks per flood and for the tracer, this iteration
         checks_at_full = 0  # collision checks when the full bitmap was last segmented
         closed_seen = 0
@@ -409,6 +415,38 @@ class Detector:
             hit = self.checker.first_hits_cells(self.grid, cells, sel) >= 0
             self.bitmap.block_prefix_cells(k, heads[hit], write_state=write)
             log.debug("prefix sweep, first %d joints: %d of %d cells blocked", k, int(hit.sum()), heads.size)
+
+    def _complete(self, res: Result, finish, deadline: float, stop: Callable[[], bool] | None) -> Result:
+        """Default strategy on a grid of at most :attr:`COMPLETE_CELLS` cells: check every
+        cell still unknown, in a few large batches (SpeedUp applied between them), then
+        segment once. On such a grid a proof checks most cells anyway, and large
+        batches keep both cores busy without the loop's bookkeeping; the verdict is the
+        complete bitmap's."""
+        t0 = time.perf_counter()
+        batch = 1 << 14
+        state = self.bitmap.state.reshape(-1)
+        while True:
+            flat = np.flatnonzero(state == UNCHECKED)
+            if flat.size == 0:
+                break
+            res.iterations += 1
+            for lo in range(0, flat.size, batch):
+                if time.perf_counter() >= deadline or (stop is not None and stop()):
+                    res.sampling_time_s += time.perf_counter() - t0
+                    return finish(UNKNOWN, "stopped before a verdict" if stop is not None and stop() else
+                                  f"time budget of {self.options.timeout:g} s ran out before a verdict")
+                part = flat[lo:lo + batch]
+                self.sampler.check_cells(part[state[part] == UNCHECKED], notify=False)
+        res.sampling_time_s += time.perf_counter() - t0
+        if np.any(state == UNCHECKED):  # pragma: no cover - the loop above leaves none
+            raise RuntimeError("internal error: a cell was left unchecked by the complete check")
+        t1 = time.perf_counter()
+        connected = self.connected(full=True)
+        res.segmentation_time_s += time.perf_counter() - t1
+        if not connected:
+            return finish(INFEASIBLE, "every cell checked: start and goal lie in different free components")
+        self._witness(res, state.reshape(self.grid.shape) == FREE)
+        return finish(FEASIBLE, "every cell is known and a path of free cells joins start and goal")
 
     def _closures(self) -> int:
         """Surface pieces closed plus sheet waves ended: moments a separation may be complete."""
