@@ -60,7 +60,8 @@ class Options:
     """Parameters of Algorithm 1.
 
     Attributes:
-        ns: C-obstacle samples per iteration (paper: 100).
+        ns: C-obstacle samples per iteration (paper: 100; the default strategy draws a
+            quarter of them, :attr:`Detector.RANDOM_SHARE`).
         d: Random neighbours checked around each colliding sample (paper: 5).
         seed: Seed of the ``numpy.random.Generator``.
         timeout: Time budget (s); the verdict is ``unknown`` past it.
@@ -191,6 +192,9 @@ class Detector:
     #: at most this many cells, or the square root of the grid's cells if that is more,
     #: with only the groups those joints move (see :meth:`_sweep_prefixes`).
     PREFIX_SWEEP_CELLS = 8192
+    #: Share of ``ns`` the default strategy samples at random per iteration (a quarter:
+    #: S4 at 72^4 then needs 22,000 checks instead of 29,000, the feasible scenes half).
+    RANDOM_SHARE = 0.25
     #: Grids of at most this many cells are checked in full by the default strategy
     #: after its prefix sweep (see :meth:`_complete`).
     COMPLETE_CELLS = 1 << 15
@@ -327,7 +331,7 @@ class Detector:
         while True:
             res.iterations += 1
             ts = time.perf_counter()
-            stats = self.sampler.sample(opts.ns, deadline, stop)
+            stats = self.sampler.sample(self._random_samples(), deadline, stop)
             if self.floods is not None and not stats.stopped:
                 self._grow(budget, should_stop)
                 if res.iterations >= self.STEADY_ITERATIONS:
@@ -447,6 +451,15 @@ class Detector:
             return finish(INFEASIBLE, "every cell checked: start and goal lie in different free components")
         self._witness(res, state.reshape(self.grid.shape) == FREE)
         return finish(FEASIBLE, "every cell is known and a path of free cells joins start and goal")
+
+    def _random_samples(self) -> int:
+        """C-obstacle samples an iteration draws (Algorithm 2's ``ns``): all of them for the
+        paper strategy, :attr:`RANDOM_SHARE` of them for the default strategy, whose
+        floods and tracers choose most cells (random samples seed them and find SpeedUp
+        boxes)."""
+        if self.floods is None:
+            return self.options.ns
+        return max(1, int(self.options.ns * self.RANDOM_SHARE))
 
     def _closures(self) -> int:
         """Surface pieces closed plus sheet waves ended: moments a separation may be complete."""
