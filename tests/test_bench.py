@@ -119,3 +119,16 @@ def test_a_failing_task_is_reported_with_its_message():
 
     with pytest.raises(BenchError, match="no bundled scene 'no_such_scene'"):
         in_child(task_detector, ("no_such_scene", 1.0), None, [], limit=60.0)
+
+
+def test_a_later_run_of_one_suite_keeps_the_other_suites_runs(tiny, tmp_path):
+    import shutil
+
+    out = tmp_path / "again"
+    shutil.copytree(tiny, out)
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        assert main(["bench", "--tiny", "--suite", "parallel", "--out", str(out)]) == 0
+    data = json.loads((out / "runs.json").read_text(encoding="utf-8"))
+    assert set(data["suites"]) == set(SUITES)
+    assert "--suite parallel" in data["suites"]["parallel"]["command"]
+    assert "--suite" not in data["suites"]["table1"]["command"]  # still the first run's entry

@@ -28,7 +28,7 @@ Suites (:data:`nopath.bench_suites.SUITES`), run in this order:
 Every trial runs in a child process of its own, one at a time (see
 :mod:`nopath.bench_tasks`, which also says how peak memory is measured). With
 ``--out DIR`` each suite writes ``DIR/<suite>.md`` and its PNG plots; ``DIR/runs.json``
-holds every run; the ``ompl`` suite writes ``DIR/ompl.log`` (one more
+holds every run (a later run of some suites replaces their entries and keeps the others); the ``ompl`` suite writes ``DIR/ompl.log`` (one more
 ``DIR/ompl_<scene>.log`` per further scene) and ``DIR/ompl.db``.
 
 Modes (:data:`nopath.bench_suites.PLANS`):
@@ -226,15 +226,22 @@ def run(args) -> int:
     total = time.perf_counter() - t0
     print(f"nopath bench: {len(results)} suite(s) in {total:.0f} s ({plan.mode} mode).", flush=True)
     if out is not None:
+        suites = {res.name: {"title": res.title, "seeds": res.seeds, "time_s": elapsed, "runs": res.runs,
+                             "command": _command(args), "mode": plan.mode}
+                  for res, elapsed in results}
+        path = out / "runs.json"
+        try:  # a run of some suites keeps the other suites' runs already in the folder
+            earlier = json.loads(path.read_text(encoding="utf-8")).get("suites", {}) if path.is_file() else {}
+        except (OSError, ValueError, AttributeError):
+            earlier = {}
         payload = {
             "machine": machine(),
             "command": _command(args),
             "mode": plan.mode,
             "total_s": total,
             "plan": {k: v for k, v in plan.__dict__.items()},
-            "suites": {res.name: {"title": res.title, "seeds": res.seeds, "time_s": elapsed, "runs": res.runs}
-                       for res, elapsed in results},
+            "suites": {**(earlier if isinstance(earlier, dict) else {}), **suites},
         }
-        (out / "runs.json").write_text(json.dumps(payload, indent=1, default=str), encoding="utf-8")
+        path.write_text(json.dumps(payload, indent=1, default=str), encoding="utf-8")
         log.info("wrote %s", out)
     return 0
