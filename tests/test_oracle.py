@@ -100,3 +100,16 @@ def test_bad_changes_and_queries_are_refused():
             oracle.query([0.0, 0.0], scene.goal)
         with pytest.raises(ConfigurationError, match="has 3 values"):
             oracle.query([0.0, 0.0, 0.0], scene.goal)
+
+
+def test_a_proof_is_forgotten_when_the_obstacles_change():
+    """A start/goal pair proved separated is answered from the proof only while the
+    obstacles stay; with the separating posts removed the same query is feasible."""
+    scene = load_scene(TORUS)
+    with Oracle(scene) as oracle:
+        assert oracle.query(scene.start, scene.goal, 20.0).verdict == "infeasible"
+        assert oracle.query(scene.goal, scene.start, 20.0).winner == "cache"  # either way round
+        for o in scene.obstacles:
+            oracle.remove_obstacle(o.name)
+        again = oracle.query(scene.start, scene.goal, 20.0)
+        assert again.verdict == "feasible" and again.winner != "cache"

@@ -232,8 +232,8 @@ def suite_oracle(plan: Plan, out: Path | None) -> SuiteResult:
     md = _table(["scene", "trials", "verdict", "first: winner", "first (s)", "repeat: winner", "repeat (s)",
                  "first / repeat", "target", "met"], rows)
     md += ("\nThe first query includes the oracle's detector process start (its fork server already up). A repeat "
-           "is answered from the oracle's component labels (infeasible) or its checked-path cache (feasible), "
-           "without planning.\n")
+           "is answered from the oracle's proofs or component labels (infeasible) or its checked-path cache "
+           "(feasible), without planning.\n")
     return SuiteResult("oracle", "Feasibility oracle: first against repeated query", f"seeds 0..{trials - 1}",
                        md, runs)
 

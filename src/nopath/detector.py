@@ -310,8 +310,10 @@ class Detector:
             self._sweep_prefixes()
             if not self.connected(full=False):
                 res.sampling_time_s = time.perf_counter() - t0
-                return finish(INFEASIBLE, f"the first {self.separated_at} joints' bitmap separates start and goal "
-                                          "(every cell of it checked with the links those joints move)")
+                k = self.separated_at
+                joints = "joint 1" if k == 1 else f"joints 1-{k}"
+                return finish(INFEASIBLE, f"the bitmap of {joints} alone separates start and goal (every cell of it "
+                                          f"checked with the links {'that joint moves' if k == 1 else 'those joints move'})")
         ends = np.array([self.start_cell, self.goal_cell])
         hits = self.sampler.check_cells(self.grid.ravel(ends))
         res.sampling_time_s += time.perf_counter() - t0

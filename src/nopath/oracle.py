@@ -13,6 +13,8 @@ RRT-Connect against Algorithm 1 (:func:`nopath.race.race`), and keeps what it le
 * **the paths** — a path found for a start and goal (RRT-Connect's, re-checked every
   half cell) answers the same query again, reversed too, for as long as the
   obstacles do not change.
+* **the proofs** — a start cell and goal cell proved separated answer any later query
+  between the same two cells, either way round, without labelling the bitmap.
 
 Changing the obstacles invalidates exactly this:
 
@@ -24,7 +26,7 @@ change                 what is forgotten
 ``move_obstacle``      every cell becomes unknown (a move removes and adds)
 =====================  =======================================================
 
-and the component labels and the paths are always forgotten. No cell is ever reused across a
+and the component labels, the paths and the proofs are always forgotten. No cell is ever reused across a
 change that could have altered its true state.
 
 On robots with more than :data:`~nopath.quotient.LADDER_ABOVE` active joints the
@@ -81,6 +83,8 @@ class Oracle:
         self._labels_key: int | None = None
         self._segmenter: RunSegmenter | None = None
         self._paths: dict[tuple[bytes, bytes], np.ndarray] = {}
+        # cell pairs proved separated in the current scene (either order)
+        self._separated: set[tuple[tuple[int, ...], tuple[int, ...]]] = set()
         self.queries = 0
 
     # -- lifecycle ----------------------------------------------------------------------------
@@ -158,7 +162,7 @@ class Oracle:
         key = (start.tobytes(), goal.tobytes())
         if key in self._paths:
             return RaceResult(FEASIBLE, CACHE, time.perf_counter() - t0, self._paths[key].copy())
-        if self._cached_separation(sc, gc):
+        if (sc, gc) in self._separated or self._cached_separation(sc, gc):
             return RaceResult(INFEASIBLE, CACHE, time.perf_counter() - t0)
         worker = self._ensure_worker()
         res = race(self.scene, time_limit, grid=self.grid, options=self.options, worker=worker,
@@ -167,6 +171,9 @@ class Oracle:
             path = np.asarray(res.path, dtype=float)
             self._paths[key] = path
             self._paths[(goal.tobytes(), start.tobytes())] = path[::-1].copy()
+        elif res.verdict == INFEASIBLE:
+            # the proof is about the two cells (they stand for any configurations in them)
+            self._separated |= {(sc, gc), (gc, sc)}
         return res
 
     # -- scene changes ------------------------------------------------------------------------
@@ -175,6 +182,7 @@ class Oracle:
         self._checker = self.scene.checker()
         self._labels = None
         self._paths.clear()
+        self._separated.clear()
         if self._worker is not None:
             self._worker.halt()  # nothing may write old-obstacle cells after the reset below
             state = self._worker.state  # None for a reducing worker: it forgets its levels itself
