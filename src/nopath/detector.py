@@ -45,10 +45,11 @@ log = logging.getLogger(__name__)
 
 #: Strategy name -> what it does.
 STRATEGIES = {
-    "default": "random C-obstacle sampling with SpeedUp, lazy floods from start and goal, surface "
-               "and sheet tracing along the known C-obstacle, link groups' answers remembered per "
-               "joint prefix, first-k-joints bitmaps, run-length union-find connectivity (numba) on a "
-               "schedule",
+    "default": "a sweep of the small first-k-joints grids, then random C-obstacle sampling with "
+               "SpeedUp, lazy floods from start and goal, surface and sheet tracing along the known "
+               "C-obstacle, link groups' answers remembered per joint prefix, first-k-joints bitmaps, "
+               "run-length union-find connectivity (numba) on a schedule; grids of at most 2^15 cells "
+               "are checked in full",
     "paper": "the paper's Algorithms 1-3: random sampling, SpeedUp, full scipy relabel every iteration",
 }
 
