@@ -76,7 +76,8 @@ class Bitmap:
         # prefix[k - 1][q_1..q_k] is True when every cell (q_1..q_k, *) is known blocked
         self.prefix = [np.zeros(grid.shape[:k], dtype=bool) for k in range(1, grid.ndim)]
         if grid.ndim > 1 and not fresh and self.unknown < grid.size:
-            self.prefix[-1] |= np.all(state == BLOCKED, axis=-1)
+            for i in range(grid.shape[0]):  # one slab at a time: no boolean copy of the whole grid
+                self.prefix[-1][i] |= np.all(state[i] == BLOCKED, axis=-1)
 
     def count(self, value: np.uint8) -> int:
         """Cells in state ``value``, counted in slabs (no temporary of the grid's size)."""

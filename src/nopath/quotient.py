@@ -482,7 +482,7 @@ def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid,
     states = {} if states is None else states
 
     levels: list[LevelReport] = []
-    blocked: np.ndarray | None = None  # blocked cells of the last level that ran
+    prev_state: np.ndarray | None = None  # the state of the last level that ran
 
     def finish(verdict: str, reason: str, proved_at: int | None = None) -> LadderResult:
         res = LadderResult(verdict, reason, proved_at, levels, time.perf_counter() - t0, n)
@@ -515,14 +515,23 @@ def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid,
                 return finish(UNKNOWN_VERDICT, f"level {k} ({dims} cells) does not fit in memory"
                               + _not_proven_suffix(levels))
             state = states[k] = np.zeros(g.shape, dtype=np.uint8)
+            fresh = True
+        else:
+            fresh = False
         seeded = 0
-        if options.reuse and blocked is not None:
+        blocked = None if prev_state is None or not options.reuse else prev_state == BLOCKED
+        if blocked is not None:
             # The new axes are trailing: every (c_1..c_j, *) of a cell blocked at level j is
             # blocked here too (the same pair collides at the same first j coordinates), and
             # none of them can be FREE at this level, so the write never overwrites knowledge.
-            before = int(np.count_nonzero(state == BLOCKED))
-            state.reshape(blocked.shape + (-1,))[blocked] = BLOCKED
-            seeded = int(np.count_nonzero(state == BLOCKED)) - before
+            boxes = state.reshape(blocked.shape + (-1,))
+            if fresh:  # nothing blocked yet: no pass over the whole level to count
+                boxes[blocked] = BLOCKED
+                seeded = int(np.count_nonzero(blocked)) * boxes.shape[-1]
+            else:
+                before = int(np.count_nonzero(state == BLOCKED))
+                boxes[blocked] = BLOCKED
+                seeded = int(np.count_nonzero(state == BLOCKED)) - before
         checker = LinkwiseChecker(sub, obstacles, options.detector.threads)
         level_hints = None if hints is None else (lambda k=k: project_cells(hints(), full_grid, k))
         try:
@@ -533,8 +542,18 @@ def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid,
             _report(levels, report, progress)
             return finish(UNKNOWN_VERDICT, f"level {k} ({dims} cells) does not fit in memory"
                           + _not_proven_suffix(levels))
+        # the level's setup (seeding, the detector's pass over a seeded state) counts
+        # against the budget too
+        left = options.timeout - (time.perf_counter() - t0)
+        if left <= 0:
+            report = LevelReport(k, g, UNKNOWN_VERDICT, f"time budget of {options.timeout:g} s ran out while "
+                                 "setting up this level", time.perf_counter() - tk, 0, seeded)
+            _report(levels, report, progress)
+            return finish(UNKNOWN_VERDICT, f"time budget of {options.timeout:g} s ran out at level {k}"
+                          + _not_proven_suffix(levels))
+        det.options = replace(det.options, timeout=left)
         result = det.run(progress=iteration, stop=stop)
-        blocked = state == BLOCKED
+        prev_state = state  # its blocked cells seed the next level, once that level fits
         verdict, reason = result.verdict, result.reason
         if verdict == FEASIBLE and k < n:
             verdict = NOT_PROVEN
