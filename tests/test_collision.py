@@ -87,3 +87,26 @@ def test_remembered_group_answers_match_direct_checks(name):
         np.testing.assert_array_equal(got, want, err_msg=f"{name}, batch of {size}")
         hits += int((want >= 0).sum())
     assert hits > 0
+
+
+def test_cell_checks_refuse_bad_cells_and_groups():
+    scene = load_scene(SCENES / "s2.yaml")
+    checker = scene.checker(threads=1)
+    grid = scene.grid(8)
+    with pytest.raises(ValueError, match=r"\(m, 4\)"):
+        checker.first_hits_cells(grid, np.zeros((3, 2), dtype=int))
+    with pytest.raises(ValueError, match="within the grid 8x8x8x8"):
+        checker.first_hits_cells(grid, [[0, 0, 0, 8]])
+    with pytest.raises(ValueError, match="groups must be indices"):
+        checker.first_hits_cells(grid, [[0, 0, 0, 0]], groups=[len(checker.groups)])
+
+
+def test_prefix_boxes_refuse_bad_levels_and_heads():
+    from nopath.bitmap import Bitmap
+
+    bitmap = Bitmap(load_scene(SCENES / "s2.yaml").grid(6))
+    with pytest.raises(ValueError, match="k must be 1..3"):
+        bitmap.block_prefix_cells(4, [0])
+    with pytest.raises(ValueError, match="0..35"):
+        bitmap.block_prefix_cells(2, [36])
+    assert bitmap.block_prefix_cells(2, [35]) == 36  # one (q1, q2, *, *) box of 6 x 6 cells

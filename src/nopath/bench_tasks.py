@@ -320,28 +320,17 @@ def task_surface(name: str, cells: int) -> dict:
     are kept in ``<cache>/surface`` (the cache of :mod:`nopath.delta_check`), keyed by the
     scene and the grid.
     """
-    import json
-
     from .baselines import separating_surface
-    from .delta_check import cache_dir, cache_key
+    from .delta_check import cache_key, cached_json
 
     scene = load_variant((name, 1.0))
-    key = cache_key(scene, kind="surface", cells=cells)
-    path = cache_dir() / "surface" / f"{key}.json" if key else None
-    if path is not None and path.is_file():
-        try:
-            return {**json.loads(path.read_text(encoding="utf-8")), "cached": True}
-        except (OSError, ValueError):
-            pass
-    out = {"scene": name, "cells_per_joint": cells,
-           **separating_surface(scene.checker(), _cells(scene, cells), scene.start, scene.goal).to_dict()}
-    if path is not None:
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(out), encoding="utf-8")
-        except OSError as exc:
-            log.debug("surface cache not written (%s)", exc)
-    return {**out, "cached": False}
+
+    def compute() -> dict:
+        surface = separating_surface(scene.checker(), _cells(scene, cells), scene.start, scene.goal)
+        return {"scene": name, "cells_per_joint": cells, **surface.to_dict()}
+
+    out, cached = cached_json("surface", cache_key(scene, kind="surface", cells=cells), compute)
+    return {**out, "cached": cached}
 
 
 def task_ladder(name: str, cells: int, seeds: list[int], timeout: float, strategy: str = "default") -> list[dict]:

@@ -162,8 +162,13 @@ class Bitmap:
         only when ``write_state`` (a box of a 72^5 grid holds 72^3 cells at ``k = 2``, and
         cells left UNKNOWN are always sound). Returns the cells newly blocked in the state.
         """
-        heads = np.asarray(heads, dtype=np.int64)
-        if heads.size == 0 or k >= self.grid.ndim:
+        if not 1 <= k < self.grid.ndim:
+            raise ValueError(f"k must be 1..{self.grid.ndim - 1} (a first-k-joints grid), got {k}")
+        heads = np.asarray(heads, dtype=np.int64).reshape(-1)
+        size = int(np.prod(self.grid.shape[:k]))
+        if heads.size and (heads.min() < 0 or heads.max() >= size):
+            raise ValueError(f"heads must be flat indices 0..{size - 1} of the first {k} joints' grid")
+        if heads.size == 0:
             return 0
         index = np.unravel_index(heads, self.grid.shape[:k])
         for level in range(k, self.grid.ndim):

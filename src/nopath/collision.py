@@ -171,20 +171,10 @@ class LinkwiseChecker:
             collision, or ``-1`` for a collision-free configuration.
         """
         configs = np.atleast_2d(np.asarray(configs, dtype=float))
-        m = configs.shape[0]
-        out = np.full(m, -1, dtype=np.int64)
-        if m == 0:
-            return out
-        self.checks += m
-        q = self.robot.to_q(configs)
-        remaining = np.arange(m)
-        for gi, pool in enumerate(self._pools):
-            if remaining.size == 0:
-                break
-            hit = self._run(pool, q if remaining.size == m else q[:, remaining])
-            out[remaining[hit]] = gi
-            remaining = remaining[~hit]
-        return out
+        if configs.shape[0] == 0:
+            return np.full(0, -1, dtype=np.int64)
+        self.checks += configs.shape[0]
+        return self._first_hits(self.robot.to_q(configs), range(len(self._pools)))
 
     def first_hits_cells(self, grid: Grid, cells: np.ndarray, groups: Sequence[int] | None = None) -> np.ndarray:
         """:meth:`first_hits` at the centres of grid cells, remembering each group's answers.
@@ -207,18 +197,29 @@ class LinkwiseChecker:
             (restricted to ``groups`` when given).
         """
         cells = np.atleast_2d(np.asarray(cells, dtype=np.int64))
-        m = cells.shape[0]
+        if cells.ndim != 2 or cells.shape[1] != grid.ndim:
+            raise ValueError(f"cells must be an (m, {grid.ndim}) array of cell indices, got shape {cells.shape}")
+        if cells.size and (cells.min() < 0 or np.any(cells.max(axis=0) >= np.asarray(grid.shape))):
+            raise ValueError(f"cell indices must lie within the grid {'x'.join(map(str, grid.shape))}")
+        if groups is not None and any(not 0 <= g < len(self.groups) for g in groups):
+            raise ValueError(f"groups must be indices 0..{len(self.groups) - 1}, got {list(groups)}")
+        if cells.shape[0] == 0:
+            return np.full(0, -1, dtype=np.int64)
+        self.checks += cells.shape[0]
+        return self._first_hits(self.robot.to_q(grid.centres(cells)),
+                                range(len(self._pools)) if groups is None else groups, cells, self._memos_for(grid))
+
+    def _first_hits(self, q: np.ndarray, order, cells: np.ndarray | None = None, memos: list | None = None) -> np.ndarray:
+        """The first group of ``order`` that each configuration (a column of ``q``) hits;
+        configurations leave the batch at their first hit. With ``cells`` and ``memos``,
+        groups that have a table answer from it (see :meth:`first_hits_cells`)."""
+        m = q.shape[1]
         out = np.full(m, -1, dtype=np.int64)
-        if m == 0:
-            return out
-        self.checks += m
-        memos = self._memos_for(grid)
-        q = self.robot.to_q(grid.centres(cells))
         remaining = np.arange(m)
-        for gi in range(len(self._pools)) if groups is None else groups:
+        for gi in order:
             if remaining.size == 0:
                 break
-            pool, memo = self._pools[gi], memos[gi]
+            pool, memo = self._pools[gi], None if memos is None else memos[gi]
             if memo is None:
                 hit = self._run(pool, q if remaining.size == m else q[:, remaining])
             else:

@@ -23,13 +23,14 @@ import logging
 import math
 import os
 import time
+from typing import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 from .exceptions import NopathError
 from .grid import Grid
 
-__all__ = ["DELTA_CHECK_SAMPLES", "ResolutionCheck", "cache_dir", "cache_key", "compare"]
+__all__ = ["DELTA_CHECK_SAMPLES", "ResolutionCheck", "cache_dir", "cache_key", "cached_json", "compare"]
 
 log = logging.getLogger(__name__)
 
@@ -98,33 +99,49 @@ def _key(scene, samples: int, seed: int) -> str | None:
     return cache_key(scene, format=2, samples=samples, seed=seed)
 
 
-def _estimate(scene, samples: int, seed: int) -> tuple[float, str, bool]:
-    """(delta* in rad, limiting obstacle, from the cache?)."""
-    key = _key(scene, samples, seed)
-    path = cache_dir() / "delta" / f"{key}.json" if key else None
+def cached_json(kind: str, key: str | None, compute: Callable[[], dict]) -> tuple[dict, bool]:
+    """``compute()``'s dict, kept as ``<cache>/<kind>/<key>.json``: ``(value, from the cache?)``.
+
+    ``key=None`` (nothing to key on) always computes; an unreadable or unwritable cache
+    is skipped silently.
+    """
+    path = cache_dir() / kind / f"{key}.json" if key else None
     if path is not None and path.is_file():
         try:
-            d = json.loads(path.read_text(encoding="utf-8"))
-            return float(d["delta"]), str(d["limiting"]), True
-        except (OSError, ValueError, KeyError):
+            return json.loads(path.read_text(encoding="utf-8")), True
+        except (OSError, ValueError):
             pass
-    from .resolution import DeltaOptions, algorithm4
-
-    quiet = logging.getLogger("nopath.resolution")
-    level = quiet.level
-    quiet.setLevel(logging.ERROR)  # obstacles left out of delta* are reported by `nopath resolution`
-    try:
-        report = algorithm4(scene, DeltaOptions(samples=samples, seed=seed))
-    finally:
-        quiet.setLevel(level)
+    value = compute()
     if path is not None:
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps({"delta": report.delta, "limiting": report.limiting,
-                                        "scene": scene.name}), encoding="utf-8")
+            path.write_text(json.dumps(value), encoding="utf-8")
         except OSError as exc:
-            log.debug("delta* cache not written (%s)", exc)
-    return report.delta, report.limiting, False
+            log.debug("%s cache not written (%s)", kind, exc)
+    return value, False
+
+
+def _estimate(scene, samples: int, seed: int) -> tuple[float, str, bool]:
+    """(delta* in rad, limiting obstacle, from the cache?)."""
+
+    def compute() -> dict:
+        from .resolution import DeltaOptions, algorithm4
+
+        quiet = logging.getLogger("nopath.resolution")
+        level = quiet.level
+        quiet.setLevel(logging.ERROR)  # obstacles left out of delta* are reported by `nopath resolution`
+        try:
+            report = algorithm4(scene, DeltaOptions(samples=samples, seed=seed))
+        finally:
+            quiet.setLevel(level)
+        return {"delta": report.delta, "limiting": report.limiting, "scene": scene.name}
+
+    d, cached = cached_json("delta", _key(scene, samples, seed), compute)
+    try:
+        return float(d["delta"]), str(d["limiting"]), cached
+    except (KeyError, TypeError, ValueError):  # a damaged cache entry: compute afresh
+        d = compute()
+        return float(d["delta"]), str(d["limiting"]), False
 
 
 def compare(scene, grid: Grid, *, samples: int = DELTA_CHECK_SAMPLES, seed: int = 0) -> ResolutionCheck | None:
