@@ -12,8 +12,8 @@ from ompl import geometric as og
 from ompl import tools as ot
 
 from nopath import load_scene
-from nopath.ompl_planner import BenchmarkRecorder, InfeasibilityPlanner, quiet_ompl
-from nopath.ompl_space import JointSpace
+from nopath.planning.ompl_planner import BenchmarkRecorder, InfeasibilityPlanner, quiet_ompl
+from nopath.planning.ompl_space import JointSpace
 
 SCENE = Path(__file__).resolve().parents[1] / "data" / "scenes" / "s2.yaml"
 

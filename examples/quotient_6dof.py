@@ -13,7 +13,7 @@ from pathlib import Path
 
 from nopath import Options, load_scene
 from nopath.quotient import LadderOptions, LevelReport, ladder
-from nopath.race import rrt_connect
+from nopath.planning.race import rrt_connect
 
 SCENES = Path(__file__).resolve().parents[1] / "data" / "scenes"
 

@@ -7,7 +7,7 @@ import logging
 from pathlib import Path
 
 from nopath import load_scene
-from nopath.race import race
+from nopath.planning.race import race
 
 SCENES = Path(__file__).resolve().parents[1] / "data" / "scenes"
 

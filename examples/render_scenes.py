@@ -8,7 +8,7 @@ import logging
 from pathlib import Path
 
 from nopath.plot import plot_scene
-from nopath.scene import load_scene
+from nopath.model.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from nopath import load_scene
-from nopath.oracle import Oracle
+from nopath.planning.oracle import Oracle
 
 SCENE = Path(__file__).resolve().parents[1] / "data" / "scenes" / "s2.yaml"
 

@@ -4,5 +4,5 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-# keep the delta* cache of `nopath check` (nopath.delta_check) out of the user's home
+# keep the delta* cache of `nopath check` (nopath.resolution.check) out of the user's home
 os.environ.setdefault("NOPATH_CACHE_DIR", tempfile.mkdtemp(prefix="nopath-test-cache-"))

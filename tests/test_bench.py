@@ -9,14 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nopath.baselines import astar_connected, brute_force
-from nopath.bench_paper import PAPER_TABLE1, PAPER_TABLE2, PAPER_TABLE3, PAPER_TABLE4, SWEEP_D, SWEEP_NS
-from nopath.bench import SUITES
-from nopath.bench_tasks import obstacle_volume, scaled_obstacles
+from nopath.bench.baselines import astar_connected, brute_force
+from nopath.bench.paper import PAPER_TABLE1, PAPER_TABLE2, PAPER_TABLE3, PAPER_TABLE4, SWEEP_D, SWEEP_NS
+from nopath.bench.harness import SUITES
+from nopath.bench.tasks import obstacle_volume, scaled_obstacles
 from nopath.cli import main
 from nopath.exceptions import NopathError
-from nopath.scene import load_scene
-from nopath.segmentation import RunSegmenter
+from nopath.model.scene import load_scene
+from nopath.proof.segmentation import RunSegmenter
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -115,7 +115,7 @@ def test_brute_force_matches_the_torus_components():
 
 
 def test_a_failing_task_is_reported_with_its_message():
-    from nopath.bench_tasks import BenchError, in_child, task_detector
+    from nopath.bench.tasks import BenchError, in_child, task_detector
 
     with pytest.raises(BenchError, match="no bundled scene 'no_such_scene'"):
         in_child(task_detector, ("no_such_scene", 1.0), None, [], limit=60.0)

@@ -6,8 +6,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from nopath.collision import BROADPHASE_MIN_PAIRS
-from nopath.scene import load_scene
+from nopath.proof.collision import BROADPHASE_MIN_PAIRS
+from nopath.model.scene import load_scene
 
 SCENES = Path(__file__).resolve().parents[1] / "data" / "scenes"
 BUNDLED = sorted(p.stem for p in SCENES.glob("*.yaml"))
@@ -102,7 +102,7 @@ def test_cell_checks_refuse_bad_cells_and_groups():
 
 
 def test_prefix_boxes_refuse_bad_levels_and_heads():
-    from nopath.bitmap import Bitmap
+    from nopath.cspace.bitmap import Bitmap
 
     bitmap = Bitmap(load_scene(SCENES / "s2.yaml").grid(6))
     with pytest.raises(ValueError, match="k must be 1..3"):

@@ -5,8 +5,8 @@ import pytest
 
 from ground_truth import brute_force_free, connected
 from nopath import Detector, Grid, Obstacle, Options
-from nopath.bitmap import BLOCKED
-from nopath.robot_models import LinkSpec, planar_body, planar_chain
+from nopath.cspace.bitmap import BLOCKED
+from nopath.model.robot_models import LinkSpec, planar_body, planar_chain
 
 STRATEGIES = ["default", "paper"]
 #: (strategy, prefix sweep, small grids checked in full): the default strategy also runs
@@ -50,7 +50,7 @@ def _pick_ends(rng, grid, free):
 
 
 def _assert_matches_truth(robot, obstacles, grid, rng, trials=3):
-    from nopath.collision import LinkwiseChecker
+    from nopath.proof.collision import LinkwiseChecker
 
     free = brute_force_free(robot, obstacles, grid)
     if free.sum() < 2:
@@ -119,7 +119,7 @@ def test_planar_body_rotation_axis_rule_matches_brute_force(seed):
 def test_same_seed_same_result():
     rng = np.random.default_rng(5)
     robot, obstacles = _random_chain_problem(rng, 3)
-    from nopath.collision import LinkwiseChecker
+    from nopath.proof.collision import LinkwiseChecker
 
     grid = _grid(robot, [20, 20, 20])
     free = brute_force_free(robot, obstacles, grid)
@@ -133,7 +133,7 @@ def test_same_seed_same_result():
 @pytest.mark.parametrize("seed", range(6))
 def test_off_centre_start_and_goal_stand_for_their_cells(seed):
     """Start and goal anywhere in their cells: those cells count as free, even if their centres collide."""
-    from nopath.collision import LinkwiseChecker
+    from nopath.proof.collision import LinkwiseChecker
 
     rng = np.random.default_rng(300 + seed)
     robot, obstacles = _random_chain_problem(rng, 2)
@@ -160,8 +160,8 @@ def test_off_centre_start_and_goal_stand_for_their_cells(seed):
 def test_prefix_sweep_proofs_match_brute_force(name, cells):
     """Bundled scenes whose infeasibility an early link causes: the prefix sweep proves it
     before Algorithm 1's loop starts, and brute force over the whole grid agrees."""
-    from nopath.bench import SCENES_DIR
-    from nopath.scene import load_scene
+    from nopath.bench.harness import SCENES_DIR
+    from nopath.model.scene import load_scene
 
     scene = load_scene(SCENES_DIR / f"{name}.yaml")
     grid = scene.grid(cells)

@@ -13,8 +13,8 @@ from ompl import geometric as og
 from ompl import tools as ot
 
 from nopath import load_scene
-from nopath.ompl_planner import STATUS_OF_VERDICT, BenchmarkRecorder, InfeasibilityPlanner, quiet_ompl
-from nopath.ompl_space import JointSpace
+from nopath.planning.ompl_planner import STATUS_OF_VERDICT, BenchmarkRecorder, InfeasibilityPlanner, quiet_ompl
+from nopath.planning.ompl_space import JointSpace
 
 ROOT = Path(__file__).resolve().parents[1]
 TORUS = ROOT / "data" / "scenes" / "two_link_torus.yaml"

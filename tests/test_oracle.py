@@ -8,8 +8,8 @@ import pytest
 from ground_truth import brute_force_free, connected
 from nopath import Obstacle, load_scene
 from nopath.exceptions import ConfigurationError, NopathError
-from nopath.oracle import Oracle
-from nopath.worker import warm_up
+from nopath.planning.oracle import Oracle
+from nopath.planning.worker import warm_up
 
 ROOT = Path(__file__).resolve().parents[1]
 TORUS = ROOT / "data" / "scenes" / "two_link_torus.yaml"

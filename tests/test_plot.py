@@ -7,8 +7,8 @@ import pytest
 
 from nopath.exceptions import GridTooLargeError, NopathError, RobotError
 from nopath.plot import MAX_PLOT_CHECKS, plot_scene
-from nopath.robot_models import example_robot_data_dir
-from nopath.scene import load_scene, scene_from_dict
+from nopath.model.robot_models import example_robot_data_dir
+from nopath.model.scene import load_scene, scene_from_dict
 
 ROOT = Path(__file__).resolve().parents[1]
 TORUS = ROOT / "data" / "scenes" / "two_link_torus.yaml"

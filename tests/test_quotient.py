@@ -8,7 +8,7 @@ import pytest
 
 from ground_truth import bfs_labels, brute_force_free, connected
 from nopath import ConfigurationError, Grid, LinkwiseChecker, Obstacle, Options, load_scene
-from nopath.bitmap import BLOCKED
+from nopath.cspace.bitmap import BLOCKED
 from nopath.quotient import (
     NOT_PROVEN,
     SKIPPED,
@@ -23,8 +23,8 @@ from nopath.quotient import (
     sub_grid,
     subchain_checker,
 )
-from nopath.robot_models import LinkSpec, example_robot, planar_chain
-from nopath.scene import Resolution, Scene
+from nopath.model.robot_models import LinkSpec, example_robot, planar_chain
+from nopath.model.scene import Resolution, Scene
 
 SCENES = Path(__file__).resolve().parents[1] / "data" / "scenes"
 

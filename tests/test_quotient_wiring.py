@@ -8,13 +8,13 @@ import pytest
 
 from nopath import load_scene
 from nopath.cli import main
-from nopath.delta_check import compare
-from nopath.ompl_planner import InfeasibilityPlanner, quiet_ompl
-from nopath.ompl_space import JointSpace
-from nopath.oracle import Oracle
+from nopath.resolution.check import compare
+from nopath.planning.ompl_planner import InfeasibilityPlanner, quiet_ompl
+from nopath.planning.ompl_space import JointSpace
+from nopath.planning.oracle import Oracle
 from nopath.quotient import LadderOptions, ladder_problem, project_cells, sub_grid
-from nopath.race import race
-from nopath.worker import warm_up
+from nopath.planning.race import race
+from nopath.planning.worker import warm_up
 
 SCENES = Path(__file__).resolve().parents[1] / "data" / "scenes"
 S7, S8 = str(SCENES / "s7.yaml"), str(SCENES / "s8.yaml")

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from nopath import load_scene
-from nopath import race as race_module
-from nopath.race import race
-from nopath.worker import DetectorWorker, warm_up
+from nopath.planning import race as race_module
+from nopath.planning.race import race
+from nopath.planning.worker import DetectorWorker, warm_up
 
 ROOT = Path(__file__).resolve().parents[1]
 TORUS = ROOT / "data" / "scenes" / "two_link_torus.yaml"
@@ -135,12 +135,12 @@ def test_halt_leaves_no_writer_after_a_stop_during_start_up():
 
 
 def test_priming_runs_every_synthetic_problem_without_error(caplog):
-    """The fork server's kernel priming (nopath.priming) must not fail silently: a failed
+    """The fork server's kernel priming (nopath.planning.priming) must not fail silently: a failed
     priming problem logs a warning, and workers would then pay the kernel loads."""
     import logging
 
-    from nopath.priming import prime
+    from nopath.planning.priming import prime
 
-    with caplog.at_level(logging.WARNING, logger="nopath.priming"):
+    with caplog.at_level(logging.WARNING, logger="nopath.planning.priming"):
         prime(ndims=(2, 3, 4))
-    assert not [r for r in caplog.records if r.name == "nopath.priming"]
+    assert not [r for r in caplog.records if r.name == "nopath.planning.priming"]

@@ -37,8 +37,8 @@ import numpy as np
 import pytest
 
 from nopath.exceptions import ResolutionError
-from nopath.ik import ChainKinematics, IKOptions
-from nopath.obstacles import Obstacle
+from nopath.resolution.ik import ChainKinematics, IKOptions
+from nopath.model.obstacles import Obstacle
 from nopath.resolution import (
     DeltaOptions,
     add_arguments,
@@ -50,9 +50,9 @@ from nopath.resolution import (
     obstacle_gaps,
     run,
 )
-from nopath.robot_models import LinkSpec, planar_chain
-from nopath.scene import Resolution, Scene, load_scene
-from nopath.segmentation import component_labels
+from nopath.model.robot_models import LinkSpec, planar_chain
+from nopath.model.scene import Resolution, Scene, load_scene
+from nopath.proof.segmentation import component_labels
 
 SCENES = Path(__file__).resolve().parents[1] / "data" / "scenes"
 L, W, R1, R2 = 1.0, 0.05, 0.5, 0.8

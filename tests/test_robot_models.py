@@ -5,10 +5,10 @@ import pytest
 
 from ground_truth import brute_force_free
 from nopath import Detector, Grid, Obstacle, Options
-from nopath.bitmap import BLOCKED
-from nopath.collision import LinkwiseChecker
+from nopath.cspace.bitmap import BLOCKED
+from nopath.proof.collision import LinkwiseChecker
 from nopath.exceptions import RobotError
-from nopath.robot_models import example_robot, example_robot_data_dir, planar_chain, LinkSpec
+from nopath.model.robot_models import example_robot, example_robot_data_dir, planar_chain, LinkSpec
 
 KINOVA4 = dict(active=[f"j2s6s200_joint_{i}" for i in range(1, 5)],
                locked={"j2s6s200_joint_5": 3.0, "j2s6s200_joint_6": 0.0})

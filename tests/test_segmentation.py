@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from ground_truth import bfs_labels
-from nopath.segmentation import RunSegmenter, component_labels, grid_path, scipy_connected
+from nopath.proof.segmentation import RunSegmenter, component_labels, grid_path, scipy_connected
 
 
 def _same_partition(a: np.ndarray, b: np.ndarray) -> bool:

@@ -11,10 +11,10 @@ import pytest
 
 from ground_truth import brute_force_free, connected
 from nopath import Detector, Options
-from nopath.bitmap import BLOCKED, FREE
-from nopath.collision import LinkwiseChecker
-from nopath.scene import load_scene
-from nopath.surface import SheetTracer, SurfaceTracer
+from nopath.cspace.bitmap import BLOCKED, FREE
+from nopath.proof.collision import LinkwiseChecker
+from nopath.model.scene import load_scene
+from nopath.proof.surface import SheetTracer, SurfaceTracer
 from test_detector import _grid, _pick_ends, _random_chain_problem
 
 
@@ -91,7 +91,7 @@ def test_floods_alone_are_sound(seed, n, cells):
 
 def test_wall4_matches_brute_force_on_a_coarse_grid():
     """The stress scene: both halves huge; the default strategy proves it like brute force says."""
-    scene = load_scene(__import__("nopath.bench", fromlist=["SCENES_DIR"]).SCENES_DIR / "wall4.yaml")
+    scene = load_scene(__import__("nopath.bench.harness", fromlist=["SCENES_DIR"]).SCENES_DIR / "wall4.yaml")
     grid = scene.grid(20)
     free = brute_force_free(scene.robot, scene.obstacles, grid)
     sc, gc = grid.cell_of(scene.start), grid.cell_of(scene.goal)
@@ -109,7 +109,7 @@ def test_sheet_tracer_alone_separates_wall4_at_the_cost_of_its_surface(cells):
     wrapping joint, so scipy's labelling is the ground truth)."""
     from scipy import ndimage
 
-    scene = load_scene(__import__("nopath.bench", fromlist=["SCENES_DIR"]).SCENES_DIR / "wall4.yaml")
+    scene = load_scene(__import__("nopath.bench.harness", fromlist=["SCENES_DIR"]).SCENES_DIR / "wall4.yaml")
     grid = scene.grid(cells)
     free = brute_force_free(scene.robot, scene.obstacles, grid)
     labels, _ = ndimage.label(free, structure=np.ones((3,) * grid.ndim))
@@ -128,8 +128,8 @@ def test_sheet_tracer_alone_separates_wall4_at_the_cost_of_its_surface(cells):
 
 
 def test_deferred_boxes_are_written_by_materialise():
-    from nopath.bitmap import Bitmap
-    from nopath.grid import Grid
+    from nopath.cspace.bitmap import Bitmap
+    from nopath.cspace.grid import Grid
 
     grid = Grid(("a", "b", "c"), (0, 0, 0), (1, 1, 1), (5, 6, 7), (False, True, False))
     now, later = Bitmap(grid), Bitmap(grid)
@@ -166,12 +166,12 @@ def test_big_grid_schedule_matches_brute_force(seed, monkeypatch):
 
 @pytest.mark.parametrize("name,cells", [("wall4", 16), ("two_link_torus", 24)])
 def test_separating_surface_counts_the_blocked_cells_next_to_each_side(name, cells):
-    """nopath.baselines.separating_surface against the reference BFS labels and an explicit
+    """nopath.bench.baselines.separating_surface against the reference BFS labels and an explicit
     neighbour walk (the torus wraps around; wall4 has joint limits)."""
     from ground_truth import bfs_labels, neighbours
-    from nopath.baselines import separating_surface
+    from nopath.bench.baselines import separating_surface
 
-    scene = load_scene(__import__("nopath.bench", fromlist=["SCENES_DIR"]).SCENES_DIR / f"{name}.yaml")
+    scene = load_scene(__import__("nopath.bench.harness", fromlist=["SCENES_DIR"]).SCENES_DIR / f"{name}.yaml")
     grid = scene.grid(cells)
     got = separating_surface(scene.checker(), grid, scene.start, scene.goal)
     free = brute_force_free(scene.robot, scene.obstacles, grid)

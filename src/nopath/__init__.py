@@ -14,13 +14,13 @@ Typical use::
 
 from __future__ import annotations
 
-from .collision import LinkwiseChecker
-from .detector import STRATEGIES, Detector, Options, Result, check
-from .exceptions import ConfigurationError, GridTooLargeError, NopathError, RobotError, SceneError
-from .grid import Grid
-from .obstacles import Obstacle
-from .robot import ActiveJoint, Robot
-from .scene import Resolution, Scene, load_scene, scene_from_dict
+from nopath.proof.collision import LinkwiseChecker
+from nopath.proof.detector import STRATEGIES, Detector, Options, Result, check
+from nopath.exceptions import ConfigurationError, GridTooLargeError, NopathError, RobotError, SceneError
+from nopath.cspace.grid import Grid
+from nopath.model.obstacles import Obstacle
+from nopath.model.robot import ActiveJoint, Robot
+from nopath.model.scene import Resolution, Scene, load_scene, scene_from_dict
 
 __all__ = [
     "ActiveJoint",

@@ -13,8 +13,8 @@ import sys
 import time
 from pathlib import Path
 
-from .detector import STRATEGIES, Detector, Options, Result
-from .exceptions import NopathError
+from nopath.proof.detector import STRATEGIES, Detector, Options, Result
+from nopath.exceptions import NopathError
 
 __all__ = ["main"]
 
@@ -79,7 +79,7 @@ def _grid(scene, args, check_memory: bool = True):
     """
     if args.resolution != "auto":
         return scene.grid(args.resolution, args.step)
-    from .resolution import DeltaOptions, auto_cells, delta_star
+    from nopath.resolution.delta import DeltaOptions, auto_cells, delta_star
 
     report = delta_star(scene, "algorithm4", DeltaOptions(seed=getattr(args, "seed", 0)))
     grid = scene.grid(auto_cells(scene, report))
@@ -129,12 +129,12 @@ def _parser() -> argparse.ArgumentParser:
                     help="active joints of the C-space slice (default 0 1)")
 
     r = sub.add_parser("resolution", help="delta* (paper, Algorithm 4 and eq. delta_star) and the grid it implies")
-    from .resolution import add_arguments as add_resolution_arguments
+    from nopath.resolution.delta import add_arguments as add_resolution_arguments
 
     add_resolution_arguments(r)
 
     b = sub.add_parser("bench", help="benchmark harness: tables side by side with the paper")
-    from .bench import add_arguments
+    from nopath.bench.harness import add_arguments
 
     add_arguments(b)
     return p
@@ -155,7 +155,7 @@ def _print_text(scene_path: str, res: Result) -> None:
 
 
 def _check(args) -> int:
-    from .scene import load_scene
+    from nopath.model.scene import load_scene
 
     try:
         options = Options(ns=args.ns, d=args.d, seed=args.seed, timeout=args.timeout,
@@ -170,7 +170,7 @@ def _check(args) -> int:
     n = scene.robot.ndim
     if args.max_k is not None and not 1 <= args.max_k <= n:
         raise NopathError(f"--max-k must be from 1 to {n} (the active joints of '{args.scene}'), got {args.max_k}")
-    from .quotient import LADDER_ABOVE
+    from nopath.quotient import LADDER_ABOVE
 
     use_ladder = args.max_k is not None or (n > LADDER_ABOVE and not args.no_ladder)
     grid = _grid(scene, args, check_memory=not use_ladder)
@@ -178,7 +178,7 @@ def _check(args) -> int:
     progress = _Progress(enabled=not args.json)
     try:
         if use_ladder:
-            from .quotient import LadderOptions, ladder
+            from nopath.quotient import LadderOptions, ladder
 
             lopts = LadderOptions(max_k=args.max_k, timeout=args.timeout, detector=options)
             res = ladder(scene, lopts, grid=grid, progress=progress.level, iteration=progress)
@@ -202,7 +202,7 @@ def _check(args) -> int:
 
 
 def _delta_check(scene, grid):
-    from .delta_check import compare
+    from nopath.resolution.check import compare
 
     check = compare(scene, grid)
     if check is not None and check.too_coarse:
@@ -228,9 +228,9 @@ def _print_ladder(scene_path: str, res, grid) -> None:
 
 
 def _solve(args) -> int:
-    from .race import race
-    from .scene import load_scene
-    from .worker import warm_up
+    from nopath.planning.race import race
+    from nopath.model.scene import load_scene
+    from nopath.planning.worker import warm_up
 
     warm_up()  # the detector's fork server imports nopath while this process loads the scene
     if not args.time_limit > 0:
@@ -258,8 +258,8 @@ def _solve(args) -> int:
 
 
 def _plot(args) -> int:
-    from .plot import plot_scene
-    from .scene import load_scene
+    from nopath.plot import plot_scene
+    from nopath.model.scene import load_scene
 
     scene = load_scene(args.scene)
     grid = _grid(scene, args)
@@ -289,10 +289,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "solve":
             return _solve(args)
         if args.command == "resolution":
-            from .resolution import run as run_resolution
+            from nopath.resolution.delta import run as run_resolution
 
             return run_resolution(args)
-        from .bench import run as run_bench
+        from nopath.bench.harness import run as run_bench
 
         return run_bench(args)
     except NopathError as exc:

@@ -29,13 +29,13 @@ from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the 3d project
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from scipy.spatial import ConvexHull
 
-from .exceptions import GridTooLargeError, NopathError
-from .grid import Grid
-from .obstacles import Obstacle
-from .segmentation import component_labels
+from nopath.exceptions import GridTooLargeError, NopathError
+from nopath.cspace.grid import Grid
+from nopath.model.obstacles import Obstacle
+from nopath.proof.segmentation import component_labels
 
 if TYPE_CHECKING:
-    from .scene import Scene
+    from nopath.model.scene import Scene
 
 __all__ = ["plot_scene", "MAX_PLOT_CHECKS", "is_planar"]
 

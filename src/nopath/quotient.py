@@ -45,9 +45,9 @@ level whose sub-chain cannot touch any obstacle and has no self-collision pair
 cannot block a single cell, let alone prove anything; it is skipped after a
 bounding-sphere test (:func:`can_collide`).
 
-Each level is one run of :class:`~nopath.detector.Detector` on the level's grid,
+Each level is one run of :class:`~nopath.proof.detector.Detector` on the level's grid,
 with the level's own memory check. With the ``default`` strategy its floods from
-the start and goal cells (:mod:`nopath.flood`) close a small pocket of free space
+the start and goal cells (:mod:`nopath.proof.flood`) close a small pocket of free space
 around either end (the goals of S7 and S8 sit in one) after about (pocket +
 boundary) checks, where uniform sampling would have to check nearly every cell to
 complete the pocket's wall; when they meet at a level ``k < n``, that level is not
@@ -65,15 +65,15 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from .bitmap import BLOCKED
-from .collision import LinkwiseChecker
-from .detector import FEASIBLE, INFEASIBLE, Detector, Options, Result
-from .detector import UNKNOWN as UNKNOWN_VERDICT
-from .exceptions import ConfigurationError, GridTooLargeError, NopathError
-from .grid import Grid
-from .obstacles import Obstacle
-from .robot import Robot
-from .scene import Resolution, Scene
+from nopath.cspace.bitmap import BLOCKED
+from nopath.proof.collision import LinkwiseChecker
+from nopath.proof.detector import FEASIBLE, INFEASIBLE, Detector, Options, Result
+from nopath.proof.detector import UNKNOWN as UNKNOWN_VERDICT
+from nopath.exceptions import ConfigurationError, GridTooLargeError, NopathError
+from nopath.cspace.grid import Grid
+from nopath.model.obstacles import Obstacle
+from nopath.model.robot import Robot
+from nopath.model.scene import Resolution, Scene
 
 __all__ = [
     "LADDER_ABOVE",
@@ -370,7 +370,7 @@ class LadderResult:
         return self.verdict in (INFEASIBLE, FEASIBLE)
 
     def summary(self, grid: Grid, start, goal, options: Options) -> Result:
-        """One :class:`~nopath.detector.Result` for the full grid: counts summed over levels.
+        """One :class:`~nopath.proof.detector.Result` for the full grid: counts summed over levels.
 
         The OMPL planner, the race and ``nopath check --json`` report it; ``path`` is
         the level-``n`` witness when the verdict is ``feasible``.

@@ -3,8 +3,8 @@
 Each suite function takes a :class:`Plan` (how many trials, which resolutions, what
 budgets) and returns a :class:`SuiteResult`: a markdown body, every run as a dict,
 and matplotlib figures. Every measured trial runs in a child process
-(:func:`nopath.bench_tasks.in_child`), one after the other, never two at once, so
-that each has both cores. Nothing here prints; :mod:`nopath.bench` renders.
+(:func:`nopath.bench.tasks.in_child`), one after the other, never two at once, so
+that each has both cores. Nothing here prints; :mod:`nopath.bench.harness` renders.
 """
 
 from __future__ import annotations
@@ -22,12 +22,12 @@ from typing import Callable
 
 import numpy as np
 
-from .bench_paper import (PAPER_ASTAR, PAPER_PARALLEL_SPEEDUP, PAPER_TABLE1_STATS, PAPER_TABLE2, PAPER_TABLE3,
+from nopath.bench.paper import (PAPER_ASTAR, PAPER_PARALLEL_SPEEDUP, PAPER_TABLE1_STATS, PAPER_TABLE2, PAPER_TABLE3,
                           PAPER_TABLE4, PAPER_TABLE5, SWEEP_D, SWEEP_NS)
-from .bench_tasks import (BenchError, in_child, load_variant, obstacle_volume, scenes_dir, task_brute_force,
+from nopath.bench.tasks import (BenchError, in_child, load_variant, obstacle_volume, scenes_dir, task_brute_force,
                           task_detector, task_ladder, task_ompl, task_race, task_rrt, task_scaling,
                           task_surface)
-from .detector import STRATEGIES, Options
+from nopath.proof.detector import STRATEGIES, Options
 
 __all__ = ["OUR_S1_GRIDS", "PLANS", "Plan", "RACE_OVERHEAD_TARGET", "SUITES", "SuiteResult", "THIN_THICK", "TABLE4_TARGETS",
            "table1_cells"]
@@ -385,7 +385,7 @@ def suite_table1(plan: Plan, out: Path | None) -> SuiteResult:
             "paper iterations", "paper segmentation (s)", "paper total (s)", "paper / ours (median)"]
     md = _table(head, rows)
     md += ("\n`checks`, `SpeedUp blocked`: medians over the trials. `peak MB`: the most resident memory a "
-           "trial held beyond the process before it (largest over the trials; see `nopath.bench_tasks`). "
+           "trial held beyond the process before it (largest over the trials; see `nopath.bench.tasks`). "
            "`≥`: some trial ran out of its budget "
            f"({plan.timeout:g} s default, {plan.slow_timeout:g} s other strategies), so the median is a "
            "lower bound. The paper's times are MATLAB on a 4-core laptop.\n")
@@ -692,7 +692,7 @@ def _surface_ratios(scenes: list[str], runs: list[dict]) -> str:
     return ("\n**wall4: checks against its separating surface**\n\n"
             + _table(["N", "checks (default, seed 0)", "separating-surface cells (brute force)", "checks / surface"], rows)
             + "\nThe surface is the smaller side's count of blocked cells next to a free component "
-              "(`nopath.baselines.separating_surface`, cached). A flat ratio means the checks grow like the surface.\n")
+              "(`nopath.bench.baselines.separating_surface`, cached). A flat ratio means the checks grow like the surface.\n")
 
 
 def _proof_growth(scenes: list[str], runs: list[dict]):
@@ -762,7 +762,7 @@ def suite_thin_thick(plan: Plan, out: Path | None) -> SuiteResult:
 # -- sequential against parallel ------------------------------------------------------------------
 def suite_parallel(plan: Plan, out: Path | None) -> SuiteResult:
     """Collision checking on one thread against all cores (paper, Fig. ``fig:np``)."""
-    from .collision import default_threads
+    from nopath.proof.collision import default_threads
 
     runs: list[dict] = []
     rows = []

@@ -13,7 +13,7 @@ import mmap
 
 import numpy as np
 
-from .grid import BLOCKED, FREE, UNKNOWN, Grid
+from nopath.cspace.grid import BLOCKED, FREE, UNKNOWN, Grid
 
 __all__ = ["Bitmap", "UNKNOWN", "FREE", "BLOCKED", "lazy_zeros"]
 
@@ -37,7 +37,7 @@ def lazy_zeros(shape, dtype=np.uint8) -> np.ndarray:
 
 
 class Bitmap:
-    """Cell states of a :class:`~nopath.grid.Grid`, with counters.
+    """Cell states of a :class:`~nopath.cspace.grid.Grid`, with counters.
 
     Attributes:
         state: ``uint8`` array of the grid's shape.

@@ -27,11 +27,11 @@ import numpy as np
 from ompl import base as ob
 from ompl import util as ou
 
-from .collision import LinkwiseChecker
-from .detector import FEASIBLE, INFEASIBLE, Detector, Options, Result
-from .exceptions import ConfigurationError
-from .grid import Grid
-from .ompl_space import JointSpace
+from nopath.proof.collision import LinkwiseChecker
+from nopath.proof.detector import FEASIBLE, INFEASIBLE, Detector, Options, Result
+from nopath.exceptions import ConfigurationError
+from nopath.cspace.grid import Grid
+from nopath.planning.ompl_space import JointSpace
 
 __all__ = ["BenchmarkRecorder", "InfeasibilityPlanner", "STATUS_OF_VERDICT", "quiet_ompl", "run_properties"]
 
@@ -60,9 +60,9 @@ class InfeasibilityPlanner(ob.Planner):
     """OMPL planner that proves infeasibility (or finds a grid path) with Algorithm 1.
 
     Args:
-        si: Space information, from :meth:`nopath.ompl_space.JointSpace.space_information`
+        si: Space information, from :meth:`nopath.planning.ompl_space.JointSpace.space_information`
             for the same grid.
-        joint_space: The :class:`~nopath.ompl_space.JointSpace` ``si`` was made from.
+        joint_space: The :class:`~nopath.planning.ompl_space.JointSpace` ``si`` was made from.
         checker: Collision checker of the scene.
         options: Algorithm 1 parameters; ``options.timeout`` bounds a run as well as ``ptc``.
         name: Planner name in OMPL's logs and benchmarks.
@@ -72,7 +72,7 @@ class InfeasibilityPlanner(ob.Planner):
             state space stays the full one; only the proof is made in a quotient.
 
     Attributes:
-        last_result: The :class:`~nopath.detector.Result` of the latest ``solve`` (for
+        last_result: The :class:`~nopath.proof.detector.Result` of the latest ``solve`` (for
             the ladder, its summary over the levels).
         last_ladder: The :class:`~nopath.quotient.LadderResult` of the latest ``solve``
             when the ladder ran, else ``None``.
@@ -81,7 +81,7 @@ class InfeasibilityPlanner(ob.Planner):
     def __init__(self, si: ob.SpaceInformation, joint_space: JointSpace, checker: LinkwiseChecker,
                  options: Options = Options(timeout=1e9), name: str = PLANNER_NAME, reduce: bool | None = None):
         super().__init__(si, name)
-        from .quotient import LADDER_ABOVE
+        from nopath.quotient import LADDER_ABOVE
 
         self.joint_space = joint_space
         self.checker = checker
@@ -137,7 +137,7 @@ class InfeasibilityPlanner(ob.Planner):
     def _run(self, start: np.ndarray, goal: np.ndarray, stop) -> Result:
         if not self.reduce:
             return Detector(self.checker, self.grid, start, goal, self.options).run(stop=stop)
-        from .quotient import LadderOptions, ladder_problem
+        from nopath.quotient import LadderOptions, ladder_problem
 
         ladder = ladder_problem(self.checker.robot, self.checker.obstacles, self.grid, start, goal,
                                 LadderOptions(timeout=self.options.timeout, detector=self.options), stop=stop)

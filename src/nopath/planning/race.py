@@ -1,7 +1,7 @@
 """Plan and prove at once: RRT-Connect against Algorithm 1 (paper, Algorithm 6).
 
 :func:`race` runs OMPL's RRT-Connect in this process and the infeasibility detector
-in a :class:`~nopath.worker.DetectorWorker` process, concurrently, and returns the
+in a :class:`~nopath.planning.worker.DetectorWorker` process, concurrently, and returns the
 first decisive answer:
 
 * a path from RRT-Connect, accepted only after it is re-checked collision-free every
@@ -27,11 +27,11 @@ import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 
-from .detector import FEASIBLE, INFEASIBLE, UNKNOWN, Options, Result
-from .grid import Grid
-from .ompl_planner import quiet_ompl
-from .ompl_space import JointSpace
-from .worker import DetectorWorker
+from nopath.proof.detector import FEASIBLE, INFEASIBLE, UNKNOWN, Options, Result
+from nopath.cspace.grid import Grid
+from nopath.planning.ompl_planner import quiet_ompl
+from nopath.planning.ompl_space import JointSpace
+from nopath.planning.worker import DetectorWorker
 
 __all__ = ["RaceResult", "race", "rrt_connect"]
 
@@ -172,7 +172,7 @@ def race(scene, time_limit: float, *, grid: Grid | None = None, options: Options
     grid.cell_of(goal, label="goal")
     for label, q in (("start", start), ("goal", goal)):
         if not checker.is_free(q):
-            from .exceptions import ConfigurationError
+            from nopath.exceptions import ConfigurationError
 
             raise ConfigurationError(f"{label} configuration is in collision")
     if own:

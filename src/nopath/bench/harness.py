@@ -2,7 +2,7 @@
 
     nopath bench [--suite NAME[,NAME...]] [--quick | --tiny] [--trials N] [--out DIR]
 
-Suites (:data:`nopath.bench_suites.SUITES`), run in this order:
+Suites (:data:`nopath.bench.suites.SUITES`), run in this order:
 
 * ``table1``: S1-S6 at the paper's three resolutions (Table ``tab:statistics``):
   iterations, segmentation time, total time (mean ± std, median), collision checks,
@@ -22,16 +22,16 @@ Suites (:data:`nopath.bench_suites.SUITES`), run in this order:
   Algorithm 1, (d) RRT-Connect, in the same run, with the ratio to nopath.
 * ``ompl``: nopath's OMPL planner against RRT-Connect in ``ompl.tools.Benchmark``; the
   log is parsed by ``ompl_benchmark_statistics`` into a Planner Arena database.
-* ``speed``: issue 7's targets at 72 cells per joint (:mod:`nopath.bench_targets`).
+* ``speed``: issue 7's targets at 72 cells per joint (:mod:`nopath.bench.targets`).
 * ``oracle``: the feasibility oracle's first query against a repeat (issue 3).
 
 Every trial runs in a child process of its own, one at a time (see
-:mod:`nopath.bench_tasks`, which also says how peak memory is measured). With
+:mod:`nopath.bench.tasks`, which also says how peak memory is measured). With
 ``--out DIR`` each suite writes ``DIR/<suite>.md`` and its PNG plots; ``DIR/runs.json``
 holds every run (a later run of some suites replaces their entries and keeps the others); the ``ompl`` suite writes ``DIR/ompl.log`` (one more
 ``DIR/ompl_<scene>.log`` per further scene) and ``DIR/ompl.db``.
 
-Modes (:data:`nopath.bench_suites.PLANS`):
+Modes (:data:`nopath.bench.suites.PLANS`):
 
 * ``--tiny``: one scene (``two_link_torus``, 36x36), one trial, every suite and every
   output file, in seconds (the test suite runs it).
@@ -50,7 +50,7 @@ Modes (:data:`nopath.bench_suites.PLANS`):
 
 The paper strategy needs a lot of memory on 5-D grids: about 9 GB peak at 36^5 for
 S5, of which ``scipy.ndimage.label`` itself takes 0.23 GB; the rest is the
-wrap-around label merge of :func:`~nopath.segmentation.scipy_connected`. A row that
+wrap-around label merge of :func:`~nopath.proof.segmentation.scipy_connected`. A row that
 fails (a child killed for memory, say) is reported as such in its table and does not
 stop the others.
 """
@@ -66,13 +66,13 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from .bench_paper import PAPER_TABLE1
-from .bench_suites import OUR_S1_GRIDS, PLANS, SuiteResult
-from .bench_suites import SUITES as _PAPER_SUITES
-from .bench_targets import TARGET_SUITES
-from .bench_tasks import BenchError, scenes_dir
-from .detector import STRATEGIES
-from .exceptions import NopathError
+from nopath.bench.paper import PAPER_TABLE1
+from nopath.bench.suites import OUR_S1_GRIDS, PLANS, SuiteResult
+from nopath.bench.suites import SUITES as _PAPER_SUITES
+from nopath.bench.targets import TARGET_SUITES
+from nopath.bench.tasks import BenchError, scenes_dir
+from nopath.proof.detector import STRATEGIES
+from nopath.exceptions import NopathError
 
 __all__ = ["OUR_S1_GRIDS", "PAPER_TABLE1", "SCENES_DIR", "SUITES", "add_arguments", "machine", "run", "run_suites"]
 

@@ -30,8 +30,8 @@ from multiprocessing import shared_memory
 
 import numpy as np
 
-from .detector import Options, Result
-from .grid import Grid
+from nopath.proof.detector import Options, Result
+from nopath.cspace.grid import Grid
 
 __all__ = ["DetectorWorker", "HintRing", "warm_up"]
 
@@ -52,7 +52,7 @@ def _context():
     global _CONTEXT
     if _CONTEXT is None:
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["nopath.worker", "nopath.scene", "nopath.worker_preload"])
+        ctx.set_forkserver_preload(["nopath.planning.worker", "nopath.model.scene", "nopath.planning.worker_preload"])
         _CONTEXT = ctx
     return _CONTEXT
 
@@ -124,10 +124,10 @@ def _worker_main(conn, rebuild_args, grid: Grid, options: Options, state_name: s
     the level bitmaps live in this process and serve every query until the obstacles
     change.
     """
-    from .detector import Detector
-    from .exceptions import NopathError
-    from .quotient import LadderOptions, ladder_problem
-    from .scene import rebuild_scene
+    from nopath.proof.detector import Detector
+    from nopath.exceptions import NopathError
+    from nopath.quotient import LadderOptions, ladder_problem
+    from nopath.model.scene import rebuild_scene
 
     state_shm = _attach(state_name)
     hints_shm = _attach(hints_name)
@@ -226,7 +226,7 @@ class DetectorWorker:
 
     def __init__(self, scene, grid: Grid, options: Options = Options(), state: np.ndarray | None = None,
                  reduce: bool | None = None):
-        from .quotient import LADDER_ABOVE
+        from nopath.quotient import LADDER_ABOVE
 
         if options.threads is None:
             options = Options(ns=options.ns, d=options.d, seed=options.seed, timeout=options.timeout,
@@ -361,7 +361,7 @@ class DetectorWorker:
                                      or (payload.verdict == "feasible" and payload.path_verified))
 
     def result(self, timeout: float | None = None) -> Result:
-        """The running query's :class:`~nopath.detector.Result` (blocks up to ``timeout`` s)."""
+        """The running query's :class:`~nopath.proof.detector.Result` (blocks up to ``timeout`` s)."""
         msg = self._take(timeout)
         if msg is None:
             raise TimeoutError("detector worker did not answer")

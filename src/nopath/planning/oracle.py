@@ -1,7 +1,7 @@
 """A feasibility oracle for task-and-motion planning: many queries, one scene.
 
 :class:`Oracle` answers ``query(start, goal, time_limit)`` with a race of
-RRT-Connect against Algorithm 1 (:func:`nopath.race.race`), and keeps what it learns:
+RRT-Connect against Algorithm 1 (:func:`nopath.planning.race.race`), and keeps what it learns:
 
 * **the bitmap** — every cell whose centre was checked, or blocked by SpeedUp, keeps
   its state for later queries with the same robot, obstacles and resolution. It lives
@@ -43,14 +43,14 @@ import time
 
 import numpy as np
 
-from .bitmap import BLOCKED, FREE, UNKNOWN
-from .detector import FEASIBLE, INFEASIBLE, Options
-from .exceptions import ConfigurationError, NopathError
-from .grid import Grid
-from .obstacles import Obstacle
-from .race import RaceResult, race
-from .segmentation import RunSegmenter
-from .worker import DetectorWorker
+from nopath.cspace.bitmap import BLOCKED, FREE, UNKNOWN
+from nopath.proof.detector import FEASIBLE, INFEASIBLE, Options
+from nopath.exceptions import ConfigurationError, NopathError
+from nopath.cspace.grid import Grid
+from nopath.model.obstacles import Obstacle
+from nopath.planning.race import RaceResult, race
+from nopath.proof.segmentation import RunSegmenter
+from nopath.planning.worker import DetectorWorker
 
 __all__ = ["CACHE", "Oracle"]
 
@@ -141,7 +141,7 @@ class Oracle:
         """Is there a path from ``start`` to ``goal`` (rad / m, active-joint order)?
 
         Returns:
-            A :class:`~nopath.race.RaceResult`; ``winner`` is ``"cache"`` when the
+            A :class:`~nopath.planning.race.RaceResult`; ``winner`` is ``"cache"`` when the
             oracle's component labels answered without planning.
 
         Raises:

@@ -10,7 +10,7 @@ with respect to the active joints, and ``||.||`` its spectral norm):
 * :func:`algorithm4` -- the paper's Algorithm 4 ("Estimation of delta*"). For each
   obstacle ``O_j`` and partial chain ``R_1:m``: a reference point ``p_l`` on the face of
   the obstacle's thinnest dimension and ``S`` points ``p_u`` on the opposite face; IK
-  (:mod:`nopath.ik`) for each; ``Delta c = |c_u - c_l|``; the weighted displacements
+  (:mod:`nopath.resolution.ik`) for each; ``Delta c = |c_u - c_l|``; the weighted displacements
   ``Delta c(k) ||J_avg(:, k)||`` with ``J_avg = (J_l + J_u) / 2``, joined over the joints
   ``k``; then min over the samples, max over ``m``, min over obstacles.
 * :func:`numerical_delta` -- the paper's direct evaluation of eq. delta_star: random
@@ -74,9 +74,9 @@ from dataclasses import asdict, dataclass
 import coal
 import numpy as np
 
-from .exceptions import ResolutionError
-from .ik import ChainKinematics, IKOptions, wrapped_difference
-from .obstacles import Obstacle
+from nopath.exceptions import ResolutionError
+from nopath.resolution.ik import ChainKinematics, IKOptions, wrapped_difference
+from nopath.model.obstacles import Obstacle
 
 __all__ = [
     "DEFAULT_SAFETY",
@@ -849,7 +849,7 @@ def markdown_table(rows: list[tuple[str, object, list[DeltaReport]]], command: s
 
 def run(args) -> int:
     """``nopath resolution``: print delta* (Algorithm 4 and/or eq. delta_star) and the grid it implies."""
-    from .scene import load_scene
+    from nopath.model.scene import load_scene
 
     if args.markdown:
         target = Path(args.markdown)

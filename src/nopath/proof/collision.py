@@ -30,10 +30,10 @@ from typing import Sequence
 import numpy as np
 import pinocchio as pin
 
-from .bitmap import lazy_zeros
-from .grid import Grid
-from .obstacles import Obstacle
-from .robot import Robot
+from nopath.cspace.bitmap import lazy_zeros
+from nopath.cspace.grid import Grid
+from nopath.model.obstacles import Obstacle
+from nopath.model.robot import Robot
 
 __all__ = ["BROADPHASE_MIN_PAIRS", "MEMO_MAX_ENTRIES", "CheckGroup", "LinkwiseChecker", "default_threads"]
 

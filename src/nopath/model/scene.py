@@ -15,12 +15,12 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .collision import LinkwiseChecker
-from .exceptions import NopathError, RobotError, SceneError
-from .grid import Grid
-from .obstacles import SHAPES, Obstacle
-from .robot import Robot
-from . import robot_models
+from nopath.proof.collision import LinkwiseChecker
+from nopath.exceptions import NopathError, RobotError, SceneError
+from nopath.cspace.grid import Grid
+from nopath.model.obstacles import SHAPES, Obstacle
+from nopath.model.robot import Robot
+from nopath.model import robot_models
 
 __all__ = ["Resolution", "Scene", "load_scene", "rebuild_scene", "scene_from_dict", "ROBOT_TYPES"]
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import RobotError
+from nopath.exceptions import RobotError
 
 __all__ = ["Robot", "ActiveJoint"]
 

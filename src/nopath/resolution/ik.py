@@ -34,8 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import ResolutionError
-from .robot import Robot
+from nopath.exceptions import ResolutionError
+from nopath.model.robot import Robot
 
 __all__ = ["IKOptions", "IKResult", "LinkSegment", "ChainKinematics", "wrapped_difference"]
 

@@ -23,9 +23,9 @@ from typing import Callable
 
 import numpy as np
 
-from .bitmap import FREE, Bitmap, lazy_zeros
-from .grid import Grid
-from .surface import collect_neighbours, neighbour_kernel_args
+from nopath.cspace.bitmap import FREE, Bitmap, lazy_zeros
+from nopath.cspace.grid import Grid
+from nopath.proof.surface import collect_neighbours, neighbour_kernel_args
 
 __all__ = ["LazyFlood", "FloodPair"]
 

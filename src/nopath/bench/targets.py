@@ -12,7 +12,7 @@
   repeated in the unchanged scene, on an infeasible and a feasible scene (target:
   the repeat at least 10x faster).
 
-Every trial runs in a child process (:func:`nopath.bench_tasks.in_child`).
+Every trial runs in a child process (:func:`nopath.bench.tasks.in_child`).
 """
 
 from __future__ import annotations
@@ -21,9 +21,9 @@ import logging
 from dataclasses import replace
 from pathlib import Path
 
-from .bench_suites import (Plan, SuiteResult, _count, _trial, _dims, _fmt, _max, _median, _options, _ratio, _table, _tag,
+from nopath.bench.suites import (Plan, SuiteResult, _count, _trial, _dims, _fmt, _max, _median, _options, _ratio, _table, _tag,
                            _detector_runs, _undecided, _vals, _verdicts)
-from .bench_tasks import (BenchError, in_child, load_variant, scenes_dir, task_ladder, task_oracle, task_scaling,
+from nopath.bench.tasks import (BenchError, in_child, load_variant, scenes_dir, task_ladder, task_oracle, task_scaling,
                           task_surface)
 
 __all__ = ["ORACLE_TARGET", "SPEED_TARGETS", "TARGET_SUITES", "suite_oracle", "suite_speed", "suite_strategies"]
@@ -149,7 +149,7 @@ def suite_speed(plan: Plan, out: Path | None) -> SuiteResult:
     if extra:
         md += "\n**Segmentation, checks against the surface, and the paper strategy**\n\n" + _table(["what", "measured", "target", "met"], extra)
     md += ("\nTargets from issue 7 (this 2-core machine). Peak memory is the trial's resident high-water mark "
-           "beyond what its process held before (`nopath.bench_tasks`). The paper's own times for these rows "
+           "beyond what its process held before (`nopath.bench.tasks`). The paper's own times for these rows "
            "(4-core laptop, MATLAB) are in Table 1 (`table1.md`).\n")
     return SuiteResult("speed", "Speed targets (issue 7)", f"seeds 0..{seeds - 1}", md, runs)
 
@@ -167,7 +167,7 @@ _STRATEGIES = {
 def _strategy_runs(plan: Plan, name: str, strategy: str, seeds: list[int], budget: float) -> list[dict]:
     """Detector runs at the scene's own resolution, or the quotient ladder (robots with
     more than :data:`~nopath.quotient.LADDER_ABOVE` joints, as ``nopath check`` runs them)."""
-    from .quotient import LADDER_ABOVE
+    from nopath.quotient import LADDER_ABOVE
 
     scene = load_variant((name, 1.0))
     if len(scene.start) > LADDER_ABOVE:
@@ -238,5 +238,5 @@ def suite_oracle(plan: Plan, out: Path | None) -> SuiteResult:
                        md, runs)
 
 
-#: Registered beside :data:`nopath.bench_suites.SUITES` by :mod:`nopath.bench`.
+#: Registered beside :data:`nopath.bench.suites.SUITES` by :mod:`nopath.bench.harness`.
 TARGET_SUITES = {"speed": suite_speed, "strategies": suite_strategies, "oracle": suite_oracle}

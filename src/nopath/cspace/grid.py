@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .exceptions import ConfigurationError, GridTooLargeError
+from nopath.exceptions import ConfigurationError, GridTooLargeError
 
 __all__ = ["Grid", "available_memory_bytes"]
 

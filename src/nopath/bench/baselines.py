@@ -1,7 +1,7 @@
 """Baselines that ``nopath bench`` runs beside the detector, on the same machine and scenes.
 
 * :func:`brute_force`: every cell's centre is checked for collision (in batches, in
-  C++, with :meth:`~nopath.collision.LinkwiseChecker.first_hits`), then the complete
+  C++, with :meth:`~nopath.proof.collision.LinkwiseChecker.first_hits`), then the complete
   bitmap is labelled once. This is the exhaustive C-space construction the paper's
   Section "Preliminaries" times at 58 minutes for a 36^4 grid in MATLAB.
 * :class:`AStarDetector`: Algorithm 1 with the paper's sampling (Algorithms 2-3), but
@@ -10,7 +10,7 @@
   Segmentation over Search-Based Methods", Fig. "astar"). On an infeasible query A*
   must expand the whole free component of the start before it can say "no path".
 
-RRT-Connect, the fourth baseline, is :func:`nopath.race.rrt_connect`.
+RRT-Connect, the fourth baseline, is :func:`nopath.planning.race.rrt_connect`.
 """
 
 from __future__ import annotations
@@ -23,9 +23,9 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .detector import Detector
-from .grid import Grid
-from .segmentation import RunSegmenter
+from nopath.proof.detector import Detector
+from nopath.cspace.grid import Grid
+from nopath.proof.segmentation import RunSegmenter
 
 __all__ = ["AStarDetector", "BruteForceResult", "SurfaceCount", "astar_connected", "brute_force", "separating_surface"]
 

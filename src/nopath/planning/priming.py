@@ -5,7 +5,7 @@ loads them on first use, one signature (array rank) at a time: about 0.2 s. :fun
 runs Algorithm 1 on tiny synthetic problems (both strategies, with and without
 wrap-around, the prefix sweep and the main loop), so that every kernel a problem of
 those sizes uses is loaded. The detector's fork server primes itself this way
-(:mod:`nopath.worker_preload`), and so does the benchmark harness before a timed trial.
+(:mod:`nopath.planning.worker_preload`), and so does the benchmark harness before a timed trial.
 
 The synthetic problems use a pure-numpy stand-in for the collision checker: the fork
 server must not start OpenMP (Pinocchio's parallel checks), because a fork after
@@ -18,11 +18,11 @@ import logging
 
 import numpy as np
 
-from .bitmap import BLOCKED, FREE
-from .collision import CheckGroup
-from .detector import Detector, Options
-from .grid import Grid
-from .segmentation import RunSegmenter
+from nopath.cspace.bitmap import BLOCKED, FREE
+from nopath.proof.collision import CheckGroup
+from nopath.proof.detector import Detector, Options
+from nopath.cspace.grid import Grid
+from nopath.proof.segmentation import RunSegmenter
 
 __all__ = ["prime"]
 

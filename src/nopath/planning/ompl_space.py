@@ -10,7 +10,7 @@ so RRT-Connect never steps over a cell the bitmap would see.
 A state is rarely a cell centre, so its result never enters the bitmap as the
 result of a cell; instead, a state found in collision names its cell, and the
 detector checks that cell's centre next, ahead of random samples
-(:class:`~nopath.sampling.CobstacleSampler` ``hints``). This keeps the resolution
+(:class:`~nopath.proof.sampling.CobstacleSampler` ``hints``). This keeps the resolution
 guarantee: every cell's state comes from a check of its own centre.
 """
 
@@ -22,8 +22,8 @@ import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 
-from .collision import LinkwiseChecker
-from .grid import Grid
+from nopath.proof.collision import LinkwiseChecker
+from nopath.cspace.grid import Grid
 
 __all__ = ["JointSpace", "BitmapValidityChecker"]
 
@@ -127,7 +127,7 @@ class JointSpace:
         return np.array([self.to_array(path.getState(i)) for i in range(path.getStateCount())])
 
     def densify(self, configs: np.ndarray) -> np.ndarray:
-        """Points along a path, every half cell at most (see :meth:`nopath.grid.Grid.densify`)."""
+        """Points along a path, every half cell at most (see :meth:`nopath.cspace.grid.Grid.densify`)."""
         return self.grid.densify(configs)
 
 

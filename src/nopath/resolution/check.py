@@ -27,8 +27,8 @@ from typing import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from .exceptions import NopathError
-from .grid import Grid
+from nopath.exceptions import NopathError
+from nopath.cspace.grid import Grid
 
 __all__ = ["DELTA_CHECK_SAMPLES", "ResolutionCheck", "cache_dir", "cache_key", "cached_json", "compare"]
 
@@ -88,7 +88,7 @@ def cache_key(scene, **extra) -> str | None:
     or ``None`` for a scene built in code (no spec to key on)."""
     if scene.spec is None:
         return None
-    from . import __version__
+    from nopath import __version__
 
     blob = json.dumps({"spec": scene.spec, "base": str(scene.base), "obstacles": repr(scene.obstacles),
                        "version": __version__, **extra}, sort_keys=True, default=str)
@@ -125,7 +125,7 @@ def _estimate(scene, samples: int, seed: int) -> tuple[float, str, bool]:
     """(delta* in rad, limiting obstacle, from the cache?)."""
 
     def compute() -> dict:
-        from .resolution import DeltaOptions, algorithm4
+        from nopath.resolution.delta import DeltaOptions, algorithm4
 
         quiet = logging.getLogger("nopath.resolution")
         level = quiet.level

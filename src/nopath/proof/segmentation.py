@@ -30,8 +30,8 @@ import numpy as np
 from scipy import ndimage, sparse
 from scipy.sparse import csgraph
 
-from .bitmap import lazy_zeros
-from .grid import BLOCKED
+from nopath.cspace.bitmap import lazy_zeros
+from nopath.cspace.grid import BLOCKED
 
 __all__ = ["RunSegmenter", "scipy_connected", "component_labels", "grid_path"]
 

@@ -29,15 +29,15 @@ from typing import Callable
 
 import numpy as np
 
-from .bitmap import BLOCKED, FREE, Bitmap
-from .bitmap import UNKNOWN as UNCHECKED  # a cell's state; UNKNOWN below is a verdict
-from .collision import LinkwiseChecker
-from .exceptions import ConfigurationError, GridTooLargeError
-from .flood import FloodPair
-from .grid import Grid
-from .sampling import CobstacleSampler
-from .segmentation import RunSegmenter, grid_path, scipy_connected
-from .surface import SheetTracer, SurfaceTracer
+from nopath.cspace.bitmap import BLOCKED, FREE, Bitmap
+from nopath.cspace.bitmap import UNKNOWN as UNCHECKED  # a cell's state; UNKNOWN below is a verdict
+from nopath.proof.collision import LinkwiseChecker
+from nopath.exceptions import ConfigurationError, GridTooLargeError
+from nopath.proof.flood import FloodPair
+from nopath.cspace.grid import Grid
+from nopath.proof.sampling import CobstacleSampler
+from nopath.proof.segmentation import RunSegmenter, grid_path, scipy_connected
+from nopath.proof.surface import SheetTracer, SurfaceTracer
 
 __all__ = ["Options", "Result", "STRATEGIES", "check", "Detector"]
 
@@ -162,9 +162,9 @@ class Detector:
         goal: Goal configuration.
         options: Parameters.
         state: An existing bitmap state array to continue from (shared memory, or the
-            knowledge of earlier queries in the same scene); see :class:`~nopath.bitmap.Bitmap`.
+            knowledge of earlier queries in the same scene); see :class:`~nopath.cspace.bitmap.Bitmap`.
         hints: Source of cells to check ahead of random samples (see
-            :class:`~nopath.sampling.CobstacleSampler`).
+            :class:`~nopath.proof.sampling.CobstacleSampler`).
 
     Raises:
         ConfigurationError: Start or goal is out of limits or in collision.
@@ -251,7 +251,7 @@ class Detector:
         """SegmentCB + SegmentCheck: are start and goal in one component of the passable cells?
 
         The default strategy first checks the bitmaps of the first ``k`` joints
-        (:meth:`~nopath.bitmap.Bitmap.prefix_passable`), smallest first: they are
+        (:meth:`~nopath.cspace.bitmap.Bitmap.prefix_passable`), smallest first: they are
         ``N^(n-k)`` times smaller, and a separation there is a separation here.
 
         Args:

@@ -24,8 +24,8 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import RobotError
-from .robot import Robot, build_joints
+from nopath.exceptions import RobotError
+from nopath.model.robot import Robot, build_joints
 
 __all__ = [
     "EXAMPLE_ROBOTS",

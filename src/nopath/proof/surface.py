@@ -1,7 +1,7 @@
 """Surface tracing: check the cells along the boundary of the known C-obstacle.
 
 A separation of start and goal is a closed surface of BLOCKED cells, and when both
-sides are huge (the ``wall4`` scene) the lazy floods of :mod:`nopath.flood` would
+sides are huge (the ``wall4`` scene) the lazy floods of :mod:`nopath.proof.flood` would
 check every cell of one side before closing. The tracer checks only around the
 surface instead (the issue's "neighbours of known obstacle cells"; it feeds the
 bitmap that Algorithm 1's ``SegmentCB`` / ``SegmentCheck`` reads):
@@ -33,8 +33,8 @@ from typing import Callable
 import numba
 import numpy as np
 
-from .bitmap import Bitmap, lazy_zeros
-from .grid import Grid
+from nopath.cspace.bitmap import Bitmap, lazy_zeros
+from nopath.cspace.grid import Grid
 
 __all__ = ["SheetTracer", "SurfaceTracer", "collect_neighbours", "neighbour_kernel_args"]
 

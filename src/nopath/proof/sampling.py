@@ -18,8 +18,8 @@ from typing import Callable
 
 import numpy as np
 
-from .bitmap import UNKNOWN, Bitmap
-from .collision import LinkwiseChecker
+from nopath.cspace.bitmap import UNKNOWN, Bitmap
+from nopath.proof.collision import LinkwiseChecker
 
 __all__ = ["CobstacleSampler", "SampleStats"]
 
@@ -40,7 +40,7 @@ class SampleStats:
 
 
 class CobstacleSampler:
-    """Algorithm 2 on a :class:`~nopath.bitmap.Bitmap`.
+    """Algorithm 2 on a :class:`~nopath.cspace.bitmap.Bitmap`.
 
     Args:
         bitmap: The bitmap to fill.
@@ -51,7 +51,7 @@ class CobstacleSampler:
         hints: Optional source of cells (flat indices) to check ahead of random
             samples, e.g. the cells of configurations RRT-Connect found in collision.
         remember: Let the checker remember each group's answers per cell prefix
-            (:meth:`~nopath.collision.LinkwiseChecker.first_hits_cells`); the paper
+            (:meth:`~nopath.proof.collision.LinkwiseChecker.first_hits_cells`); the paper
             strategy checks every cell afresh.
     """
 

@@ -30,7 +30,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .exceptions import NopathError
+from nopath.exceptions import NopathError
 
 __all__ = [
     "BenchError",
@@ -59,7 +59,7 @@ class BenchError(NopathError, RuntimeError):
 
 def scenes_dir() -> Path:
     """The bundled scenes: the repository's ``data/scenes`` (editable install) or ``./data/scenes``."""
-    for cand in (Path(__file__).resolve().parents[2] / "data" / "scenes", Path.cwd() / "data" / "scenes"):
+    for cand in (Path(__file__).resolve().parents[3] / "data" / "scenes", Path.cwd() / "data" / "scenes"):
         if cand.is_dir():
             return cand
     return Path.cwd() / "data" / "scenes"
@@ -73,7 +73,7 @@ def _context():
     global _CTX
     if _CTX is None:
         _CTX = mp.get_context("forkserver")
-        _CTX.set_forkserver_preload(["nopath.bench_tasks", "nopath.detector", "nopath.scene"])
+        _CTX.set_forkserver_preload(["nopath.bench.tasks", "nopath.proof.detector", "nopath.model.scene"])
     return _CTX
 
 
@@ -223,7 +223,7 @@ def scaled_obstacles(obstacles, factor: float) -> tuple:
 
 def load_variant(spec: tuple[str, float]):
     """A bundled scene by ``(name, obstacle volume factor)``; factor 1 is the scene as bundled."""
-    from .scene import load_scene
+    from nopath.model.scene import load_scene
 
     name, factor = spec
     path = scenes_dir() / f"{name}.yaml"
@@ -238,10 +238,10 @@ def load_variant(spec: tuple[str, float]):
 def _warm_up(astar: bool = False, ndim: int | None = None) -> None:
     """Load the numba kernels (from numba's cache) before the first timed trial: on the
     two-link torus with the real checker, and on synthetic problems of ``ndim`` joints
-    (:func:`nopath.priming.prime`)."""
-    from .baselines import AStarDetector
-    from .detector import Detector, Options
-    from .priming import prime
+    (:func:`nopath.planning.priming.prime`)."""
+    from nopath.bench.baselines import AStarDetector
+    from nopath.proof.detector import Detector, Options
+    from nopath.planning.priming import prime
 
     if ndim is not None and ndim >= 2:
         prime(ndims=(min(ndim, 5),))  # beyond 5 joints the synthetic problems take seconds
@@ -266,12 +266,12 @@ def task_detector(spec: tuple[str, float], cells, options: list, threads: int | 
     Args:
         spec: Scene name and obstacle volume factor (:func:`load_variant`).
         cells: Cells per joint (int or tuple), or ``None`` for the scene's own.
-        options: One :class:`~nopath.detector.Options` per trial.
+        options: One :class:`~nopath.proof.detector.Options` per trial.
         threads: Collision-check threads (``None``: all cores).
-        method: ``"detector"`` or ``"astar"`` (:class:`~nopath.baselines.AStarDetector`).
+        method: ``"detector"`` or ``"astar"`` (:class:`~nopath.bench.baselines.AStarDetector`).
     """
-    from .baselines import AStarDetector
-    from .detector import Detector
+    from nopath.bench.baselines import AStarDetector
+    from nopath.proof.detector import Detector
 
     scene = load_variant(spec)
     grid = _cells(scene, cells)
@@ -300,8 +300,8 @@ def task_detector(spec: tuple[str, float], cells, options: list, threads: int | 
 
 
 def task_brute_force(spec: tuple[str, float], cells, budget: float) -> list[dict]:
-    """:func:`~nopath.baselines.brute_force` once (it has no randomness)."""
-    from .baselines import brute_force
+    """:func:`~nopath.bench.baselines.brute_force` once (it has no randomness)."""
+    from nopath.bench.baselines import brute_force
 
     scene = load_variant(spec)
     checker = scene.checker()
@@ -314,14 +314,14 @@ def task_brute_force(spec: tuple[str, float], cells, budget: float) -> list[dict
 
 
 def task_surface(name: str, cells: int) -> dict:
-    """:func:`nopath.baselines.separating_surface` of a bundled scene, cached on disk.
+    """:func:`nopath.bench.baselines.separating_surface` of a bundled scene, cached on disk.
 
     Brute force checks every cell (about 40 s for ``wall4`` at 72^4 here), so the counts
-    are kept in ``<cache>/surface`` (the cache of :mod:`nopath.delta_check`), keyed by the
+    are kept in ``<cache>/surface`` (the cache of :mod:`nopath.resolution.check`), keyed by the
     scene and the grid.
     """
-    from .baselines import separating_surface
-    from .delta_check import cache_key, cached_json
+    from nopath.bench.baselines import separating_surface
+    from nopath.resolution.check import cache_key, cached_json
 
     scene = load_variant((name, 1.0))
 
@@ -335,8 +335,8 @@ def task_surface(name: str, cells: int) -> dict:
 
 def task_ladder(name: str, cells: int, seeds: list[int], timeout: float, strategy: str = "default") -> list[dict]:
     """The quotient ladder (:func:`nopath.quotient.ladder`) once per seed."""
-    from .detector import Options
-    from .quotient import LadderOptions, ladder
+    from nopath.proof.detector import Options
+    from nopath.quotient import LadderOptions, ladder
 
     scene = load_variant((name, 1.0))
     _warm_up(ndim=len(scene.start))
@@ -360,9 +360,9 @@ def task_race(name: str, time_limit: float, seed: int, cells=None) -> list[dict]
     so its detector's fork server is already running, as in a planner that answers many
     queries; a cold ``nopath solve`` also pays that server's start, once.
     """
-    from .detector import Options
-    from .race import race
-    from .worker import warm_up
+    from nopath.proof.detector import Options
+    from nopath.planning.race import race
+    from nopath.planning.worker import warm_up
 
     warm_up()
     torus = load_variant(("two_link_torus", 1.0))
@@ -384,9 +384,9 @@ def task_oracle(name: str, time_limit: float, seed: int) -> list[dict]:
     torus), so the detector's fork server is up and the numba kernels are loaded; the
     first query still starts the oracle's own detector process.
     """
-    from .detector import Options
-    from .oracle import Oracle
-    from .worker import warm_up
+    from nopath.proof.detector import Options
+    from nopath.planning.oracle import Oracle
+    from nopath.planning.worker import warm_up
 
     warm_up()
     torus = load_variant(("two_link_torus", 1.0))
@@ -407,8 +407,8 @@ def task_oracle(name: str, time_limit: float, seed: int) -> list[dict]:
 
 
 def task_rrt(name: str, time_limit: float, seed: int, cells=None) -> list[dict]:
-    """RRT-Connect alone (:func:`nopath.race.rrt_connect`) with a time budget."""
-    from .race import rrt_connect
+    """RRT-Connect alone (:func:`nopath.planning.race.rrt_connect`) with a time budget."""
+    from nopath.planning.race import rrt_connect
 
     scene = load_variant((name, 1.0))
     grid = _cells(scene, cells)
@@ -426,14 +426,14 @@ def task_scaling(name: str, cells: int, scipy_max_cells: int, repeats: int, swee
     is the one Algorithm 1's loop leaves (on S5 the sweep proves infeasibility before
     any cell of the full grid is checked, leaving it all but empty).
 
-    Times :class:`~nopath.segmentation.RunSegmenter` on the boolean mask and, as the
+    Times :class:`~nopath.proof.segmentation.RunSegmenter` on the boolean mask and, as the
     detector calls it, on the state array (``run_state``; best of ``repeats`` each) and, on
-    grids of at most ``scipy_max_cells`` cells, :func:`~nopath.segmentation.scipy_connected`
+    grids of at most ``scipy_max_cells`` cells, :func:`~nopath.proof.segmentation.scipy_connected`
     (best of ``repeats``).
     """
-    from .bitmap import BLOCKED
-    from .detector import Detector, Options
-    from .segmentation import RunSegmenter, scipy_connected
+    from nopath.cspace.bitmap import BLOCKED
+    from nopath.proof.detector import Detector, Options
+    from nopath.proof.segmentation import RunSegmenter, scipy_connected
 
     scene = load_variant((name, 1.0))
     grid = _cells(scene, cells)
@@ -470,13 +470,13 @@ def task_scaling(name: str, cells: int, scipy_max_cells: int, repeats: int, swee
 
 
 def task_ompl(names: list[str], cells, runs: int, time_limit: float, logs: list[str]) -> list[dict]:
-    """nopath's :class:`~nopath.ompl_planner.InfeasibilityPlanner` against RRT-Connect in
+    """nopath's :class:`~nopath.planning.ompl_planner.InfeasibilityPlanner` against RRT-Connect in
     ``ompl.tools.Benchmark``, one experiment (one log file) per scene."""
     from ompl import geometric as og
     from ompl import tools as ot
 
-    from .ompl_planner import BenchmarkRecorder, InfeasibilityPlanner, quiet_ompl
-    from .ompl_space import JointSpace
+    from nopath.planning.ompl_planner import BenchmarkRecorder, InfeasibilityPlanner, quiet_ompl
+    from nopath.planning.ompl_space import JointSpace
 
     quiet_ompl()
     _warm_up()

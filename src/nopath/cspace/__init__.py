@@ -1,0 +1,1 @@
+"""The C-space bitmap: the grid of active joints and the per-cell states."""

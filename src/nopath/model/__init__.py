@@ -1,0 +1,1 @@
+"""The robot, its obstacles and the scene: loading, validation, robot builders."""
