@@ -4,20 +4,16 @@ Run from the repository root:  python examples/quickstart.py
 """
 
 import logging
-from pathlib import Path
-
 import nopath
 
-SCENES = Path(__file__).resolve().parents[1] / "data" / "scenes"
+SCENES = nopath.scenes_dir()
 
 
 def main() -> None:
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     scene = nopath.load_scene(SCENES / "two_link_torus.yaml")
-    checker = scene.checker()  # build once, reuse for every grid
     for cells in (36, 12):
-        grid = scene.grid(cells)
-        result = nopath.check(checker, grid, scene.start, scene.goal, nopath.Options(seed=0))
+        result = nopath.prove(scene, grid=scene.grid(cells), options=nopath.Options(seed=0))
         logging.info("%dx%d: %s (%s); %d collision checks in %.3f s", cells, cells, result.verdict,
                      result.reason, result.collision_checks, result.time_s)
     # At 12 cells (30 deg) the grid is too coarse: it wrongly joins the components,

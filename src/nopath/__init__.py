@@ -7,53 +7,110 @@ stop as soon as start and goal fall into different free components.
 Typical use::
 
     import nopath
-    scene = nopath.load_scene("data/scenes/s2.yaml")
-    result = nopath.check_scene(scene)
+    scene = nopath.load_scene(nopath.scenes_dir() / "s2.yaml")
+    result = nopath.prove(scene)
     print(result.verdict, result.reason)
+
+The planning integrations (:class:`Oracle`, :func:`race`, :class:`InfeasibilityPlanner`,
+:class:`JointSpace`) and delta* (:func:`delta_star`) are imported on first use, so
+``import nopath`` does not load OMPL.
 """
 
 from __future__ import annotations
 
-from nopath.proof.collision import LinkwiseChecker
-from nopath.proof.detector import STRATEGIES, Detector, Options, Result, check
-from nopath.exceptions import ConfigurationError, GridTooLargeError, NopathError, RobotError, SceneError
+from typing import TYPE_CHECKING, Any
+
 from nopath.cspace.grid import Grid
+from nopath.exceptions import (
+    ConfigurationError,
+    GridTooLargeError,
+    NopathError,
+    OptionsError,
+    ResolutionError,
+    RobotError,
+    SceneError,
+)
 from nopath.model.obstacles import Obstacle
 from nopath.model.robot import ActiveJoint, Robot
 from nopath.model.scene import Resolution, Scene, load_scene, scene_from_dict
+from nopath.model.scenes import scenes_dir
+from nopath.proof.collision import LinkwiseChecker
+from nopath.proof.detector import STRATEGIES, Detector, Options
+from nopath.prove import LADDER_ABOVE, prove, prove_problem, uses_ladder
+from nopath.quotient import LadderOptions, LadderResult, LevelReport, LevelVerdict, QuotientError, ladder
+from nopath.verdict import Result, Verdict
+
+if TYPE_CHECKING:
+    from nopath.planning.ompl_planner import InfeasibilityPlanner
+    from nopath.planning.ompl_space import JointSpace
+    from nopath.planning.oracle import Oracle
+    from nopath.planning.race import RaceResult, race
+    from nopath.resolution.delta import DeltaOptions, DeltaReport, delta_star
 
 __all__ = [
+    "LADDER_ABOVE",
+    "STRATEGIES",
     "ActiveJoint",
     "ConfigurationError",
+    "DeltaOptions",
+    "DeltaReport",
     "Detector",
     "Grid",
     "GridTooLargeError",
+    "InfeasibilityPlanner",
+    "JointSpace",
+    "LadderOptions",
+    "LadderResult",
+    "LevelReport",
+    "LevelVerdict",
     "LinkwiseChecker",
     "NopathError",
     "Obstacle",
     "Options",
+    "OptionsError",
+    "Oracle",
+    "QuotientError",
+    "RaceResult",
     "Resolution",
+    "ResolutionError",
     "Result",
     "Robot",
     "RobotError",
-    "STRATEGIES",
     "Scene",
     "SceneError",
-    "check",
-    "check_scene",
+    "Verdict",
+    "delta_star",
+    "ladder",
     "load_scene",
+    "prove",
+    "prove_problem",
+    "race",
     "scene_from_dict",
+    "scenes_dir",
+    "uses_ladder",
 ]
 
 __version__ = "0.1.0"
 
+#: Names imported on first use (they load OMPL or the delta* machinery): name -> module.
+_LAZY = {
+    "InfeasibilityPlanner": "nopath.planning.ompl_planner",
+    "JointSpace": "nopath.planning.ompl_space",
+    "Oracle": "nopath.planning.oracle",
+    "RaceResult": "nopath.planning.race",
+    "race": "nopath.planning.race",
+    "DeltaOptions": "nopath.resolution.delta",
+    "DeltaReport": "nopath.resolution.delta",
+    "delta_star": "nopath.resolution.delta",
+}
 
-def check_scene(
-    scene: Scene,
-    options: Options = Options(),
-    *,
-    cells: int | tuple[int, ...] | None = None,
-    step_deg: float | None = None,
-) -> Result:
-    """Run Algorithm 1 on a scene at its own resolution (or ``cells`` / ``step_deg``)."""
-    return check(scene.checker(options.threads), scene.grid(cells, step_deg), scene.start, scene.goal, options)
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'nopath' has no attribute '{name}'")
+    import importlib
+
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value

@@ -1,14 +1,21 @@
-"""Errors nopath raises. Each message says what was wrong and what would be valid."""
+"""Errors nopath raises. Each carries structured fields and a message that says what
+was wrong and what would be valid.
+
+Callers branch on the fields, never on the message: for example
+:class:`~nopath.planning.ompl_planner.InfeasibilityPlanner` answers ``INVALID_GOAL``
+when ``ConfigurationError.which == "goal"``.
+"""
 
 from __future__ import annotations
 
 __all__ = [
-    "NopathError",
-    "SceneError",
-    "RobotError",
-    "GridTooLargeError",
     "ConfigurationError",
+    "GridTooLargeError",
+    "NopathError",
+    "OptionsError",
     "ResolutionError",
+    "RobotError",
+    "SceneError",
 ]
 
 
@@ -21,6 +28,10 @@ class SceneError(NopathError, ValueError):
 
     The message names the file, the field (a dotted path such as
     ``obstacles[2].size``), the offending value and what would be valid.
+
+    Attributes:
+        source: The scene file (or ``None`` for a dict).
+        field: Dotted path of the offending field (or ``None``).
     """
 
     def __init__(self, message: str, *, source: str | None = None, field: str | None = None):
@@ -39,7 +50,39 @@ class RobotError(NopathError, ValueError):
 
 
 class ConfigurationError(NopathError, ValueError):
-    """A start or goal configuration is invalid (wrong length, out of limits, in collision)."""
+    """A start or goal configuration is invalid: wrong length, not finite, out of limits, in collision.
+
+    Attributes:
+        which: ``"start"``, ``"goal"`` or another label of the configuration.
+        joint: Name of the offending joint, when one joint is at fault.
+        value: The joint's value (rad / m), when one joint is at fault.
+        limits: The joint's ``(lower, upper)`` limits (rad / m), when the value lies outside them.
+        collision: The colliding pair (``"link 'x' against obstacle 'y'"``), when in collision.
+    """
+
+    def __init__(self, message: str, *, which: str = "configuration", joint: str | None = None,
+                 value: float | None = None, limits: tuple[float, float] | None = None,
+                 collision: str | None = None):
+        self.which = which
+        self.joint = joint
+        self.value = value
+        self.limits = limits
+        self.collision = collision
+        super().__init__(message)
+
+
+class OptionsError(NopathError, ValueError):
+    """An option of the detector, the ladder or the harness has an invalid value.
+
+    Attributes:
+        field: The option's name (``"ns"``, ``"timeout"``, ...).
+        value: The value given.
+    """
+
+    def __init__(self, message: str, *, field: str, value: object):
+        self.field = field
+        self.value = value
+        super().__init__(message)
 
 
 class ResolutionError(NopathError, ValueError):

@@ -56,6 +56,7 @@ proven and the ladder goes on at once.
 
 from __future__ import annotations
 
+import enum
 import logging
 import time
 from dataclasses import dataclass, field, replace
@@ -67,16 +68,17 @@ import pinocchio as pin
 
 from nopath.cspace.bitmap import BLOCKED
 from nopath.proof.collision import LinkwiseChecker
-from nopath.proof.detector import FEASIBLE, INFEASIBLE, Detector, Options, Result
-from nopath.proof.detector import UNKNOWN as UNKNOWN_VERDICT
-from nopath.exceptions import ConfigurationError, GridTooLargeError, NopathError
+from nopath.proof.detector import Detector, Options
+from nopath.proof.ends import check_ends
+from nopath.verdict import Result, Verdict
+from nopath.exceptions import GridTooLargeError, NopathError
 from nopath.cspace.grid import Grid
 from nopath.model.obstacles import Obstacle
 from nopath.model.robot import Robot
 from nopath.model.scene import Resolution, Scene
 
 __all__ = [
-    "LADDER_ABOVE",
+    "LevelVerdict",
     "LadderOptions",
     "LadderResult",
     "LevelReport",
@@ -97,12 +99,28 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-#: Level verdicts besides ``infeasible``, ``feasible`` (only at ``k = n``) and ``unknown``.
-NOT_PROVEN, SKIPPED, TOO_LARGE = "not_proven", "skipped", "too_large"
+class LevelVerdict(str, enum.Enum):
+    """What one level of the ladder found: a :class:`~nopath.verdict.Verdict` value
+    (``feasible`` only at ``k = n``) or one of three level-only outcomes."""
 
-#: ``nopath check``, the OMPL planner and the race use the ladder on robots with more
-#: active joints than this (a 6-D bitmap at 36 cells per joint is 2 GB).
-LADDER_ABOVE = 5
+    INFEASIBLE = "infeasible"
+    FEASIBLE = "feasible"
+    UNKNOWN = "unknown"
+    #: Start and goal are connected at this level: nothing follows for the full robot.
+    NOT_PROVEN = "not_proven"
+    #: The sub-chain cannot touch any obstacle (:func:`can_collide`).
+    SKIPPED = "skipped"
+    #: The level's bitmap would not fit in memory.
+    TOO_LARGE = "too_large"
+
+    def __str__(self) -> str:
+        return self.value
+
+    def __format__(self, spec: str) -> str:
+        return self.value.__format__(spec)
+
+
+NOT_PROVEN, SKIPPED, TOO_LARGE = LevelVerdict.NOT_PROVEN, LevelVerdict.SKIPPED, LevelVerdict.TOO_LARGE
 
 #: Working memory per cell of one level (bytes): the state array, the passable mask,
 #: the segmenter's scratch and the detector's flood marks.
@@ -363,14 +381,15 @@ class LadderResult:
 
     @property
     def infeasible(self) -> bool:
-        return self.verdict == INFEASIBLE
+        return self.verdict == Verdict.INFEASIBLE
 
     @property
     def decided(self) -> bool:
-        return self.verdict in (INFEASIBLE, FEASIBLE)
+        return self.verdict in (Verdict.INFEASIBLE, Verdict.FEASIBLE)
 
     def summary(self, grid: Grid, start, goal, options: Options) -> Result:
-        """One :class:`~nopath.proof.detector.Result` for the full grid: counts summed over levels.
+        """One :class:`~nopath.verdict.Result` for the full grid: counts summed over levels,
+        with ``proved_at`` and ``levels`` set.
 
         The OMPL planner, the race and ``nopath check --json`` report it; ``path`` is
         the level-``n`` witness when the verdict is ``feasible``.
@@ -379,13 +398,13 @@ class LadderResult:
         total = {key: sum(getattr(r, key) for r in ran) for key in
                  ("collision_checks", "speedup_blocked", "iterations", "sampling_time_s", "segmentation_time_s")}
         last = ran[-1] if ran else None
-        feasible = self.verdict == FEASIBLE and last is not None
+        feasible = self.verdict == Verdict.FEASIBLE and last is not None
         return Result(self.verdict, self.reason, tuple(grid.shape), grid.size,
                       blocked_cells=0 if last is None else last.blocked_cells, time_s=self.time_s,
                       seed=options.seed, strategy=options.strategy,
                       start_cell=tuple(grid.cell_of(start)), goal_cell=tuple(grid.cell_of(goal)),
                       path=last.path if feasible else None, path_verified=bool(feasible and last.path_verified),
-                      **total)
+                      proved_at=self.proved_at, levels=list(self.levels), **total)
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
@@ -472,13 +491,7 @@ def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid,
                             f"{list(robot.joint_names)}")
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
-    full_grid.cell_of(start, label="start")
-    full_grid.cell_of(goal, label="goal")
-    full_checker = LinkwiseChecker(robot, obstacles, options.detector.threads)
-    hits = full_checker.first_hits(np.stack([start, goal]))
-    for label, h in (("start", hits[0]), ("goal", hits[1])):
-        if h >= 0:
-            raise ConfigurationError(f"{label} configuration is in collision ({full_checker.describe(h)})")
+    check_ends(LinkwiseChecker(robot, obstacles, options.detector.threads), full_grid, start, goal)
     states = {} if states is None else states
 
     levels: list[LevelReport] = []
@@ -493,10 +506,10 @@ def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid,
         tk = time.perf_counter()
         left = options.timeout - (tk - t0)
         if left <= 0:
-            return finish(UNKNOWN_VERDICT, f"time budget of {options.timeout:g} s ran out before level {k}"
+            return finish(Verdict.UNKNOWN, f"time budget of {options.timeout:g} s ran out before level {k}"
                           + _not_proven_suffix(levels))
         if stop is not None and stop():
-            return finish(UNKNOWN_VERDICT, f"stopped before level {k}" + _not_proven_suffix(levels))
+            return finish(Verdict.UNKNOWN, f"stopped before level {k}" + _not_proven_suffix(levels))
         sub = reduce_robot(robot, k)
         g = sub_grid(full_grid, k)
         dims = "x".join(map(str, g.shape))
@@ -512,7 +525,7 @@ def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid,
             except GridTooLargeError as exc:
                 report = LevelReport(k, g, TOO_LARGE, str(exc), time.perf_counter() - tk)
                 _report(levels, report, progress)
-                return finish(UNKNOWN_VERDICT, f"level {k} ({dims} cells) does not fit in memory"
+                return finish(Verdict.UNKNOWN, f"level {k} ({dims} cells) does not fit in memory"
                               + _not_proven_suffix(levels))
             state = states[k] = np.zeros(g.shape, dtype=np.uint8)
             fresh = True
@@ -540,36 +553,36 @@ def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid,
         except GridTooLargeError as exc:
             report = LevelReport(k, g, TOO_LARGE, str(exc), time.perf_counter() - tk)
             _report(levels, report, progress)
-            return finish(UNKNOWN_VERDICT, f"level {k} ({dims} cells) does not fit in memory"
+            return finish(Verdict.UNKNOWN, f"level {k} ({dims} cells) does not fit in memory"
                           + _not_proven_suffix(levels))
         # the level's setup (seeding, the detector's pass over a seeded state) counts
         # against the budget too
         left = options.timeout - (time.perf_counter() - t0)
         if left <= 0:
-            report = LevelReport(k, g, UNKNOWN_VERDICT, f"time budget of {options.timeout:g} s ran out while "
+            report = LevelReport(k, g, Verdict.UNKNOWN, f"time budget of {options.timeout:g} s ran out while "
                                  "setting up this level", time.perf_counter() - tk, 0, seeded)
             _report(levels, report, progress)
-            return finish(UNKNOWN_VERDICT, f"time budget of {options.timeout:g} s ran out at level {k}"
+            return finish(Verdict.UNKNOWN, f"time budget of {options.timeout:g} s ran out at level {k}"
                           + _not_proven_suffix(levels))
         det.options = replace(det.options, timeout=left)
         result = det.run(progress=iteration, stop=stop)
         prev_state = state  # its blocked cells seed the next level, once that level fits
         verdict, reason = result.verdict, result.reason
-        if verdict == FEASIBLE and k < n:
+        if verdict == Verdict.FEASIBLE and k < n:
             verdict = NOT_PROVEN
             reason = f"joints 1..{k}: {reason}; that proves nothing about the full robot"
         report = LevelReport(k, g, verdict, reason, time.perf_counter() - tk, result.collision_checks, seeded,
                              result)
         _report(levels, report, progress)
-        if verdict == INFEASIBLE:
-            return finish(INFEASIBLE, f"joints 1..{k} alone cannot join start and goal ({dims} cells): "
+        if verdict == Verdict.INFEASIBLE:
+            return finish(Verdict.INFEASIBLE, f"joints 1..{k} alone cannot join start and goal ({dims} cells): "
                           f"the {n}-joint problem is infeasible at this resolution", k)
-        if verdict == FEASIBLE:
-            return finish(FEASIBLE, f"every cell of the full {dims} grid is known and a path of free cells "
+        if verdict == Verdict.FEASIBLE:
+            return finish(Verdict.FEASIBLE, f"every cell of the full {dims} grid is known and a path of free cells "
                           "joins start and goal")
-        if verdict == UNKNOWN_VERDICT:
-            return finish(UNKNOWN_VERDICT, f"level {k}: {reason}" + _not_proven_suffix(levels))
-    return finish(UNKNOWN_VERDICT, f"no level up to k = {max_k} proved infeasibility"
+        if verdict == Verdict.UNKNOWN:
+            return finish(Verdict.UNKNOWN, f"level {k}: {reason}" + _not_proven_suffix(levels))
+    return finish(Verdict.UNKNOWN, f"no level up to k = {max_k} proved infeasibility"
                   + ("" if max_k == n else f" (levels above {max_k} were not tried)"))
 
 

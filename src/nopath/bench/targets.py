@@ -166,11 +166,11 @@ _STRATEGIES = {
 
 def _strategy_runs(plan: Plan, name: str, strategy: str, seeds: list[int], budget: float) -> list[dict]:
     """Detector runs at the scene's own resolution, or the quotient ladder (robots with
-    more than :data:`~nopath.quotient.LADDER_ABOVE` joints, as ``nopath check`` runs them)."""
-    from nopath.quotient import LADDER_ABOVE
+    more than :data:`~nopath.prove.LADDER_ABOVE` joints, as ``nopath check`` runs them)."""
+    from nopath.prove import uses_ladder
 
     scene = load_variant((name, 1.0))
-    if len(scene.start) > LADDER_ABOVE:
+    if uses_ladder(len(scene.start)):
         rs = _trial(task_ladder, name, None, seeds, budget, strategy, limit=len(seeds) * (budget + 60.0) + 60.0)
     else:
         opts = [replace(o, timeout=budget) for o in _options(plan, strategy, seeds=seeds)]

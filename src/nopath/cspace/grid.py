@@ -140,18 +140,19 @@ class Grid:
         if q.shape[0] != self.ndim:
             raise ConfigurationError(
                 f"{label} has {q.shape[0]} values, expected {self.ndim} (one per active joint: "
-                f"{', '.join(self.names)})"
+                f"{', '.join(self.names)})", which=label
             )
         out = []
         for i, (v, lo, hi, c, w) in enumerate(zip(q, self.lower, self.upper, self.cells, self.wraps)):
             if not np.isfinite(v):
-                raise ConfigurationError(f"{label}[{i}] ('{self.names[i]}') is {v}, not a finite number")
+                raise ConfigurationError(f"{label}[{i}] ('{self.names[i]}') is {v}, not a finite number",
+                                         which=label, joint=self.names[i], value=float(v))
             if w:
                 v = (v - lo) % (hi - lo) + lo
             elif v < lo - 1e-12 or v > hi + 1e-12:
                 raise ConfigurationError(
                     f"{label}[{i}] ('{self.names[i]}') = {v:.6g} lies outside the joint's limits "
-                    f"[{lo:.6g}, {hi:.6g}]"
+                    f"[{lo:.6g}, {hi:.6g}]", which=label, joint=self.names[i], value=float(v), limits=(lo, hi)
                 )
             k = int(math.floor((v - lo) / (hi - lo) * c))
             out.append(min(max(k, 0), c - 1))

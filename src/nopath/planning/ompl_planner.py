@@ -6,14 +6,14 @@ verdict or until ``ptc`` fires, and answers with OMPL's statuses:
 ========================  ==========================================================
 nopath verdict            ``PlannerStatus``
 ========================  ==========================================================
-infeasible                ``INFEASIBLE``
+infeasible                ``Verdict.INFEASIBLE``
 feasible                  ``EXACT_SOLUTION``, with the witness path (validated every
                           half cell) added to the problem definition
 unknown (ptc fired)       ``TIMEOUT``
 start / goal in collision ``INVALID_START`` / ``INVALID_GOAL``
 ========================  ==========================================================
 
-OMPL's ``PlannerStatus.asString()`` prints ``INFEASIBLE`` as "Unknown status" and
+OMPL's ``PlannerStatus.asString()`` prints ``Verdict.INFEASIBLE`` as "Unknown status" and
 Planner Arena does the same; :class:`BenchmarkRecorder` records nopath's own run
 properties (infeasibility proven, collision checks, bitmap cells, iterations) in a
 ``tools.Benchmark`` log through :class:`BenchmarkRecorder`.
@@ -28,7 +28,8 @@ from ompl import base as ob
 from ompl import util as ou
 
 from nopath.proof.collision import LinkwiseChecker
-from nopath.proof.detector import FEASIBLE, INFEASIBLE, Detector, Options, Result
+from nopath.proof.detector import Options
+from nopath.verdict import Result, Verdict
 from nopath.exceptions import ConfigurationError
 from nopath.cspace.grid import Grid
 from nopath.planning.ompl_space import JointSpace
@@ -41,8 +42,8 @@ PLANNER_NAME = "NoPath"
 
 #: nopath verdict -> OMPL status name.
 STATUS_OF_VERDICT = {
-    INFEASIBLE: "INFEASIBLE",
-    FEASIBLE: "EXACT_SOLUTION",
+    Verdict.INFEASIBLE: "INFEASIBLE",
+    Verdict.FEASIBLE: "EXACT_SOLUTION",
     "unknown": "TIMEOUT",
 }
 
@@ -68,7 +69,7 @@ class InfeasibilityPlanner(ob.Planner):
         name: Planner name in OMPL's logs and benchmarks.
         reduce: Run the quotient ladder (:func:`nopath.quotient.ladder_problem`: joints
             1..k for k = 1, 2, ...) instead of Algorithm 1 on the full grid. Default:
-            on robots with more than :data:`~nopath.quotient.LADDER_ABOVE` joints. The
+            on robots with more than :data:`~nopath.prove.LADDER_ABOVE` joints. The
             state space stays the full one; only the proof is made in a quotient.
 
     Attributes:
@@ -81,12 +82,12 @@ class InfeasibilityPlanner(ob.Planner):
     def __init__(self, si: ob.SpaceInformation, joint_space: JointSpace, checker: LinkwiseChecker,
                  options: Options = Options(timeout=1e9), name: str = PLANNER_NAME, reduce: bool | None = None):
         super().__init__(si, name)
-        from nopath.quotient import LADDER_ABOVE
+        from nopath.prove import uses_ladder
 
         self.joint_space = joint_space
         self.checker = checker
         self.options = options
-        self.reduce = joint_space.grid.ndim > LADDER_ABOVE if reduce is None else bool(reduce)
+        self.reduce = uses_ladder(joint_space.grid.ndim, reduce)
         self.last_result: Result | None = None
         self.last_ladder = None
 
@@ -121,7 +122,7 @@ class InfeasibilityPlanner(ob.Planner):
             log.warning("%s", exc)
             return _status("INVALID_GOAL" if str(exc).startswith("goal") else "INVALID_START")
         self.last_result = res
-        if res.verdict == FEASIBLE and res.path is not None:
+        if res.verdict == Verdict.FEASIBLE and res.path is not None:
             if not res.path_verified:
                 # The grid path joins free cell centres, but a segment between two of them
                 # clips an obstacle: a witness at this resolution, not a valid motion.
@@ -135,14 +136,12 @@ class InfeasibilityPlanner(ob.Planner):
 
 
     def _run(self, start: np.ndarray, goal: np.ndarray, stop) -> Result:
-        if not self.reduce:
-            return Detector(self.checker, self.grid, start, goal, self.options).run(stop=stop)
-        from nopath.quotient import LadderOptions, ladder_problem
+        from nopath.prove import prove_problem
 
-        ladder = ladder_problem(self.checker.robot, self.checker.obstacles, self.grid, start, goal,
-                                LadderOptions(timeout=self.options.timeout, detector=self.options), stop=stop)
-        self.last_ladder = ladder
-        return ladder.summary(self.grid, start, goal, self.options)
+        res = prove_problem(self.checker.robot, self.checker.obstacles, self.grid, start, goal, self.options,
+                            ladder=self.reduce, checker=self.checker, stop=stop)
+        self.last_ladder = res if res.ladder else None
+        return res
 
 
 def run_properties(res: Result | None, proved_at: int | None = None) -> dict[str, str]:
@@ -151,7 +150,7 @@ def run_properties(res: Result | None, proved_at: int | None = None) -> dict[str
     ``proved_at``: the quotient level ``k`` that proved infeasibility (0 when none did
     or no ladder ran).
     """
-    props = {"infeasibility proven BOOLEAN": "1" if res is not None and res.verdict == INFEASIBLE else "0"}
+    props = {"infeasibility proven BOOLEAN": "1" if res is not None and res.verdict == Verdict.INFEASIBLE else "0"}
     if res is not None:
         props.update({
             "nopath verdict INTEGER": {"infeasible": "0", "feasible": "1", "unknown": "2"}[res.verdict],

@@ -44,7 +44,8 @@ import time
 import numpy as np
 
 from nopath.cspace.bitmap import BLOCKED, FREE, UNKNOWN
-from nopath.proof.detector import FEASIBLE, INFEASIBLE, Options
+from nopath.proof.detector import Options
+from nopath.verdict import Verdict
 from nopath.exceptions import ConfigurationError, NopathError
 from nopath.cspace.grid import Grid
 from nopath.model.obstacles import Obstacle
@@ -161,17 +162,17 @@ class Oracle:
                         checker=self._checker)
         key = (start.tobytes(), goal.tobytes())
         if key in self._paths:
-            return RaceResult(FEASIBLE, CACHE, time.perf_counter() - t0, self._paths[key].copy())
+            return RaceResult(Verdict.FEASIBLE, CACHE, time.perf_counter() - t0, self._paths[key].copy())
         if (sc, gc) in self._separated or self._cached_separation(sc, gc):
-            return RaceResult(INFEASIBLE, CACHE, time.perf_counter() - t0)
+            return RaceResult(Verdict.INFEASIBLE, CACHE, time.perf_counter() - t0)
         worker = self._ensure_worker()
         res = race(self.scene, time_limit, grid=self.grid, options=self.options, worker=worker,
                    start=start, goal=goal, checker=self._checker)
-        if res.verdict == FEASIBLE and res.path is not None:
+        if res.verdict == Verdict.FEASIBLE and res.path is not None:
             path = np.asarray(res.path, dtype=float)
             self._paths[key] = path
             self._paths[(goal.tobytes(), start.tobytes())] = path[::-1].copy()
-        elif res.verdict == INFEASIBLE:
+        elif res.verdict == Verdict.INFEASIBLE:
             # the proof is about the two cells (they stand for any configurations in them)
             self._separated |= {(sc, gc), (gc, sc)}
         return res

@@ -27,7 +27,8 @@ import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 
-from nopath.proof.detector import FEASIBLE, INFEASIBLE, UNKNOWN, Options, Result
+from nopath.proof.detector import Options
+from nopath.verdict import Result, Verdict
 from nopath.cspace.grid import Grid
 from nopath.planning.ompl_planner import quiet_ompl
 from nopath.planning.ompl_space import JointSpace
@@ -185,15 +186,15 @@ def race(scene, time_limit: float, *, grid: Grid | None = None, options: Options
         if path is not None:
             stopped = worker.stop(grace=0.1)
             latency = time.perf_counter() - t_answer
-            return RaceResult(FEASIBLE, RRT, t_answer - t0, path, stopped, status, rrt_time,
+            return RaceResult(Verdict.FEASIBLE, RRT, t_answer - t0, path, stopped, status, rrt_time,
                               worker.hints_sent, latency)
         remaining = max(0.0, time_limit - (time.perf_counter() - t0)) + 0.5
         res = worker.result(timeout=remaining)
         t_end = time.perf_counter()
-        if res is not None and (res.verdict == INFEASIBLE or (res.verdict == FEASIBLE and res.path_verified)):
+        if res is not None and (res.verdict == Verdict.INFEASIBLE or (res.verdict == Verdict.FEASIBLE and res.path_verified)):
             return RaceResult(res.verdict, NOPATH, t_end - t0, res.path, res, status, rrt_time,
                               worker.hints_sent, max(0.0, t_end - t_answer))
-        return RaceResult(UNKNOWN, None, t_end - t0, None, res, status, rrt_time, worker.hints_sent, 0.0)
+        return RaceResult(Verdict.UNKNOWN, None, t_end - t0, None, res, status, rrt_time, worker.hints_sent, 0.0)
     except BaseException:
         if not own:
             worker.stop(grace=0.1)

@@ -30,7 +30,8 @@ from multiprocessing import shared_memory
 
 import numpy as np
 
-from nopath.proof.detector import Options, Result
+from nopath.proof.detector import Options
+from nopath.verdict import Result
 from nopath.cspace.grid import Grid
 
 __all__ = ["DetectorWorker", "HintRing", "warm_up"]
@@ -124,10 +125,9 @@ def _worker_main(conn, rebuild_args, grid: Grid, options: Options, state_name: s
     the level bitmaps live in this process and serve every query until the obstacles
     change.
     """
-    from nopath.proof.detector import Detector
     from nopath.exceptions import NopathError
-    from nopath.quotient import LadderOptions, ladder_problem
     from nopath.model.scene import rebuild_scene
+    from nopath.prove import prove_problem
 
     state_shm = _attach(state_name)
     hints_shm = _attach(hints_name)
@@ -154,14 +154,9 @@ def _worker_main(conn, rebuild_args, grid: Grid, options: Options, state_name: s
             opts = Options(ns=options.ns, d=options.d, seed=options.seed, timeout=timeout,
                            strategy=options.strategy, threads=options.threads, speedup=options.speedup)
             try:
-                if reduce:
-                    ladder = ladder_problem(scene.robot, scene.obstacles, grid, start, goal,
-                                            LadderOptions(timeout=timeout, detector=opts), states=levels,
-                                            hints=ring.pop_all, stop=lambda: stop.value >= qid)
-                    res = ladder.summary(grid, start, goal, opts)
-                else:
-                    det = Detector(checker, grid, start, goal, opts, state=state, hints=ring.pop_all)
-                    res = det.run(stop=lambda: stop.value >= qid)
+                res = prove_problem(scene.robot, scene.obstacles, grid, start, goal, opts, ladder=reduce,
+                                    checker=checker, state=state, states=levels, hints=ring.pop_all,
+                                    stop=lambda: stop.value >= qid)
                 conn.send(("result", qid, res))
             except NopathError as exc:
                 conn.send(("error", qid, exc))
@@ -219,19 +214,19 @@ class DetectorWorker:
         state: Initial bitmap state to copy into shared memory (default: all unknown).
         reduce: Run the quotient ladder (:func:`nopath.quotient.ladder_problem`) instead
             of Algorithm 1 on the full grid; default: on robots with more than
-            :data:`~nopath.quotient.LADDER_ABOVE` active joints. The full grid is then
+            :data:`~nopath.prove.LADDER_ABOVE` active joints. The full grid is then
             never allocated, :attr:`state` is ``None``, and RRT-Connect's hints are
             projected onto each level.
     """
 
     def __init__(self, scene, grid: Grid, options: Options = Options(), state: np.ndarray | None = None,
                  reduce: bool | None = None):
-        from nopath.quotient import LADDER_ABOVE
+        from nopath.prove import uses_ladder
 
         if options.threads is None:
             options = Options(ns=options.ns, d=options.d, seed=options.seed, timeout=options.timeout,
                               strategy=options.strategy, threads=1, speedup=options.speedup)
-        self.reduce = grid.ndim > LADDER_ABOVE if reduce is None else bool(reduce)
+        self.reduce = uses_ladder(grid.ndim, reduce)
         if self.reduce and state is not None:
             raise ValueError("a reducing worker keeps no full-grid state; pass state=None")
         if not self.reduce:

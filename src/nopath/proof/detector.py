@@ -24,22 +24,23 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
-from nopath.cspace.bitmap import BLOCKED, FREE, Bitmap
-from nopath.cspace.bitmap import UNKNOWN as UNCHECKED  # a cell's state; UNKNOWN below is a verdict
+from nopath.cspace.bitmap import BLOCKED, FREE, UNKNOWN, Bitmap
 from nopath.proof.collision import LinkwiseChecker
-from nopath.exceptions import ConfigurationError, GridTooLargeError
+from nopath.exceptions import GridTooLargeError, OptionsError
 from nopath.proof.flood import FloodPair
 from nopath.cspace.grid import Grid
+from nopath.proof.ends import check_ends
 from nopath.proof.sampling import CobstacleSampler
 from nopath.proof.segmentation import RunSegmenter, grid_path, scipy_connected
 from nopath.proof.surface import SheetTracer, SurfaceTracer
+from nopath.verdict import Result, Verdict
 
-__all__ = ["Options", "Result", "STRATEGIES", "check", "Detector"]
+__all__ = ["Detector", "Options", "STRATEGIES"]
 
 log = logging.getLogger(__name__)
 
@@ -52,8 +53,6 @@ STRATEGIES = {
                "are checked in full",
     "paper": "the paper's Algorithms 1-3: random sampling, SpeedUp, full scipy relabel every iteration",
 }
-
-INFEASIBLE, FEASIBLE, UNKNOWN = "infeasible", "feasible", "unknown"
 
 
 @dataclass(frozen=True)
@@ -81,75 +80,15 @@ class Options:
 
     def __post_init__(self) -> None:
         if int(self.ns) != self.ns or self.ns < 1:
-            raise ValueError(f"ns must be a positive integer, got {self.ns!r}")
+            raise OptionsError(f"ns must be a positive integer, got {self.ns!r}", field="ns", value=self.ns)
         if int(self.d) != self.d or self.d < 0:
-            raise ValueError(f"d must be a non-negative integer, got {self.d!r}")
+            raise OptionsError(f"d must be a non-negative integer, got {self.d!r}", field="d", value=self.d)
         if not self.timeout > 0:
-            raise ValueError(f"timeout must be positive (s), got {self.timeout!r}")
+            raise OptionsError(f"timeout must be positive (s), got {self.timeout!r}", field="timeout",
+                               value=self.timeout)
         if self.strategy not in STRATEGIES:
-            raise ValueError(f"unknown strategy '{self.strategy}'; choose one of: {', '.join(STRATEGIES)}")
-
-
-@dataclass
-class Result:
-    """Outcome of one infeasibility check.
-
-    Attributes:
-        verdict: ``"infeasible"``, ``"feasible"`` or ``"unknown"``.
-        reason: One sentence saying why.
-        resolution: Cells per active joint.
-        cells: Cells in the bitmap.
-        collision_checks: Configurations checked for collision.
-        speedup_blocked: Cells blocked by SpeedUp without a check of their own.
-        blocked_cells: Cells known to collide at the end.
-        iterations: Iterations of Algorithm 1.
-        time_s: Total wall time (s).
-        sampling_time_s: Time in Algorithm 2, collision checks included (s).
-        segmentation_time_s: Time in SegmentCB / SegmentCheck, all iterations (s).
-        seed: Random seed used.
-        strategy: Strategy used.
-        start_cell: Cell that holds the start.
-        goal_cell: Cell that holds the goal.
-        path: For ``feasible``: the witness, cell-centre configurations (rad / m) from start to goal.
-        path_verified: Whether the witness is also collision-free every half cell along
-            its straight segments (a grid path joins free cell centres; a segment between
-            two of them may still clip an obstacle).
-    """
-
-    verdict: str
-    reason: str
-    resolution: tuple[int, ...]
-    cells: int
-    collision_checks: int = 0
-    speedup_blocked: int = 0
-    blocked_cells: int = 0
-    iterations: int = 0
-    time_s: float = 0.0
-    sampling_time_s: float = 0.0
-    segmentation_time_s: float = 0.0
-    seed: int = 0
-    strategy: str = "default"
-    start_cell: tuple[int, ...] = ()
-    goal_cell: tuple[int, ...] = ()
-    path: np.ndarray | None = field(default=None, repr=False)
-    path_verified: bool = False
-
-    @property
-    def infeasible(self) -> bool:
-        return self.verdict == INFEASIBLE
-
-    @property
-    def decided(self) -> bool:
-        return self.verdict in (INFEASIBLE, FEASIBLE)
-
-    def to_dict(self) -> dict:
-        """JSON-ready dict (the ``--json`` contract of ``nopath check``)."""
-        out = asdict(self)
-        out["resolution"] = list(self.resolution)
-        out["start_cell"] = list(self.start_cell)
-        out["goal_cell"] = list(self.goal_cell)
-        out["path"] = None if self.path is None else np.asarray(self.path).tolist()
-        return out
+            raise OptionsError(f"unknown strategy '{self.strategy}'; choose one of: {', '.join(STRATEGIES)}",
+                               field="strategy", value=self.strategy)
 
 
 class Detector:
@@ -210,12 +149,7 @@ class Detector:
         self.options = options
         self.start = np.asarray(start, dtype=float)
         self.goal = np.asarray(goal, dtype=float)
-        self.start_cell = grid.cell_of(self.start, label="start")
-        self.goal_cell = grid.cell_of(self.goal, label="goal")
-        hits = checker.first_hits(np.stack([self.start, self.goal]))
-        for label, h in (("start", hits[0]), ("goal", hits[1])):
-            if h >= 0:
-                raise ConfigurationError(f"{label} configuration is in collision ({checker.describe(h)})")
+        self.start_cell, self.goal_cell = check_ends(checker, grid, self.start, self.goal)
         per_cell = (Bitmap.BYTES_PER_CELL if state is None else 0) + 1 + (
             4 if options.strategy == "paper" else 1 + FloodPair.BYTES_PER_CELL + SurfaceTracer.BYTES_PER_CELL
             + SheetTracer.BYTES_PER_CELL)
@@ -289,7 +223,7 @@ class Detector:
         t0 = time.perf_counter()
         deadline = t0 + opts.timeout
         checks0 = self.checker.checks
-        res = Result(UNKNOWN, "", self.grid.shape, self.grid.size, seed=opts.seed, strategy=opts.strategy,
+        res = Result(Verdict.UNKNOWN, "", self.grid.shape, self.grid.size, seed=opts.seed, strategy=opts.strategy,
                      start_cell=self.start_cell, goal_cell=self.goal_cell)
 
         def finish(verdict: str, reason: str) -> Result:
@@ -313,7 +247,7 @@ class Detector:
                 res.sampling_time_s = time.perf_counter() - t0
                 k = self.separated_at
                 joints = "joint 1" if k == 1 else f"joints 1-{k}"
-                return finish(INFEASIBLE, f"the bitmap of {joints} alone separates start and goal (every cell of it "
+                return finish(Verdict.INFEASIBLE, f"the bitmap of {joints} alone separates start and goal (every cell of it "
                                           f"checked with the links {'that joint moves' if k == 1 else 'those joints move'})")
         ends = np.array([self.start_cell, self.goal_cell])
         hits = self.sampler.check_cells(self.grid.ravel(ends))
@@ -344,10 +278,10 @@ class Detector:
             if self.floods is not None and self.floods.met:
                 res.collision_checks = self.checker.checks - checks0
                 self._witness(res, self.bitmap.state == FREE)
-                return finish(FEASIBLE, "the floods from start and goal met: a path of cells checked free joins them")
+                return finish(Verdict.FEASIBLE, "the floods from start and goal met: a path of cells checked free joins them")
             if self.floods is not None and self.floods.separated:
                 side = "start" if self.floods.start.closed else "goal"
-                return finish(INFEASIBLE, f"the {side}'s free component is closed (every neighbour of it is blocked) "
+                return finish(Verdict.INFEASIBLE, f"the {side}'s free component is closed (every neighbour of it is blocked) "
                                           f"and does not hold the {'goal' if side == 'start' else 'start'}")
             checks = self.checker.checks - checks0
             full, give_up = True, False
@@ -375,19 +309,19 @@ class Detector:
             if progress is not None:
                 progress(res)
             if not connected:
-                return finish(INFEASIBLE, "start and goal lie in different free components of the C-space bitmap")
+                return finish(Verdict.INFEASIBLE, "start and goal lie in different free components of the C-space bitmap")
             if give_up:
-                return finish(UNKNOWN, "stopped before a verdict" if stats.stopped else
+                return finish(Verdict.UNKNOWN, "stopped before a verdict" if stats.stopped else
                               f"time budget of {opts.timeout:g} s ran out before a verdict")
             if not full:
                 continue
             if self.bitmap.unknown == 0:
                 self._witness(res)
-                return finish(FEASIBLE, "every cell is known and a path of free cells joins start and goal")
+                return finish(Verdict.FEASIBLE, "every cell is known and a path of free cells joins start and goal")
             if stats.stopped:
-                return finish(UNKNOWN, "stopped before a verdict")
+                return finish(Verdict.UNKNOWN, "stopped before a verdict")
             if stats.timed_out or time.perf_counter() >= deadline:
-                return finish(UNKNOWN, f"time budget of {opts.timeout:g} s ran out before a verdict")
+                return finish(Verdict.UNKNOWN, f"time budget of {opts.timeout:g} s ran out before a verdict")
 
     def _sweep_prefixes(self) -> None:
         """Default strategy, before Algorithm 1's loop: SpeedUp on every cell of the small
@@ -433,27 +367,27 @@ class Detector:
         batch = 1 << 14
         state = self.bitmap.state.reshape(-1)
         while True:
-            flat = np.flatnonzero(state == UNCHECKED)
+            flat = np.flatnonzero(state == UNKNOWN)
             if flat.size == 0:
                 break
             res.iterations += 1
             for lo in range(0, flat.size, batch):
                 if time.perf_counter() >= deadline or (stop is not None and stop()):
                     res.sampling_time_s += time.perf_counter() - t0
-                    return finish(UNKNOWN, "stopped before a verdict" if stop is not None and stop() else
+                    return finish(Verdict.UNKNOWN, "stopped before a verdict" if stop is not None and stop() else
                                   f"time budget of {self.options.timeout:g} s ran out before a verdict")
                 part = flat[lo:lo + batch]
-                self.sampler.check_cells(part[state[part] == UNCHECKED], notify=False)
+                self.sampler.check_cells(part[state[part] == UNKNOWN], notify=False)
         res.sampling_time_s += time.perf_counter() - t0
-        if np.any(state == UNCHECKED):  # pragma: no cover - the loop above leaves none
+        if np.any(state == UNKNOWN):  # pragma: no cover - the loop above leaves none
             raise RuntimeError("internal error: a cell was left unchecked by the complete check")
         t1 = time.perf_counter()
         connected = self.connected(full=True)
         res.segmentation_time_s += time.perf_counter() - t1
         if not connected:
-            return finish(INFEASIBLE, "every cell checked: start and goal lie in different free components")
+            return finish(Verdict.INFEASIBLE, "every cell checked: start and goal lie in different free components")
         self._witness(res, state.reshape(self.grid.shape) == FREE)
-        return finish(FEASIBLE, "every cell is known and a path of free cells joins start and goal")
+        return finish(Verdict.FEASIBLE, "every cell is known and a path of free cells joins start and goal")
 
     def _random_samples(self) -> int:
         """C-obstacle samples an iteration draws (Algorithm 2's ``ns``): all of them for the
@@ -489,7 +423,7 @@ class Detector:
         floods, tracer = self.floods, self.tracer
         fronts = [floods.start, floods.goal]
         # a closed flood, an idle tracer or sheet tracer has nothing to do: no share
-        sizes = [f._size if not f.closed else 0 for f in fronts] + [tracer.front_size] + (
+        sizes = [f.front_size if not f.closed else 0 for f in fronts] + [tracer.front_size] + (
             [self.sheet.front_size] if self.sheet is not None else [])
         weights = np.array([0.0 if n <= 0 else (1.0 + n) ** -self.SHARE_EXPONENT for n in sizes])
         if weights.sum() == 0:
@@ -519,9 +453,3 @@ class Detector:
         cells = grid_path(free, self.grid.wraps, self.start_cell, self.goal_cell)
         res.path = np.vstack([self.start, self.grid.centres(cells[1:-1]), self.goal])
         res.path_verified = not bool(self.checker.in_collision(self.grid.densify(res.path)).any())
-
-
-def check(checker: LinkwiseChecker, grid: Grid, start, goal, options: Options = Options(),
-          progress: Callable[[Result], None] | None = None) -> Result:
-    """Run Algorithm 1 once; see :class:`Detector`."""
-    return Detector(checker, grid, start, goal, options).run(progress)

@@ -113,6 +113,11 @@ class LazyFlood:
         return np.concatenate(parts) if parts else np.empty(0, dtype=np.int64)
 
     @property
+    def front_size(self) -> int:
+        """Cells on the frontier (not yet popped)."""
+        return self._size
+
+    @property
     def closed(self) -> bool:
         return self._size == 0 and not self.met
 

@@ -1,0 +1,84 @@
+"""What the subcommands share: exit codes, grid arguments, the progress line."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+import time
+
+from nopath.verdict import Result
+
+__all__ = ["EXIT_BAD_INPUT", "EXIT_DECIDED", "EXIT_UNKNOWN", "Progress", "add_grid_args", "grid_from_args"]
+
+#: 0 a verdict (infeasible or feasible), 2 bad input, 3 unknown (time ran out).
+EXIT_DECIDED, EXIT_BAD_INPUT, EXIT_UNKNOWN = 0, 2, 3
+
+
+class Progress:
+    """One status line on stderr, rewritten in place on a terminal."""
+
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self.tty = sys.stderr.isatty()
+        self._last = 0.0
+
+    def __call__(self, res: Result) -> None:
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if not self.tty and now - self._last < 1.0:
+            return
+        self._last = now
+        line = (f"iteration {res.iterations}: {res.collision_checks:,} checks, "
+                f"{res.time_s:.2f} s (segmentation {res.segmentation_time_s:.2f} s)")
+        sys.stderr.write(("\r" + line + "\033[K") if self.tty else line + "\n")
+        sys.stderr.flush()
+
+    def level(self, report) -> None:
+        """One line per quotient-ladder level (:class:`nopath.quotient.LevelReport`)."""
+        if not self.enabled:
+            return
+        dims = "x".join(map(str, report.grid.shape))
+        sys.stderr.write(("\r\033[K" if self.tty else "") + f"level k = {report.k} ({dims} cells): "
+                         f"{report.verdict} in {report.time_s:.2f} s, {report.checks:,} checks\n")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled and self.tty:
+            sys.stderr.write("\n")
+
+
+def _resolution(value: str):
+    if value == "auto":
+        return value
+    try:
+        return int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number of cells per joint or 'auto', got '{value}'") from None
+
+
+def add_grid_args(p: argparse.ArgumentParser) -> None:
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--resolution", type=_resolution, metavar="N|auto",
+                   help="cells per active joint (overrides the scene), or 'auto': the grid from delta* "
+                        "(Algorithm 4) with a safety factor of 0.9")
+    g.add_argument("--step", type=float, metavar="DEG", help="cell width of revolute joints in degrees")
+
+
+def grid_from_args(scene, args, check_memory: bool = True):
+    """The grid the command line asks for; ``--resolution auto`` runs Algorithm 4 first.
+
+    ``check_memory=False`` for the quotient ladder, which checks each level's grid itself.
+    """
+    if args.resolution != "auto":
+        return scene.grid(args.resolution, args.step)
+    from nopath.resolution.delta import DeltaOptions, auto_cells, delta_star
+
+    report = delta_star(scene, "algorithm4", DeltaOptions(seed=getattr(args, "seed", 0)))
+    grid = scene.grid(auto_cells(scene, report))
+    if check_memory:
+        grid.check_fits(3, what=f"bitmap at a step of {report.safety:g} x delta* = {report.safety * report.delta_deg:.2f} deg")
+    logging.getLogger("nopath").info("--resolution auto: delta* = %.2f deg -> %s cells", report.delta_deg,
+                                     "x".join(map(str, grid.shape)))
+    return grid

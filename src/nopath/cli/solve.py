@@ -1,0 +1,53 @@
+"""``nopath solve``: RRT-Connect against the detector (paper, Algorithm 6)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, add_grid_args, grid_from_args
+from nopath.exceptions import NopathError
+from nopath.proof.detector import Options
+
+__all__ = ["add_arguments", "run"]
+
+
+def add_arguments(so: argparse.ArgumentParser) -> None:
+    """The arguments of ``nopath solve``."""
+    so.add_argument("scene", help="scene YAML file")
+    add_grid_args(so)
+    so.add_argument("--time-limit", type=float, default=60.0, metavar="SEC", help="time budget in s (default 60)")
+    so.add_argument("--ns", type=int, default=100, help="C-obstacle samples per iteration (default 100)")
+    so.add_argument("--d", type=int, default=5, help="neighbours checked per colliding sample (default 5)")
+    so.add_argument("--seed", type=int, default=0, help="random seed of both sides (default 0)")
+    so.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+
+
+def run(args: argparse.Namespace) -> int:
+    from nopath.planning.race import race
+    from nopath.model.scene import load_scene
+    from nopath.planning.worker import warm_up
+
+    warm_up()  # the detector's fork server imports nopath while this process loads the scene
+    if not args.time_limit > 0:
+        raise NopathError(f"--time-limit must be positive (s), got {args.time_limit}")
+    try:
+        options = Options(ns=args.ns, d=args.d, seed=args.seed, timeout=args.time_limit)
+    except ValueError as exc:
+        raise NopathError(str(exc)) from exc
+    scene = load_scene(args.scene)
+    grid = grid_from_args(scene, args)
+    res = race(scene, args.time_limit, grid=grid, options=options, seed=args.seed)
+    if args.json:
+        print(json.dumps({"scene": args.scene, **res.to_dict()}))
+    else:
+        print(f"{args.scene}: {res.verdict.upper()} ({'no one decided' if res.winner is None else res.winner + ' won'})")
+        print(f"  time:          {res.time_s:.3f} s (RRT-Connect ran {res.rrt_time_s:.3f} s: {res.rrt_status})")
+        if res.path is not None:
+            print(f"  path:          {len(res.path)} configurations")
+        if res.detector is not None:
+            d = res.detector
+            print(f"  detector:      {d.verdict} after {d.iterations} iterations, {d.collision_checks:,} checks "
+                  f"on {'x'.join(map(str, d.resolution))} cells")
+        print(f"  RRT-Connect collisions sent to the detector: {res.hints:,}")
+    return EXIT_DECIDED if res.winner is not None else EXIT_UNKNOWN

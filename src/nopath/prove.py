@@ -1,0 +1,128 @@
+"""The one entry point of a proof: :func:`prove` (a scene) and :func:`prove_problem`
+(a robot, obstacles, grid, start and goal).
+
+Every caller (the CLI, the OMPL planner, the detector worker of the race and the
+oracle, the harness) goes through :func:`prove_problem`, so the rules live here
+once:
+
+* **the ladder rule**: robots with more than :data:`LADDER_ABOVE` active joints are
+  proved with the quotient ladder (:mod:`nopath.quotient`, paper Section "Scaling to
+  Higher Dimensions"), the others with Algorithm 1 on the full grid
+  (:class:`~nopath.proof.detector.Detector`); :func:`uses_ladder` decides;
+* **the start/goal checks**: both within limits and collision-free
+  (:func:`~nopath.proof.ends.check_ends`), before any bitmap is allocated;
+* **the budget**: ``options.timeout`` (s) bounds the whole proof, every ladder level included.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import numpy as np
+
+from nopath.cspace.grid import Grid
+from nopath.exceptions import OptionsError
+from nopath.model.obstacles import Obstacle
+from nopath.model.robot import Robot
+from nopath.model.scene import Scene
+from nopath.proof.collision import LinkwiseChecker
+from nopath.proof.detector import Detector, Options
+from nopath.quotient import LadderOptions, LevelReport, ladder_problem
+from nopath.verdict import Result
+
+__all__ = ["LADDER_ABOVE", "prove", "prove_problem", "uses_ladder"]
+
+#: Robots with more active joints than this are proved with the quotient ladder
+#: (a 6-D bitmap at 36 cells per joint is 2 GB).
+LADDER_ABOVE = 5
+
+
+def uses_ladder(ndim: int, ladder: bool | None = None, max_k: int | None = None) -> bool:
+    """Whether a proof on ``ndim`` active joints runs the quotient ladder.
+
+    Args:
+        ndim: Active joints of the robot.
+        ladder: ``True`` or ``False`` forces the choice; ``None`` applies the rule
+            (more than :data:`LADDER_ABOVE` joints, or a ``max_k`` given).
+        max_k: Highest ladder level asked for; giving one asks for the ladder.
+
+    Raises:
+        OptionsError: ``ladder=False`` together with a ``max_k``.
+    """
+    if max_k is not None and ladder is False:
+        raise OptionsError("max_k runs the quotient ladder; it cannot be combined with ladder=False",
+                           field="max_k", value=max_k)
+    if ladder is not None:
+        return bool(ladder)
+    return max_k is not None or ndim > LADDER_ABOVE
+
+
+def prove_problem(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, start: np.ndarray, goal: np.ndarray,
+                  options: Options = Options(), *, ladder: bool | None = None, max_k: int | None = None,
+                  checker: LinkwiseChecker | None = None, state: np.ndarray | None = None,
+                  states: dict[int, np.ndarray] | None = None, hints: Callable[[], np.ndarray] | None = None,
+                  progress: Callable[[Result], None] | None = None,
+                  level_progress: Callable[[LevelReport], None] | None = None,
+                  stop: Callable[[], bool] | None = None) -> Result:
+    """Prove infeasibility of one query, or find a grid path (paper, Algorithm 1, or the ladder).
+
+    Args:
+        robot: The robot (its active joints are the grid's axes).
+        obstacles: The obstacles.
+        grid: The full grid.
+        start: Start configuration (rad / m, active-joint order).
+        goal: Goal configuration (rad / m).
+        options: Algorithm 1 parameters; ``options.timeout`` (s) is the budget of the whole proof.
+        ladder: Force the quotient ladder on (``True``) or off (``False``); default: :func:`uses_ladder`.
+        max_k: Highest ladder level (default: every joint).
+        checker: A link-wise checker of ``robot`` and ``obstacles`` to reuse (full grid only).
+        state: A bitmap state to continue from (full grid only; see :class:`~nopath.cspace.bitmap.Bitmap`).
+        states: Level bitmaps kept between ladder queries (see :func:`~nopath.quotient.ladder_problem`).
+        hints: Flat cells of ``grid`` to check first (RRT-Connect's collisions).
+        progress: Called with the running result after every iteration of Algorithm 1.
+        level_progress: Called with each ladder level's report.
+        stop: Polled between collision-check batches; true ends the proof with ``unknown``.
+
+    Returns:
+        The :class:`~nopath.verdict.Result`; with the ladder, its counts are summed over
+        the levels and ``proved_at`` and ``levels`` are set.
+
+    Raises:
+        ConfigurationError: Start or goal out of limits or in collision.
+        GridTooLargeError: The full grid does not fit in memory (full grid only; a ladder
+            level that does not fit ends the ladder with ``unknown``).
+    """
+    start = np.asarray(start, dtype=float)
+    goal = np.asarray(goal, dtype=float)
+    if not uses_ladder(grid.ndim, ladder, max_k):
+        checker = checker if checker is not None else LinkwiseChecker(robot, obstacles, options.threads)
+        det = Detector(checker, grid, start, goal, options, state=state, hints=hints)
+        return det.run(progress, stop)
+    result = ladder_problem(robot, obstacles, grid, start, goal,
+                            LadderOptions(max_k=max_k, timeout=options.timeout, detector=options),
+                            states=states, hints=hints, progress=level_progress, iteration=progress, stop=stop)
+    return result.summary(grid, start, goal, options)
+
+
+def prove(scene: Scene, *, grid: Grid | None = None, options: Options = Options(), ladder: bool | None = None,
+          max_k: int | None = None, progress: Callable[[Result], None] | None = None,
+          level_progress: Callable[[LevelReport], None] | None = None,
+          stop: Callable[[], bool] | None = None) -> Result:
+    """Prove that the scene's query has no path, or find one (the library's entry point).
+
+    Example::
+
+        import nopath
+        scene = nopath.load_scene(nopath.scenes_dir() / "s2.yaml")
+        result = nopath.prove(scene)
+        print(result.verdict, result.reason)
+
+    Args:
+        scene: The scene (robot, obstacles, start, goal, resolution).
+        grid: The grid (default: the scene's resolution, ``scene.grid()``).
+        options: Algorithm 1 parameters; ``options.timeout`` (s) bounds the whole proof.
+        Others: as :func:`prove_problem`.
+    """
+    grid = scene.grid() if grid is None else grid
+    return prove_problem(scene.robot, scene.obstacles, grid, scene.start, scene.goal, options, ladder=ladder,
+                         max_k=max_k, progress=progress, level_progress=level_progress, stop=stop)
