@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import logging
 import mmap
-import multiprocessing as mp
 import os
 import threading
 import time
@@ -33,30 +32,12 @@ import numpy as np
 from nopath.proof.detector import Options
 from nopath.verdict import Result
 from nopath.cspace.grid import Grid
+from nopath.planning.forkserver import context as _context
+from nopath.planning.forkserver import warm_up
 
 __all__ = ["DetectorWorker", "HintRing", "warm_up"]
 
 log = logging.getLogger(__name__)
-
-_CONTEXT = None
-
-
-def warm_up() -> None:
-    """Start the fork server now (it imports nopath once; workers fork from it)."""
-    from multiprocessing import forkserver
-
-    _context()
-    forkserver.ensure_running()
-
-
-def _context():
-    global _CONTEXT
-    if _CONTEXT is None:
-        ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["nopath.planning.worker", "nopath.model.scene", "nopath.planning.worker_preload"])
-        _CONTEXT = ctx
-    return _CONTEXT
-
 
 class HintRing:
     """Single-producer, single-consumer ring of flat cell indices in shared memory.
