@@ -8,10 +8,20 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["Result", "Verdict"]
+__all__ = ["Result", "TextEnum", "Verdict"]
 
 
-class Verdict(str, enum.Enum):
+class TextEnum(str, enum.Enum):
+    """A ``str`` enum that prints, formats and serialises to JSON as its value."""
+
+    def __str__(self) -> str:
+        return str(self.value)
+
+    def __format__(self, spec: str) -> str:
+        return str(self.value).__format__(spec)
+
+
+class Verdict(TextEnum):
     """Answer of a proof (paper, Algorithm 1) or of a race (Algorithm 6).
 
     A ``str`` enum: ``Verdict.INFEASIBLE == "infeasible"``, and it prints and
@@ -24,12 +34,6 @@ class Verdict(str, enum.Enum):
     FEASIBLE = "feasible"
     #: No verdict within the budget (or a stop was requested).
     UNKNOWN = "unknown"
-
-    def __str__(self) -> str:
-        return self.value
-
-    def __format__(self, spec: str) -> str:
-        return self.value.__format__(spec)
 
     @property
     def decided(self) -> bool:
