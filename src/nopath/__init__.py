@@ -45,7 +45,7 @@ if TYPE_CHECKING:
     from nopath.planning.ompl_space import JointSpace
     from nopath.planning.oracle import Oracle
     from nopath.planning.race import RaceResult, race
-    from nopath.resolution.delta import DeltaOptions, DeltaReport, delta_star
+    from nopath.resolution import DeltaOptions, DeltaReport, delta_star
 
 __all__ = [
     "LADDER_ABOVE",
@@ -99,9 +99,9 @@ _LAZY = {
     "Oracle": "nopath.planning.oracle",
     "RaceResult": "nopath.planning.race",
     "race": "nopath.planning.race",
-    "DeltaOptions": "nopath.resolution.delta",
-    "DeltaReport": "nopath.resolution.delta",
-    "delta_star": "nopath.resolution.delta",
+    "DeltaOptions": "nopath.resolution",
+    "DeltaReport": "nopath.resolution",
+    "delta_star": "nopath.resolution",
 }
 
 

@@ -73,7 +73,7 @@ def grid_from_args(scene, args, check_memory: bool = True):
     """
     if args.resolution != "auto":
         return scene.grid(args.resolution, args.step)
-    from nopath.resolution.delta import DeltaOptions, auto_cells, delta_star
+    from nopath.resolution import DeltaOptions, auto_cells, delta_star
 
     report = delta_star(scene, "algorithm4", DeltaOptions(seed=getattr(args, "seed", 0)))
     grid = scene.grid(auto_cells(scene, report))

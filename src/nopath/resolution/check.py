@@ -23,12 +23,18 @@ import logging
 import math
 import os
 import time
-from typing import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable
 
-from nopath.exceptions import NopathError
 from nopath.cspace.grid import Grid
+from nopath.exceptions import NopathError
+from nopath.resolution.algorithm4 import algorithm4
+from nopath.resolution.report import DeltaOptions
+
+
+if TYPE_CHECKING:
+    from nopath.model.scene import Scene
 
 __all__ = ["DELTA_CHECK_SAMPLES", "ResolutionCheck", "cache_dir", "cache_key", "cached_json", "compare"]
 
@@ -69,7 +75,7 @@ class ResolutionCheck:
                 f"set by obstacle '{self.limiting}'): the verdict holds for this grid but may differ from the "
                 f"continuous C-space (paper, Theorem 1); --resolution auto picks a grid below delta*")
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {"delta_star_deg": self.delta_deg, "delta_star_limiting": self.limiting,
                 "coarser_than_delta_star": [name for name, _ in self.coarse]}
 
@@ -83,7 +89,7 @@ def cache_dir() -> Path:
     return Path.home() / ".cache" / "nopath"
 
 
-def cache_key(scene, **extra) -> str | None:
+def cache_key(scene: Scene, **extra: Any) -> str | None:
     """A file name for what a scene (its spec, folder and obstacles) and ``extra`` decide,
     or ``None`` for a scene built in code (no spec to key on)."""
     if scene.spec is None:
@@ -95,7 +101,7 @@ def cache_key(scene, **extra) -> str | None:
     return hashlib.sha256(blob.encode()).hexdigest()[:32]
 
 
-def _key(scene, samples: int, seed: int) -> str | None:
+def _key(scene: Scene, samples: int, seed: int) -> str | None:
     return cache_key(scene, format=2, samples=samples, seed=seed)
 
 
@@ -121,19 +127,12 @@ def cached_json(kind: str, key: str | None, compute: Callable[[], dict]) -> tupl
     return value, False
 
 
-def _estimate(scene, samples: int, seed: int) -> tuple[float, str, bool]:
+def _estimate(scene: Scene, samples: int, seed: int) -> tuple[float, str, bool]:
     """(delta* in rad, limiting obstacle, from the cache?)."""
 
-    def compute() -> dict:
-        from nopath.resolution.delta import DeltaOptions, algorithm4
-
-        quiet = logging.getLogger("nopath.resolution")
-        level = quiet.level
-        quiet.setLevel(logging.ERROR)  # obstacles left out of delta* are reported by `nopath resolution`
-        try:
-            report = algorithm4(scene, DeltaOptions(samples=samples, seed=seed))
-        finally:
-            quiet.setLevel(level)
+    def compute() -> dict[str, Any]:
+        # obstacles left out of delta* are reported by `nopath resolution`; here they are debug detail
+        report = algorithm4(scene, DeltaOptions(samples=samples, seed=seed), log_level=logging.DEBUG)
         return {"delta": report.delta, "limiting": report.limiting, "scene": scene.name}
 
     d, cached = cached_json("delta", _key(scene, samples, seed), compute)
@@ -144,7 +143,7 @@ def _estimate(scene, samples: int, seed: int) -> tuple[float, str, bool]:
         return float(d["delta"]), str(d["limiting"]), False
 
 
-def compare(scene, grid: Grid, *, samples: int = DELTA_CHECK_SAMPLES, seed: int = 0) -> ResolutionCheck | None:
+def compare(scene: Scene, grid: Grid, *, samples: int = DELTA_CHECK_SAMPLES, seed: int = 0) -> ResolutionCheck | None:
     """Compare ``grid``'s step on the revolute joints with delta* of ``scene``.
 
     Returns ``None`` when delta* cannot be estimated (no obstacle within reach, or a
