@@ -6,8 +6,14 @@ import argparse
 import logging
 import sys
 import time
+from typing import TYPE_CHECKING
 
 from nopath.verdict import Result
+
+if TYPE_CHECKING:
+    from nopath.cspace.grid import Grid
+    from nopath.model.scene import Scene
+    from nopath.quotient import LevelReport
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_DECIDED", "EXIT_UNKNOWN", "Progress", "add_grid_args", "grid_from_args"]
 
@@ -18,7 +24,7 @@ EXIT_DECIDED, EXIT_BAD_INPUT, EXIT_UNKNOWN = 0, 2, 3
 class Progress:
     """One status line on stderr, rewritten in place on a terminal."""
 
-    def __init__(self, enabled: bool):
+    def __init__(self, enabled: bool) -> None:
         self.enabled = enabled
         self.tty = sys.stderr.isatty()
         self._last = 0.0
@@ -35,7 +41,7 @@ class Progress:
         sys.stderr.write(("\r" + line + "\033[K") if self.tty else line + "\n")
         sys.stderr.flush()
 
-    def level(self, report) -> None:
+    def level(self, report: LevelReport) -> None:
         """One line per quotient-ladder level (:class:`nopath.quotient.LevelReport`)."""
         if not self.enabled:
             return
@@ -49,7 +55,7 @@ class Progress:
             sys.stderr.write("\n")
 
 
-def _resolution(value: str):
+def _resolution(value: str) -> int | str:
     if value == "auto":
         return value
     try:
@@ -59,6 +65,7 @@ def _resolution(value: str):
 
 
 def add_grid_args(p: argparse.ArgumentParser) -> None:
+    """``--resolution N|auto`` or ``--step DEG`` (revolute cell width in deg)."""
     g = p.add_mutually_exclusive_group()
     g.add_argument("--resolution", type=_resolution, metavar="N|auto",
                    help="cells per active joint (overrides the scene), or 'auto': the grid from delta* "
@@ -66,8 +73,9 @@ def add_grid_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--step", type=float, metavar="DEG", help="cell width of revolute joints in degrees")
 
 
-def grid_from_args(scene, args, check_memory: bool = True):
-    """The grid the command line asks for; ``--resolution auto`` runs Algorithm 4 first.
+def grid_from_args(scene: Scene, args: argparse.Namespace, check_memory: bool = True) -> Grid:
+    """The grid the command line asks for; ``--resolution auto`` runs Algorithm 4 (paper) first,
+    with cells per joint so that the step is at most 0.9 delta* (rad; :func:`nopath.resolution.auto_cells`).
 
     ``check_memory=False`` for the quotient ladder, which checks each level's grid itself.
     """

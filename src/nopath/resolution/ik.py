@@ -139,6 +139,37 @@ def _box_corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
 
 
+def _geometry_corners(g: pin.GeometryObject) -> np.ndarray:
+    """The 8 corners (m, in its joint's frame) of a collision geometry's local bounding box."""
+    geom = g.geometry
+    geom.computeLocalAABB()
+    box = _box_corners(np.asarray(geom.aabb_local.min_), np.asarray(geom.aabb_local.max_))
+    return box @ g.placement.rotation.T + g.placement.translation
+
+
+def _far_end(kids: list[np.ndarray], corners: list[np.ndarray]) -> np.ndarray:
+    """A link segment's far end (m, joint frame): the farthest child joint origin, else the geometry's tip.
+
+    The tip of one bounding box is its centre pushed outwards, along the line from the
+    joint origin, by the box's half extent in that direction (see the module docstring).
+    """
+    if kids:
+        return max(kids, key=lambda t: float(np.linalg.norm(t)))
+    best = None
+    for c in corners:
+        centre = 0.5 * (c.min(axis=0) + c.max(axis=0))
+        half = 0.5 * (c.max(axis=0) - c.min(axis=0))
+        norm = float(np.linalg.norm(centre))
+        if norm > 1e-9:
+            u = centre / norm
+            tip = centre + u * float(np.abs(u) @ half)
+        else:
+            tip = c[np.argmax(np.linalg.norm(c, axis=1))]
+        if best is None or np.linalg.norm(tip) > np.linalg.norm(best):
+            best = tip
+    return np.zeros(3) if best is None else best
+
+
 class ChainKinematics:
     """Link segments, point Jacobians and partial-chain IK of a robot's active joints.
 
@@ -182,33 +213,10 @@ class ChainKinematics:
             axes = robot.ancestors(jid)
             if not axes:
                 continue
-            corners = []
-            for g in geoms.get(jid, []):
-                geom = g.geometry
-                geom.computeLocalAABB()
-                box = _box_corners(np.asarray(geom.aabb_local.min_), np.asarray(geom.aabb_local.max_))
-                corners.append(box @ g.placement.rotation.T + g.placement.translation)
-            far = None
+            corners = [_geometry_corners(g) for g in geoms.get(jid, [])]
             kids = [model.jointPlacements[c].translation for c in children.get(jid, [])]
             kids = [np.asarray(t, dtype=float) for t in kids if np.linalg.norm(t) > 1e-9]
-            if kids:
-                far = max(kids, key=lambda t: float(np.linalg.norm(t)))
-            elif corners:
-                best = None
-                for c in corners:
-                    centre = 0.5 * (c.min(axis=0) + c.max(axis=0))
-                    half = 0.5 * (c.max(axis=0) - c.min(axis=0))
-                    norm = float(np.linalg.norm(centre))
-                    if norm > 1e-9:
-                        u = centre / norm
-                        tip = centre + u * float(np.abs(u) @ half)
-                    else:
-                        tip = c[np.argmax(np.linalg.norm(c, axis=1))]
-                    if best is None or np.linalg.norm(tip) > np.linalg.norm(best):
-                        best = tip
-                far = best
-            if far is None:
-                far = np.zeros(3)
+            far = _far_end(kids, corners)
             radius = 0.0
             for c in corners:
                 for p in c:
@@ -275,7 +283,9 @@ class ChainKinematics:
         return self.lower + rng.random((count, self.n)) * (self.upper - self.lower)
 
     # -- IK ---------------------------------------------------------------------------------
-    def _attempt(self, target: np.ndarray, m: int, config: np.ndarray, options: IKOptions, fixed_s: float | None):
+    def _attempt(self, target: np.ndarray, m: int, config: np.ndarray, options: IKOptions,
+                 fixed_s: float | None) -> tuple[tuple[float, np.ndarray, float, np.ndarray], int]:
+        """One DLS attempt from ``config`` (rad): ``((residual (m), config, s, point (m)), iterations)``, the best seen."""
         index = self.active_segment[m - 1]
         seg = self.segments[index]
         jid = seg.joint_id
@@ -285,7 +295,6 @@ class ChainKinematics:
         s = _segment_point_distance(a, b, target)[1] if fixed_s is None else float(fixed_s)
         best = (math.inf, cfg.copy(), s, a)
         stall = 0
-        lam2 = options.damping ** 2
         iterations = 0
         for it in range(options.max_iterations):
             iterations = it + 1
@@ -304,20 +313,7 @@ class ChainKinematics:
                 stall += 1
             if r <= options.tolerance or stall >= 8:
                 break
-            Jq = self.point_jacobian(index, local, m)
-            if fixed_s is None:
-                Js = np.asarray(M.rotation) @ seg.far_end
-                J = np.hstack([Jq, Js[:, None]])
-            else:
-                J = np.hstack([Jq, np.zeros((3, 1))])
-            dz = J.T @ np.linalg.solve(J @ J.T + lam2 * np.eye(3), e)
-            dq = dz[:m]
-            biggest = float(np.max(np.abs(dq))) if m else 0.0
-            scale = min(1.0, options.max_step / biggest) if biggest > 0 else 1.0
-            cfg[:m] += scale * dq
-            lim = ~self.wraps[:m]
-            cfg[:m][lim] = np.clip(cfg[:m][lim], self.lower[:m][lim], self.upper[:m][lim])
-            s = float(np.clip(s + scale * dz[m], 0.0, 1.0))
+            s = self._dls_step(index, m, cfg, s, e, options, fixed_s is None)
             self.forward(cfg)
         else:
             M = self.data.oMi[jid]
@@ -326,6 +322,30 @@ class ChainKinematics:
             if r < best[0]:
                 best = (r, cfg.copy(), s, x)
         return best, iterations
+
+    def _dls_step(self, index: int, m: int, cfg: np.ndarray, s: float, e: np.ndarray, options: IKOptions,
+                  slide: bool) -> float:
+        """One damped-least-squares step towards residual ``e`` (m): updates ``cfg`` (rad) in place, returns ``s``.
+
+        The unknowns are joints ``1..m`` and, when ``slide``, the body point's position
+        ``s`` along the segment; each joint moves at most ``options.max_step`` (rad).
+        """
+        seg = self.segments[index]
+        M = self.data.oMi[seg.joint_id]
+        Jq = self.point_jacobian(index, s * seg.far_end, m)
+        if slide:
+            Js = np.asarray(M.rotation) @ seg.far_end
+            J = np.hstack([Jq, Js[:, None]])
+        else:
+            J = np.hstack([Jq, np.zeros((3, 1))])
+        dz = J.T @ np.linalg.solve(J @ J.T + options.damping ** 2 * np.eye(3), e)
+        dq = dz[:m]
+        biggest = float(np.max(np.abs(dq))) if m else 0.0
+        scale = min(1.0, options.max_step / biggest) if biggest > 0 else 1.0
+        cfg[:m] += scale * dq
+        lim = ~self.wraps[:m]
+        cfg[:m][lim] = np.clip(cfg[:m][lim], self.lower[:m][lim], self.upper[:m][lim])
+        return float(np.clip(s + scale * dz[m], 0.0, 1.0))
 
     def solve(
         self,
