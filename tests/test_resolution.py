@@ -31,45 +31,30 @@ import dataclasses
 import itertools
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
+from nopath.cli.resolution import add_arguments, run
 from nopath.exceptions import ResolutionError
-from nopath.resolution.ik import ChainKinematics, IKOptions
-from nopath.model.obstacles import Obstacle
 from nopath.resolution import (
     DeltaOptions,
-    add_arguments,
+    IKOptions,
     algorithm4,
     auto_cells,
     chord_parameters,
     delta_star,
     numerical_delta,
     obstacle_gaps,
-    run,
 )
-from nopath.model.robot_models import LinkSpec, planar_chain
-from nopath.model.scene import Resolution, Scene, load_scene
+from nopath.model.obstacles import Obstacle
+from nopath.model.scene import load_scene
 from nopath.proof.segmentation import component_labels
+from resolution_scenes import R1, R2, SCENES, W, L, one_link_scene, slab
 
-SCENES = Path(__file__).resolve().parents[1] / "data" / "scenes"
-L, W, R1, R2 = 1.0, 0.05, 0.5, 0.8
 RC = (R1 + R2) / 2
 CONFIGS = 20_000
 SAMPLES = 200
-
-
-def one_link_scene(obstacles, length=L) -> Scene:
-    robot = planar_chain([LinkSpec(length, 0.02)], height=0.02)
-    return Scene("one_link", "", robot, tuple(obstacles), np.array([math.pi / 2]), np.array([-math.pi / 2]),
-                 Resolution(cells=(36,)))
-
-
-def slab(name="slab", x=(R1, R2), y=(-W / 2, W / 2)) -> Obstacle:
-    return Obstacle(name, "box", position=((x[0] + x[1]) / 2, (y[0] + y[1]) / 2, 0.0),
-                    size=(x[1] - x[0], y[1] - y[0], 0.2))
 
 
 def numerical_bounds(width: float, corner_y: float) -> tuple[float, float]:
@@ -181,8 +166,7 @@ def test_sphere_scene_methods_agree_and_cli_reports(capsys):
     assert run(p.parse_args([str(SCENES / "sphere_delta.yaml"), "--json", "--configs", "20000"])) == 0
     out = json.loads(capsys.readouterr().out)
     reps = {r["method"]: r for r in out["reports"]}
-    assert set(reps) == {"algorithm4", "numerical"}
-    assert out["paper"]["algorithm4"]["delta_deg"] == 7.54
+    assert set(reps) == set(out["paper"]) == {"algorithm4", "numerical"}  # values: test_resolution_paper.py
     a4, num = reps["algorithm4"]["delta_deg"], reps["numerical"]["delta_deg"]
     assert 0 < num and abs(a4 - num) / num < 0.5
     for r in reps.values():
@@ -221,16 +205,6 @@ def test_chords_match_point_sampling(obstacle):
             assert hit[i]
             assert t0[i] <= ts[inside].min() + 1e-9 and t1[i] >= ts[inside].max() - 1e-9
             assert t0[i] >= ts[inside].min() - 1 / 400 - 1e-9 and t1[i] <= ts[inside].max() + 1 / 400 + 1e-9
-
-
-def test_ik_reaches_and_reports_unreachable():
-    robot = planar_chain([LinkSpec(1.0, 0.02), LinkSpec(0.8, 0.02)])
-    kin = ChainKinematics(robot)
-    rng = np.random.default_rng(0)
-    ok = kin.solve(np.array([0.9, 0.9, 0.0]), 2, np.array([0.3, 0.3]), IKOptions(), rng, 1e-4)
-    assert ok.reached and ok.residual < 1e-4
-    far = kin.solve(np.array([3.0, 0.0, 0.0]), 2, np.array([0.3, 0.3]), IKOptions(), rng, 1e-4)
-    assert not far.reached and far.residual == pytest.approx(3.0 - 1.8, abs=1e-3)
 
 
 # -- bad input --------------------------------------------------------------------------------
@@ -294,3 +268,19 @@ def test_markdown_table_of_several_scenes_and_bad_markdown_path(tmp_path, capsys
     assert main(["resolution", torus, "--method", "algorithm4", "--samples", "20",
                  "--markdown", str(blocker / "sub" / "t.md")]) == 2
     assert "cannot write" in capsys.readouterr().err
+
+
+# -- the package ------------------------------------------------------------------------------
+def test_package_exports_every_public_name():
+    import importlib
+    import pkgutil
+
+    import nopath.resolution as package
+
+    names = set(package.__all__)
+    for info in pkgutil.iter_modules(package.__path__):
+        module = importlib.import_module(f"nopath.resolution.{info.name}")
+        assert set(module.__all__) <= names, (info.name, set(module.__all__) - names)
+        for name in module.__all__:
+            assert getattr(package, name) is getattr(module, name)
+    assert not hasattr(package, "delta")  # delta.py was split (issue 11)
