@@ -63,7 +63,6 @@ from nopath.resolution.ik import ChainKinematics, IKResult, LinkSegment, wrapped
 from nopath.resolution.report import DeltaOptions, DeltaReport, ObstacleDelta, build_report
 from nopath.resolution.workspace import prepare, workspace_box
 
-
 if TYPE_CHECKING:
     from nopath.model.scene import Scene
 

@@ -32,16 +32,15 @@ from nopath.exceptions import NopathError
 from nopath.resolution.algorithm4 import algorithm4
 from nopath.resolution.report import DeltaOptions
 
-
 if TYPE_CHECKING:
     from nopath.model.scene import Scene
 
 __all__ = ["DELTA_CHECK_SAMPLES", "ResolutionCheck", "cache_dir", "cache_key", "cached_json", "compare"]
 
-log = logging.getLogger(__name__)
-
 #: Points per face of Algorithm 4 for the check (the ``nopath resolution`` default is 200).
 DELTA_CHECK_SAMPLES = 50
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,6 @@ from nopath.resolution.algorithm4 import algorithm4
 from nopath.resolution.numerical import numerical_delta
 from nopath.resolution.report import DeltaOptions, DeltaReport
 
-
 if TYPE_CHECKING:
     from nopath.model.scene import Scene
 

@@ -31,6 +31,11 @@ __all__ = ["Sampler", "face_points", "face_samplers"]
 Sampler = Callable[[int], np.ndarray]
 
 
+def _facing(draw: Callable[[float, int], np.ndarray]) -> tuple[Sampler, Sampler]:
+    """Samplers of the near (``sign = -1``) and far (``sign = +1``) face from ``draw(sign, count)``."""
+    return (lambda count: draw(-1.0, count)), (lambda count: draw(1.0, count))
+
+
 def _box_faces(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, Sampler, Sampler]:
     c, R, size = box_frame(o)
     thin = np.flatnonzero(size <= size.min() * (1 + 1e-9))
@@ -53,15 +58,13 @@ def _sphere_faces(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple
     c = np.asarray(o.position, dtype=float)
     r = float(o.radius)
 
-    def hemisphere(sign: float) -> Sampler:
-        def draw(count: int) -> np.ndarray:
-            v = rng.normal(size=(count, 3))
-            v /= np.linalg.norm(v, axis=1, keepdims=True)
-            v *= np.where(v @ d * sign >= 0, 1.0, -1.0)[:, None]
-            return c + r * v
-        return draw
+    def hemisphere(sign: float, count: int) -> np.ndarray:
+        v = rng.normal(size=(count, 3))
+        v /= np.linalg.norm(v, axis=1, keepdims=True)
+        v *= np.where(v @ d * sign >= 0, 1.0, -1.0)[:, None]
+        return c + r * v
 
-    return c - r * d, hemisphere(-1.0), hemisphere(1.0)
+    return (c - r * d, *_facing(hemisphere))
 
 
 def _shell_faces(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, Sampler, Sampler]:
@@ -71,14 +74,12 @@ def _shell_faces(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple[
     dp = perpendicular(axis, d)
     side = np.cross(axis, dp)
 
-    def half_shell(sign: float) -> Sampler:
-        def draw(count: int) -> np.ndarray:
-            phi = rng.uniform(-math.pi / 2, math.pi / 2, count)
-            z = rng.uniform(-half, half, count)
-            return c + r * (sign * np.cos(phi)[:, None] * dp + np.sin(phi)[:, None] * side) + z[:, None] * axis
-        return draw
+    def half_shell(sign: float, count: int) -> np.ndarray:
+        phi = rng.uniform(-math.pi / 2, math.pi / 2, count)
+        z = rng.uniform(-half, half, count)
+        return c + r * (sign * np.cos(phi)[:, None] * dp + np.sin(phi)[:, None] * side) + z[:, None] * axis
 
-    return c - r * dp, half_shell(-1.0), half_shell(1.0)
+    return (c - r * dp, *_facing(half_shell))
 
 
 def _cap_faces(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, Sampler, Sampler]:

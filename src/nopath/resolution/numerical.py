@@ -23,7 +23,6 @@ from nopath.resolution.ik import ChainKinematics
 from nopath.resolution.report import DeltaOptions, DeltaReport, ObstacleDelta, build_report
 from nopath.resolution.workspace import prepare, workspace_box
 
-
 if TYPE_CHECKING:
     from nopath.model.scene import Scene
 

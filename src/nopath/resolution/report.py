@@ -24,7 +24,6 @@ import numpy as np
 from nopath.exceptions import ResolutionError
 from nopath.resolution.ik import IKOptions
 
-
 if TYPE_CHECKING:
     from nopath.model.scene import Scene
 

@@ -12,7 +12,6 @@ from nopath.resolution.geometry import checked_thickness, obstacle_gaps
 from nopath.resolution.ik import ChainKinematics
 from nopath.resolution.report import DeltaOptions
 
-
 if TYPE_CHECKING:
     from nopath.model.scene import Scene
 
