@@ -51,6 +51,7 @@ class Progress:
         sys.stderr.flush()
 
     def close(self) -> None:
+        """End the status line (a newline on a terminal)."""
         if self.enabled and self.tty:
             sys.stderr.write("\n")
 

@@ -63,6 +63,7 @@ class ResolutionCheck:
 
     @property
     def too_coarse(self) -> bool:
+        """Whether some revolute joint's step exceeds delta*."""
         return bool(self.coarse)
 
     def message(self) -> str:
@@ -75,6 +76,7 @@ class ResolutionCheck:
                 f"continuous C-space (paper, Theorem 1); --resolution auto picks a grid below delta*")
 
     def to_dict(self) -> dict[str, Any]:
+        """The keys ``nopath check --json`` adds: delta* (deg), its obstacle, the coarse joints."""
         return {"delta_star_deg": self.delta_deg, "delta_star_limiting": self.limiting,
                 "coarser_than_delta_star": [name for name, _ in self.coarse]}
 
@@ -143,9 +145,11 @@ def _estimate(scene: Scene, samples: int, seed: int) -> tuple[float, str, bool]:
 
 
 def compare(scene: Scene, grid: Grid, *, samples: int = DELTA_CHECK_SAMPLES, seed: int = 0) -> ResolutionCheck | None:
-    """Compare ``grid``'s step on the revolute joints with delta* of ``scene``.
+    """Compare ``grid``'s step (rad) on the revolute joints with delta* (rad) of ``scene``.
 
-    Returns ``None`` when delta* cannot be estimated (no obstacle within reach, or a
+    delta* is Algorithm 4's (paper) with ``samples`` points per face and ``seed``, from the
+    cache when it has it; obstacles it leaves out are logged at DEBUG only (``nopath
+    resolution`` reports them). Returns ``None`` when delta* cannot be estimated (no obstacle within reach, or a
     prismatic-only robot): then there is nothing to warn about. Prismatic joints
     (m) are not compared; delta* is an angle.
     """

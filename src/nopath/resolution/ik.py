@@ -178,7 +178,7 @@ class ChainKinematics:
             angle); prismatic ones raise :class:`ResolutionError`.
     """
 
-    def __init__(self, robot: Robot):
+    def __init__(self, robot: Robot) -> None:
         prismatic = [j.name for j in robot.joints if j.prismatic]
         if prismatic:
             raise ResolutionError(
