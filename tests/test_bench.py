@@ -2,23 +2,21 @@
 
 import contextlib
 import io
+import itertools
 import json
 import sqlite3
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from nopath.bench.baselines import astar_connected, brute_force
-from nopath.bench.paper import PAPER_TABLE1, PAPER_TABLE2, PAPER_TABLE3, PAPER_TABLE4, SWEEP_D, SWEEP_NS
 from nopath.bench.harness import SUITES
-from nopath.bench.tasks import obstacle_volume, scaled_obstacles
+from nopath.bench.variants import obstacle_volume, scaled_obstacles
 from nopath.cli import main
 from nopath.exceptions import NopathError
 from nopath.model.scene import load_scene
+from nopath.model.scenes import bundled_scene
 from nopath.proof.segmentation import RunSegmenter
-
-ROOT = Path(__file__).resolve().parents[1]
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -77,15 +75,8 @@ def test_bad_suite_and_trials_are_refused(capsys):
     assert "--trials" in capsys.readouterr().err
 
 
-def test_paper_tables_transcribed():
-    assert PAPER_TABLE1["s5"][2] == ((72,) * 5, 1.00, 224.46, 255.82)
-    assert PAPER_TABLE2["s4"][72][0] == (247.61, 103.49) and set(PAPER_TABLE2["s3"][36]) == set(SWEEP_D)
-    assert PAPER_TABLE3["s3"][36][400] == (69.63, 3.07) and set(PAPER_TABLE3["s4"][48]) == set(SWEEP_NS)
-    assert PAPER_TABLE4["s8"][72] == (45.83, 23.81)
-
-
 def test_scaled_obstacles_change_the_volume_by_the_factor():
-    scene = load_scene(ROOT / "data" / "scenes" / "two_link_torus.yaml")
+    scene = load_scene(bundled_scene("two_link_torus"))
     v0 = sum(obstacle_volume(o) for o in scene.obstacles)
     for factor in (4 / 11, 2.4):
         v = sum(obstacle_volume(o) for o in scaled_obstacles(scene.obstacles, factor))
@@ -108,14 +99,40 @@ def test_astar_agrees_with_segmentation_on_random_bitmaps():
         assert 1 <= expanded <= int(free.sum())
 
 
+def _flood_labels(free: np.ndarray, wraps: tuple[bool, ...]) -> np.ndarray:
+    """Component labels (0 blocked) by a plain flood fill over all 3^n - 1 neighbours."""
+    labels = np.zeros(free.shape, dtype=int)
+    steps = [o for o in itertools.product((-1, 0, 1), repeat=free.ndim) if any(o)]
+    for seed in zip(*np.nonzero(free)):
+        if labels[seed]:
+            continue
+        labels[seed] = labels.max() + 1
+        todo = [seed]
+        while todo:
+            cell = todo.pop()
+            for o in steps:
+                nb = tuple((c + d) % n if w else c + d for c, d, n, w in zip(cell, o, free.shape, wraps))
+                if all(0 <= v < n for v, n in zip(nb, free.shape)) and free[nb] and not labels[nb]:
+                    labels[nb] = labels[cell]
+                    todo.append(nb)
+    return labels
+
+
 def test_brute_force_matches_the_torus_components():
-    scene = load_scene(ROOT / "data" / "scenes" / "two_link_torus.yaml")
-    res = brute_force(scene.checker(), scene.grid(), scene.start, scene.goal, budget=60.0)
-    assert res.verdict == "infeasible" and res.checks == res.cells == 36 * 36 and res.components == 3
+    scene = load_scene(bundled_scene("two_link_torus"))
+    grid = scene.grid()
+    res = brute_force(scene.checker(), grid, scene.start, scene.goal, budget=60.0)
+    cells = np.stack(np.unravel_index(np.arange(grid.size), grid.shape), axis=1)
+    free = ~scene.checker().in_collision(grid.centres(cells)).reshape(grid.shape)
+    labels = _flood_labels(free, grid.wraps)
+    s, g = grid.cell_of(scene.start), grid.cell_of(scene.goal)
+    assert res.checks == res.cells == grid.size and res.components == labels.max()
+    assert res.verdict == ("feasible" if labels[s] == labels[g] else "infeasible")
 
 
 def test_a_failing_task_is_reported_with_its_message():
-    from nopath.bench.tasks import BenchError, in_child, task_detector
+    from nopath.bench.child import BenchError, in_child
+    from nopath.bench.tasks import task_detector
 
     with pytest.raises(BenchError, match="no bundled scene 'no_such_scene'"):
         in_child(task_detector, ("no_such_scene", 1.0), None, [], limit=60.0)

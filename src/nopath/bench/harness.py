@@ -26,12 +26,13 @@ Suites (:data:`nopath.bench.suites.SUITES`), run in this order:
 * ``oracle``: the feasibility oracle's first query against a repeat (issue 3).
 
 Every trial runs in a child process of its own, one at a time (see
-:mod:`nopath.bench.tasks`, which also says how peak memory is measured). With
+:mod:`nopath.bench.child`, which also says how peak memory is measured). With
 ``--out DIR`` each suite writes ``DIR/<suite>.md`` and its PNG plots; ``DIR/runs.json``
-holds every run (a later run of some suites replaces their entries and keeps the others); the ``ompl`` suite writes ``DIR/ompl.log`` (one more
-``DIR/ompl_<scene>.log`` per further scene) and ``DIR/ompl.db``.
+holds every run (a later run of some suites replaces their entries and keeps the
+others); the ``ompl`` suite writes ``DIR/ompl.log`` (one more ``DIR/ompl_<scene>.log``
+per further scene) and ``DIR/ompl.db``.
 
-Modes (:data:`nopath.bench.suites.PLANS`):
+Modes (:data:`nopath.bench.plan.PLANS`):
 
 * ``--tiny``: one scene (``two_link_torus``, 36x36), one trial, every suite and every
   output file, in seconds (the test suite runs it).
@@ -65,23 +66,24 @@ import platform
 import time
 from dataclasses import replace
 from pathlib import Path
+from typing import Callable, Sequence
 
+from nopath.bench.child import BenchError
 from nopath.bench.paper import PAPER_TABLE1
-from nopath.bench.suites import OUR_S1_GRIDS, PLANS, SuiteResult
-from nopath.bench.suites import SUITES as _PAPER_SUITES
-from nopath.bench.targets import TARGET_SUITES
-from nopath.bench.tasks import BenchError, scenes_dir
+from nopath.bench.paper_tables import OUR_S1_GRIDS
+from nopath.bench.plan import PLANS, Plan, SuiteResult
+from nopath.bench.suites import SUITES
+from nopath.exceptions import NopathError, SceneError
+from nopath.model.scenes import bundled_scene, scenes_dir
 from nopath.proof.detector import STRATEGIES
-from nopath.exceptions import NopathError
 
-__all__ = ["OUR_S1_GRIDS", "PAPER_TABLE1", "SCENES_DIR", "SUITES", "add_arguments", "machine", "run", "run_suites"]
+__all__ = ["OUR_S1_GRIDS", "PAPER_TABLE1", "SCENES_DIR", "SUITES", "add_arguments", "header", "machine", "run",
+           "run_suites"]
 
 log = logging.getLogger(__name__)
 
+#: The bundled scenes (:func:`nopath.scenes_dir`).
 SCENES_DIR = scenes_dir()
-
-#: Every suite, in the order ``all`` runs them.
-SUITES = {**_PAPER_SUITES, **TARGET_SUITES}
 
 
 def machine() -> str:
@@ -119,7 +121,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default=None, help="folder for <suite>.md, runs.json, PNG plots and the OMPL log")
 
 
-def _names(value: str, flag: str, valid) -> list[str]:
+def _names(value: str, flag: str, valid: Sequence[str]) -> list[str]:
+    """The comma-separated names of a flag, each one of ``valid``."""
     names = [s.strip() for s in value.split(",") if s.strip()]
     if not names:
         raise NopathError(f"{flag}: give at least one name; valid: {', '.join(valid)}")
@@ -129,9 +132,33 @@ def _names(value: str, flag: str, valid) -> list[str]:
     return names
 
 
-def _plan(args):
-    mode = "tiny" if args.tiny else "quick" if args.quick else "full"
-    plan = PLANS[mode]
+def _scenes(value: str) -> tuple[str, ...]:
+    """``--scenes``: bundled scene names (:func:`nopath.model.scenes.bundled_scene`)."""
+    names = [s.strip() for s in value.split(",") if s.strip()]
+    for s in names:
+        try:
+            bundled_scene(s)
+        except SceneError:
+            raise NopathError(f"--scenes: no bundled scene '{s}' in {SCENES_DIR}") from None
+    if not names:
+        raise NopathError("--scenes: give at least one scene name, e.g. s1,s2")
+    return tuple(names)
+
+
+def _levels(value: str) -> tuple[int, ...]:
+    """``--levels``: Table 1's resolution rows, from 0..2."""
+    try:
+        levels = tuple(int(x) for x in value.split(","))
+    except ValueError:
+        raise NopathError(f"--levels must be comma-separated integers from 0..2, got '{value}'") from None
+    if any(not 0 <= lv <= 2 for lv in levels):
+        raise NopathError(f"--levels must be in 0..2, got '{value}'")
+    return levels
+
+
+def _plan(args: argparse.Namespace) -> Plan:
+    """The mode's :class:`~nopath.bench.plan.Plan` with the flags applied."""
+    plan = PLANS["tiny" if args.tiny else "quick" if args.quick else "full"]
     if args.trials is not None:
         if args.trials < 1:
             raise NopathError(f"--trials must be at least 1, got {args.trials}")
@@ -141,27 +168,16 @@ def _plan(args):
             raise NopathError(f"--timeout must be a positive number of seconds, got {args.timeout}")
         plan = replace(plan, timeout=args.timeout)
     if args.scenes is not None:
-        names = [s.strip() for s in args.scenes.split(",") if s.strip()]
-        for s in names:
-            if not (SCENES_DIR / f"{s}.yaml").is_file():
-                raise NopathError(f"--scenes: no bundled scene '{s}' in {SCENES_DIR}")
-        if not names:
-            raise NopathError("--scenes: give at least one scene name, e.g. s1,s2")
-        plan = replace(plan, table1_scenes=tuple(names))
+        plan = replace(plan, table1_scenes=_scenes(args.scenes))
     if args.levels is not None:
-        try:
-            levels = tuple(int(x) for x in args.levels.split(","))
-        except ValueError:
-            raise NopathError(f"--levels must be comma-separated integers from 0..2, got '{args.levels}'") from None
-        if any(not 0 <= lv <= 2 for lv in levels):
-            raise NopathError(f"--levels must be in 0..2, got '{args.levels}'")
-        plan = replace(plan, table1_levels=levels)
+        plan = replace(plan, table1_levels=_levels(args.levels))
     if args.strategies is not None:
         plan = replace(plan, strategies=tuple(_names(args.strategies, "--strategies", STRATEGIES)))
     return plan
 
 
-def _command(args, suite: str | None = None) -> str:
+def _command(args: argparse.Namespace, suite: str | None = None) -> str:
+    """The command line that reproduces a run (of one suite, with ``suite``)."""
     parts = ["nopath bench"]
     if suite is not None:
         parts.append(f"--suite {suite}")
@@ -182,7 +198,8 @@ def header(result: SuiteResult, command: str, elapsed: float) -> str:
             f"Reproduce: `{command}`\n\n")
 
 
-def run_suites(names: list[str], plan, out: Path | None, progress=None) -> list[tuple[SuiteResult, float]]:
+def run_suites(names: list[str], plan: Plan, out: Path | None,
+               progress: Callable[[SuiteResult, float], None] | None = None) -> list[tuple[SuiteResult, float]]:
     """Run the named suites in order; each result with its wall time (s)."""
     results = []
     for name in names:
@@ -200,7 +217,39 @@ def run_suites(names: list[str], plan, out: Path | None, progress=None) -> list[
     return results
 
 
-def run(args) -> int:
+def _document(args: argparse.Namespace, res: SuiteResult, elapsed: float) -> str:
+    """A suite's markdown file: header, tables, and its failed rows."""
+    doc = header(res, _command(args, res.name), elapsed) + res.markdown
+    errors = sorted({r["error"] for r in res.runs if r.get("error")})
+    if errors:
+        doc += "\nFailed rows:\n" + "".join(f"- {e}\n" for e in errors)
+    return doc
+
+
+def _write_runs(args: argparse.Namespace, plan: Plan, out: Path, results: list[tuple[SuiteResult, float]],
+                total: float) -> None:
+    """``out/runs.json``: every run of these suites; other suites' runs already there are kept."""
+    suites = {res.name: {"title": res.title, "seeds": res.seeds, "time_s": elapsed, "runs": res.runs,
+                         "command": _command(args), "mode": plan.mode}
+              for res, elapsed in results}
+    path = out / "runs.json"
+    try:  # a run of some suites keeps the other suites' runs already in the folder
+        earlier = json.loads(path.read_text(encoding="utf-8")).get("suites", {}) if path.is_file() else {}
+    except (OSError, ValueError, AttributeError):
+        earlier = {}
+    payload = {
+        "machine": machine(),
+        "command": _command(args),
+        "mode": plan.mode,
+        "total_s": total,
+        "plan": dict(plan.__dict__),
+        "suites": {**(earlier if isinstance(earlier, dict) else {}), **suites},
+    }
+    path.write_text(json.dumps(payload, indent=1, default=str), encoding="utf-8")
+    log.info("wrote %s", out)
+
+
+def run(args: argparse.Namespace) -> int:
     """``nopath bench``: run the suites, print their tables, write ``--out``."""
     names = list(SUITES) if args.suite == "all" else _names(args.suite, "--suite", SUITES)
     plan = _plan(args)
@@ -208,15 +257,10 @@ def run(args) -> int:
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    documents = []
 
     def progress(res: SuiteResult, elapsed: float) -> None:
-        doc = header(res, _command(args, res.name), elapsed) + res.markdown
-        errors = sorted({r["error"] for r in res.runs if r.get("error")})
-        if errors:
-            doc += "\nFailed rows:\n" + "".join(f"- {e}\n" for e in errors)
+        doc = _document(args, res, elapsed)
         print(doc, flush=True)
-        documents.append(doc)
         if out is not None:
             (out / f"{res.name}.md").write_text(doc, encoding="utf-8")
             for fname, fig in res.figures.items():
@@ -226,22 +270,5 @@ def run(args) -> int:
     total = time.perf_counter() - t0
     print(f"nopath bench: {len(results)} suite(s) in {total:.0f} s ({plan.mode} mode).", flush=True)
     if out is not None:
-        suites = {res.name: {"title": res.title, "seeds": res.seeds, "time_s": elapsed, "runs": res.runs,
-                             "command": _command(args), "mode": plan.mode}
-                  for res, elapsed in results}
-        path = out / "runs.json"
-        try:  # a run of some suites keeps the other suites' runs already in the folder
-            earlier = json.loads(path.read_text(encoding="utf-8")).get("suites", {}) if path.is_file() else {}
-        except (OSError, ValueError, AttributeError):
-            earlier = {}
-        payload = {
-            "machine": machine(),
-            "command": _command(args),
-            "mode": plan.mode,
-            "total_s": total,
-            "plan": {k: v for k, v in plan.__dict__.items()},
-            "suites": {**(earlier if isinstance(earlier, dict) else {}), **suites},
-        }
-        path.write_text(json.dumps(payload, indent=1, default=str), encoding="utf-8")
-        log.info("wrote %s", out)
+        _write_runs(args, plan, out, results, total)
     return 0
