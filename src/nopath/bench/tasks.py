@@ -63,6 +63,25 @@ def prime_kernels(astar: bool = False, ndim: int | None = None) -> None:
         AStarDetector(checker, scene.grid(12), scene.start, scene.goal, Options(strategy="paper")).run()
 
 
+def _noop() -> None:
+    """A child that does nothing (see :func:`_fork_server_ready`)."""
+
+
+def _fork_server_ready() -> None:
+    """Start this process's fork server and wait until it has imported and primed its
+    preload (:data:`nopath.planning.forkserver.PRELOAD`): a first child forks only then.
+
+    A task that races or queries the oracle starts the detector's worker from it; without
+    the wait, the server's priming would eat the warm-up race's budget.
+    """
+    from nopath.planning.forkserver import context, warm_up
+
+    warm_up()
+    proc = context().Process(target=_noop, name="nopath-bench-fork-server-ready")
+    proc.start()
+    proc.join()
+
+
 def _cells(scene, cells):
     """The scene's grid at ``cells`` per joint (an int, a sequence, or ``None`` for its own)."""
     return scene.grid(cells if cells is None or isinstance(cells, int) else tuple(cells))
@@ -181,9 +200,7 @@ def task_race(name: str, time_limit: float, seed: int, cells=None) -> list[dict]
     """
     from nopath.proof.detector import Options
     from nopath.planning.race import race
-    from nopath.planning.worker import warm_up
-
-    warm_up()
+    _fork_server_ready()
     torus = load_variant((TORUS, 1.0))
     race(torus, 5.0, options=Options(seed=seed, timeout=5.0), seed=seed)
     scene = load_variant((name, 1.0))
@@ -205,9 +222,7 @@ def task_oracle(name: str, time_limit: float, seed: int) -> list[dict]:
     """
     from nopath.proof.detector import Options
     from nopath.planning.oracle import Oracle
-    from nopath.planning.worker import warm_up
-
-    warm_up()
+    _fork_server_ready()
     torus = load_variant((TORUS, 1.0))
     with Oracle(torus, options=Options(seed=seed, timeout=5.0)) as warm:  # loads the labelling kernels too
         for _ in range(2):
