@@ -24,6 +24,7 @@ import logging
 import resource
 import traceback
 from multiprocessing.connection import Connection
+from multiprocessing.process import BaseProcess
 from typing import Any, Callable
 
 from nopath.exceptions import NopathError
@@ -48,7 +49,7 @@ def _child_entry(conn: Connection, fn: Callable, args: tuple) -> None:
         conn.close()
 
 
-def _answer(fn: Callable, proc, parent: Connection, limit: float | None) -> tuple:
+def _answer(fn: Callable, proc: BaseProcess, parent: Connection, limit: float | None) -> tuple:
     """The child's message; the child is joined (killed if it lingers) either way."""
     try:
         if not parent.poll(limit):

@@ -19,6 +19,7 @@ from nopath.bench.paper import PAPER_ASTAR
 from nopath.bench.plan import Plan, SuiteResult
 from nopath.bench.tasks import task_brute_force, task_ompl, task_rrt
 from nopath.bench.trials import detector_trials, tag, trial_options
+from nopath.bench.variants import Cells
 from nopath.proof.detector import STRATEGIES
 
 __all__ = ["suite_baselines", "suite_ompl"]
@@ -27,7 +28,7 @@ OURS = "nopath default"
 
 
 # -- baselines ------------------------------------------------------------------------------------
-def _brute_force(plan: Plan, name: str, cells) -> tuple[str, list[dict], str]:
+def _brute_force(plan: Plan, name: str, cells: Cells) -> tuple[str, list[dict], str]:
     """(b): brute force within its budget, with its projection when the budget runs out."""
     bf = in_child(task_brute_force, (name, 1.0), cells, plan.brute_budget, limit=plan.brute_budget + 120.0)
     note = (f"budget of {plan.brute_budget:g} s ran out after {bf[0]['checks']:,} of {bf[0]['cells']:,} "
@@ -38,14 +39,14 @@ def _brute_force(plan: Plan, name: str, cells) -> tuple[str, list[dict], str]:
     return "(b) brute force", bf, note
 
 
-def _astar(plan: Plan, name: str, cells) -> tuple[str, list[dict], str]:
+def _astar(plan: Plan, name: str, cells: Cells) -> tuple[str, list[dict], str]:
     """(c): Algorithm 1 with A* in place of the segmentation (paper strategy's seeds and budget)."""
     astar = detector_trials((name, 1.0), cells, trial_options(plan, "paper"), method="astar")
     return ("(c) A* in Algorithm 1", astar, f"A* {tb.fmt(tb.median(tb.values(astar, 'segmentation_time_s')))} s, "
             f"{tb.median(tb.values(astar, 'astar_expanded')):,.0f} cells expanded")
 
 
-def _rrt(plan: Plan, name: str, cells) -> tuple[str, list[dict], str]:
+def _rrt(plan: Plan, name: str, cells: Cells) -> tuple[str, list[dict], str]:
     """(d): RRT-Connect alone, seed 0 (it cannot prove infeasibility)."""
     rrt = in_child(task_rrt, name, plan.rrt_budget, 0, cells, limit=plan.rrt_budget + 60.0)
     for r in rrt:
@@ -54,7 +55,7 @@ def _rrt(plan: Plan, name: str, cells) -> tuple[str, list[dict], str]:
     return "(d) RRT-Connect", rrt, note
 
 
-def _baseline_rows(plan: Plan, name: str, cells, runs: list[dict]) -> list[list]:
+def _baseline_rows(plan: Plan, name: str, cells: Cells, runs: list[dict]) -> list[list]:
     """nopath's default strategy and every baseline on one scene and grid, one row each."""
     ours = tag(detector_trials((name, 1.0), cells, trial_options(plan, "default")),
                suite="baselines", scene=name, baseline=OURS)

@@ -110,7 +110,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--suite", default="all",
                    help=f"comma-separated suites, or 'all' (default): {', '.join(SUITES)}")
     mode = p.add_mutually_exclusive_group()
-    mode.add_argument("--quick", action="store_true", help="every suite, smallest resolutions, few trials (about 3-4 min on 2 cores)")
+    mode.add_argument("--quick", action="store_true",
+                      help="every suite, smallest resolutions, few trials (about 3-4 min on 2 cores)")
     mode.add_argument("--tiny", action="store_true", help="one small scene, one trial, every output file (seconds)")
     p.add_argument("--trials", type=int, default=None,
                    help="seeds per row for every method (default: full 30, quick 3, tiny 1)")

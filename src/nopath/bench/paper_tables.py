@@ -8,6 +8,7 @@ Each suite takes a :class:`~nopath.bench.plan.Plan` and the output folder and re
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -17,6 +18,13 @@ from nopath.bench.plan import Plan, SuiteResult
 from nopath.bench.tasks import task_ladder, task_race, task_rrt
 from nopath.bench.trials import detector_trials, tag, trial, trial_options
 from nopath.bench.variants import is_bundled
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+#: A row of Table 1 in the paper: (cells per joint, ns, iterations, segmentation, total), each ``(mean, std)``.
+PaperRow = tuple[tuple[int, ...], int, tuple[float, float], tuple[float, float], tuple[float, float]]
 
 __all__ = ["OUR_S1_GRIDS", "RACE_OVERHEAD_TARGET", "TABLE4_TARGETS", "suite_sweeps", "suite_table1", "suite_table4",
            "suite_table5", "table1_cells"]
@@ -32,7 +40,7 @@ RACE_OVERHEAD_TARGET = 0.15
 TABLE4_TARGETS = {36: 0.5, 72: 2.0}
 
 
-def table1_cells(name: str, level: int):
+def table1_cells(name: str, level: int) -> tuple[int | tuple[int, ...], PaperRow | None]:
     """Cells per joint of Table 1's row ``level`` for a scene, and the paper's row (or ``None``).
 
     Scenes the paper does not have (issue 7's ``wall4`` and ``thin4``, say) get 36, 48
@@ -50,7 +58,8 @@ _TABLE1_HEAD = ["scene", "grid", "cells", "strategy", "ns", "trials", "verdicts"
                 "paper iterations", "paper segmentation (s)", "paper total (s)", "paper / ours (median)"]
 
 
-def _table1_row(name: str, ns: int, paper, strategy: str, rs: list[dict], base: float | None) -> list:
+def _table1_row(name: str, ns: int, paper: PaperRow | None, strategy: str, rs: list[dict], base: float | None
+                ) -> list[Any]:
     """One strategy's row of Table 1 beside the paper's row ``paper`` (or ``None``)."""
     med = tb.median(tb.values(rs, "time_s"))
     ptotal = paper[4][0] if paper else None
@@ -119,7 +128,7 @@ def suite_table1(plan: Plan, out: Path | None) -> SuiteResult:
     return SuiteResult("table1", f"Table 1: infeasibility proofs ({shown})", seeds, md, runs, figures)
 
 
-def _bar_plot(plot: list, title: str):
+def _bar_plot(plot: list, title: str) -> Figure:
     """Bars per row: the paper's total time beside each strategy's median (log scale)."""
     fig, (ax,) = tb.figure(width=max(6.4, 1.3 * len(plot)))
     series = ["paper (MATLAB)"] + list(plot[0][2])
@@ -160,7 +169,7 @@ def _sweep_runs(plan: Plan, strategies: list[str], notes: list[str]) -> tuple[li
     return runs, results
 
 
-def _sweep_table(plan: Plan, ax, strategies: list[str], results: dict, label: str, key: str,
+def _sweep_table(plan: Plan, ax: Axes, strategies: list[str], results: dict, label: str, key: str,
                  points: tuple[int, ...], fixed: int, paper_table: dict) -> str:
     """One of Tables 2 and 3 (``key`` swept over ``points``, the other parameter ``fixed``), plotted on ``ax``."""
     rows = []

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
@@ -17,6 +18,10 @@ from nopath.bench.plan import Plan, SuiteResult
 from nopath.bench.tasks import task_scaling, task_surface
 from nopath.bench.trials import tag
 from nopath.bench.variants import is_bundled
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 __all__ = ["GROWTH_SLACK", "SURFACE_MAX_CELLS", "poly3_r2", "power_fit", "suite_scaling"]
 
@@ -68,7 +73,7 @@ def _series(plan: Plan, name: str, runs: list[dict], rows: list) -> None:
                      f"{r['collision_checks']:,}"])
 
 
-def _fit_rows(ax, name: str, mine: list[dict]) -> list[list]:
+def _fit_rows(ax: Axes, name: str, mine: list[dict]) -> list[list]:
     """Log-log fits of one scene's times and checks against the cells, plotted on ``ax``."""
     fits = []
     for key, label, marker in (("run_union_find_s", "run-length union-find", "o"),
@@ -92,7 +97,7 @@ def _fit_rows(ax, name: str, mine: list[dict]) -> list[list]:
     return fits
 
 
-def _fits(scenes: list[str], runs: list[dict]):
+def _fits(scenes: list[str], runs: list[dict]) -> tuple[str, Figure]:
     """The fits table of every scene and the segmentation-scaling figure."""
     fits = []
     fig, (ax,) = tb.figure()
@@ -160,7 +165,7 @@ def _surface_ratios(scenes: list[str], runs: list[dict]) -> str:
               "surface.\n")
 
 
-def _growth_rows(axes, name: str, mine: list[dict]) -> list[list]:
+def _growth_rows(axes: Sequence[Axes], name: str, mine: list[dict]) -> list[list]:
     """One scene's fits of proof time and checks against N, plotted beside N^(n-1)."""
     rows = []
     n = int(round(np.log(mine[0]["cells"]) / np.log(mine[0]["cells_per_joint"])))
@@ -177,7 +182,7 @@ def _growth_rows(axes, name: str, mine: list[dict]) -> list[list]:
     return rows
 
 
-def _proof_growth(scenes: list[str], runs: list[dict]):
+def _proof_growth(scenes: list[str], runs: list[dict]) -> tuple[str, Figure]:
     """Fits of the default strategy's proof time and checks against N, beside the
     separating boundary's N^(n-1) (issue 7), as a table and a two-panel figure."""
     rows = []

@@ -9,7 +9,11 @@ from __future__ import annotations
 
 import math
 import statistics
-from typing import Sequence
+from typing import TYPE_CHECKING, Any, Sequence
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 __all__ = ["count", "dims", "figure", "fmt", "largest", "mean_std", "median", "median_time", "met", "ratio",
            "table", "undecided", "values", "verdicts"]
@@ -92,7 +96,7 @@ def met(ok: bool | None) -> str:
     return "-" if ok is None else ("yes" if ok else "no")
 
 
-def table(head: list[str], rows: list[list]) -> str:
+def table(head: list[str], rows: list[list[Any]]) -> str:
     """A markdown table."""
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
@@ -104,7 +108,7 @@ def dims(shape: Sequence[int]) -> str:
     return "x".join(map(str, shape))
 
 
-def figure(ncols: int = 1, width: float = 6.4, height: float = 4.2):
+def figure(ncols: int = 1, width: float = 6.4, height: float = 4.2) -> tuple[Figure, list[Axes]]:
     """A matplotlib figure (no pyplot, no display) with ``ncols`` axes side by side: ``(fig, axes)``."""
     from matplotlib.figure import Figure
 

@@ -17,11 +17,19 @@ from __future__ import annotations
 
 import logging
 import time
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from nopath.bench.child import PeakMemory
-from nopath.bench.variants import TORUS, load_variant
+from nopath.bench.variants import TORUS, Cells, load_variant
+
+if TYPE_CHECKING:
+    from nopath.cspace.grid import Grid
+    from nopath.model.scene import Scene
+    from nopath.proof.collision import LinkwiseChecker
+    from nopath.proof.detector import Detector, Options
+    from nopath.verdict import Result
 
 __all__ = [
     "prime_kernels",
@@ -82,12 +90,12 @@ def _fork_server_ready() -> None:
     proc.join()
 
 
-def _cells(scene, cells):
+def _cells(scene: Scene, cells: Cells) -> Grid:
     """The scene's grid at ``cells`` per joint (an int, a sequence, or ``None`` for its own)."""
     return scene.grid(cells if cells is None or isinstance(cells, int) else tuple(cells))
 
 
-def _proof_row(res) -> dict:
+def _proof_row(res: Result) -> dict:
     """A :class:`~nopath.verdict.Result` as a trial dict: no path, ladder levels without their detector."""
     d = res.to_dict()
     d.pop("path", None)
@@ -96,7 +104,8 @@ def _proof_row(res) -> dict:
     return d
 
 
-def _prove_trial(scene, grid, opts, checker, method: str, ladder: bool | None) -> dict:
+def _prove_trial(scene: Scene, grid: Grid, opts: Options, checker: LinkwiseChecker, method: str,
+                 ladder: bool | None) -> dict:
     """One trial: :func:`nopath.prove_problem` (``method="detector"``) or the A* baseline."""
     from nopath.bench.baselines import AStarDetector
     from nopath.prove import prove_problem
@@ -114,7 +123,7 @@ def _prove_trial(scene, grid, opts, checker, method: str, ladder: bool | None) -
     return {**_proof_row(res), **extra, "setup_s": max(0.0, time.perf_counter() - t0 - res.time_s)}
 
 
-def task_detector(spec: tuple[str, float], cells, options: list, threads: int | None = None,
+def task_detector(spec: tuple[str, float], cells: Cells, options: list[Options], threads: int | None = None,
                   method: str = "detector", ladder: bool | None = None) -> list[dict]:
     """nopath's proof (:func:`nopath.prove_problem`) or the A* baseline once per entry of ``options``.
 
@@ -157,7 +166,7 @@ def task_ladder(name: str, cells: int | None, seeds: list[int], timeout: float, 
     return [{**r, "cells_per_joint": cells} for r in rows]
 
 
-def task_brute_force(spec: tuple[str, float], cells, budget: float) -> list[dict]:
+def task_brute_force(spec: tuple[str, float], cells: Cells, budget: float) -> list[dict]:
     """:func:`~nopath.bench.baselines.brute_force` once (it has no randomness)."""
     from nopath.bench.baselines import brute_force
 
@@ -191,7 +200,7 @@ def task_surface(name: str, cells: int) -> dict:
     return {**out, "cached": cached}
 
 
-def task_race(name: str, time_limit: float, seed: int, cells=None) -> list[dict]:
+def task_race(name: str, time_limit: float, seed: int, cells: Cells = None) -> list[dict]:
     """One race (Algorithm 6): RRT-Connect against the detector, OMPL seeded with ``seed``.
 
     The timed race runs in a process that has raced once before (on the two-link torus),
@@ -240,7 +249,7 @@ def task_oracle(name: str, time_limit: float, seed: int) -> list[dict]:
              "resolution": list(oracle.grid.shape)}]
 
 
-def task_rrt(name: str, time_limit: float, seed: int, cells=None) -> list[dict]:
+def task_rrt(name: str, time_limit: float, seed: int, cells: Cells = None) -> list[dict]:
     """RRT-Connect alone (:func:`nopath.planning.race.rrt_connect`) with a time budget."""
     from nopath.planning.race import rrt_connect
 
@@ -290,7 +299,7 @@ def task_scaling(name: str, cells: int, scipy_max_cells: int, repeats: int, swee
     return [out]
 
 
-def _final_bitmap(scene, grid, sweep: bool):
+def _final_bitmap(scene: Scene, grid: Grid, sweep: bool) -> tuple[Detector, Result]:
     """The default strategy's detector (seed 0) after its run, and its result.
 
     It is built directly, not through :func:`nopath.prove_problem`: the timings need its
@@ -304,7 +313,7 @@ def _final_bitmap(scene, grid, sweep: bool):
     return det, det.run()
 
 
-def _best_of(fn, repeats: int) -> tuple[float, float, bool]:
+def _best_of(fn: Callable[[], bool], repeats: int) -> tuple[float, float, bool]:
     """Best time (s) of ``repeats`` calls of ``fn``, the last call's peak memory (MB) and its answer."""
     best, conn = float("inf"), None
     peak = PeakMemory()
@@ -316,7 +325,7 @@ def _best_of(fn, repeats: int) -> tuple[float, float, bool]:
     return best, round(peak.mb, 2), bool(conn)
 
 
-def task_ompl(names: list[str], cells, runs: int, time_limit: float, logs: list[str]) -> list[dict]:
+def task_ompl(names: list[str], cells: Cells, runs: int, time_limit: float, logs: list[str]) -> list[dict]:
     """nopath's :class:`~nopath.planning.ompl_planner.InfeasibilityPlanner` against RRT-Connect in
     ``ompl.tools.Benchmark``, one experiment (one log file) per scene."""
     from ompl import geometric as og

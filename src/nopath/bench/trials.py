@@ -13,6 +13,7 @@ from typing import Callable
 from nopath.bench.child import BenchError, in_child
 from nopath.bench.plan import Plan
 from nopath.bench.tasks import task_detector
+from nopath.bench.variants import Cells
 from nopath.proof.detector import Options
 
 __all__ = ["detector_trials", "tag", "trial", "trial_options"]
@@ -47,7 +48,7 @@ def trial_options(plan: Plan, strategy: str, *, ns: int = 100, d: int = 5, seeds
             for s in (plan.seeds(slow) if seeds is None else seeds)]
 
 
-def detector_trials(spec: tuple[str, float], cells, options: list[Options], threads: int | None = None,
+def detector_trials(spec: tuple[str, float], cells: Cells, options: list[Options], threads: int | None = None,
                     method: str = "detector", ladder: bool | None = None, limit: float | None = None
                     ) -> list[dict]:
     """:func:`~nopath.bench.tasks.task_detector` in one child: one run per entry of ``options``.

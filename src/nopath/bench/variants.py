@@ -8,6 +8,7 @@ obstacle 2.4 times its volume (the paper's Fig. ``fig:dis``).
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import TYPE_CHECKING, Iterable, Union
 
 import numpy as np
 
@@ -15,10 +16,18 @@ from nopath.bench.child import BenchError
 from nopath.exceptions import SceneError
 from nopath.model.scenes import bundled_scene, scenes_dir
 
-__all__ = ["TORUS", "is_bundled", "load_variant", "obstacle_volume", "scaled_obstacles"]
+if TYPE_CHECKING:
+    from nopath.model.obstacles import Obstacle
+    from nopath.model.scene import Scene
+
+__all__ = ["TORUS", "Cells", "is_bundled", "load_variant", "obstacle_volume", "scaled_obstacles"]
 
 #: The two-link torus: the tiny mode's one scene, and the scene every warm-up runs on.
 TORUS = "two_link_torus"
+
+#: Cells per joint of a trial's grid: one count for every joint, one per joint, or
+#: ``None`` for the scene's own resolution.
+Cells = Union[int, tuple[int, ...], list[int], None]
 
 
 def is_bundled(name: str) -> bool:
@@ -26,7 +35,7 @@ def is_bundled(name: str) -> bool:
     return (scenes_dir() / f"{name}.yaml").is_file()
 
 
-def obstacle_volume(ob) -> float:
+def obstacle_volume(ob: Obstacle) -> float:
     """Volume of an obstacle (m^3); meshes count their bounding box."""
     if ob.shape == "box":
         return float(np.prod(ob.size))
@@ -42,7 +51,7 @@ def obstacle_volume(ob) -> float:
     return float(np.prod(np.asarray(box.max_) - np.asarray(box.min_)))
 
 
-def _scaled_capsule(ob, factor: float):
+def _scaled_capsule(ob: Obstacle, factor: float) -> Obstacle:
     """A capsule whose radius makes its volume exactly ``factor`` times its own (bisection)."""
     target = factor * obstacle_volume(ob)
     lo, hi = 0.0, ob.radius * max(2.0, factor)
@@ -52,7 +61,7 @@ def _scaled_capsule(ob, factor: float):
     return replace(ob, radius=0.5 * (lo + hi))
 
 
-def _scaled(ob, factor: float):
+def _scaled(ob: Obstacle, factor: float) -> Obstacle:
     """One obstacle scaled to ``factor`` times its volume (see :func:`scaled_obstacles`)."""
     if ob.shape == "box":
         size = np.asarray(ob.size, dtype=float)
@@ -69,7 +78,7 @@ def _scaled(ob, factor: float):
     return replace(ob, scale=tuple(float(v) * s for v in ob.scale))
 
 
-def scaled_obstacles(obstacles, factor: float) -> tuple:
+def scaled_obstacles(obstacles: Iterable[Obstacle], factor: float) -> tuple[Obstacle, ...]:
     """The obstacles thinned or thickened so that each one's volume is ``factor`` times its own.
 
     Each obstacle keeps its centre and pose. A box keeps its longest edge and scales its
@@ -86,7 +95,7 @@ def scaled_obstacles(obstacles, factor: float) -> tuple:
     return tuple(_scaled(ob, factor) for ob in obstacles)
 
 
-def load_variant(spec: tuple[str, float]):
+def load_variant(spec: tuple[str, float]) -> Scene:
     """A bundled scene by ``(name, obstacle volume factor)``; factor 1 is the scene as bundled.
 
     Raises:
