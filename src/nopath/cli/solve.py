@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import argparse
 import json
+from typing import TYPE_CHECKING
 
 from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, add_grid_args, grid_from_args
 from nopath.exceptions import NopathError
 from nopath.proof.detector import Options
 
-__all__ = ["add_arguments", "run"]
+if TYPE_CHECKING:
+    from nopath.planning.race import RaceResult
+
+__all__ = ["add_arguments", "render", "run"]
 
 
 def add_arguments(so: argparse.ArgumentParser) -> None:
@@ -24,8 +28,9 @@ def add_arguments(so: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from nopath.planning.race import race
+    """Race RRT-Connect against the detector on the scene; print the outcome; the exit code."""
     from nopath.model.scene import load_scene
+    from nopath.planning.race import race
     from nopath.planning.worker import warm_up
 
     warm_up()  # the detector's fork server imports nopath while this process loads the scene
@@ -41,13 +46,20 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({"scene": args.scene, **res.to_dict()}))
     else:
-        print(f"{args.scene}: {res.verdict.upper()} ({'no one decided' if res.winner is None else res.winner + ' won'})")
-        print(f"  time:          {res.time_s:.3f} s (RRT-Connect ran {res.rrt_time_s:.3f} s: {res.rrt_status})")
-        if res.path is not None:
-            print(f"  path:          {len(res.path)} configurations")
-        if res.detector is not None:
-            d = res.detector
-            print(f"  detector:      {d.verdict} after {d.iterations} iterations, {d.collision_checks:,} checks "
-                  f"on {'x'.join(map(str, d.resolution))} cells")
-        print(f"  RRT-Connect collisions sent to the detector: {res.hints:,}")
+        print("\n".join(render(args.scene, res)))
     return EXIT_DECIDED if res.winner is not None else EXIT_UNKNOWN
+
+
+def render(scene: str, res: RaceResult) -> list[str]:
+    """The text report of a race, one line per item."""
+    who = "no one decided" if res.winner is None else res.winner + " won"
+    lines = [f"{scene}: {res.verdict.value.upper()} ({who})",
+             f"  time:          {res.time_s:.3f} s (RRT-Connect ran {res.rrt_time_s:.3f} s: {res.rrt_status})"]
+    if res.path is not None:
+        lines.append(f"  path:          {len(res.path)} configurations")
+    if res.detector is not None:
+        d = res.detector
+        lines.append(f"  detector:      {d.verdict} after {d.iterations} iterations, {d.collision_checks:,} checks "
+                     f"on {'x'.join(map(str, d.resolution))} cells")
+    lines.append(f"  RRT-Connect collisions sent to the detector: {res.hints:,}")
+    return lines

@@ -3,49 +3,63 @@
 ``solve(ptc)`` runs Algorithm 1 on the problem definition's start and goal until a
 verdict or until ``ptc`` fires, and answers with OMPL's statuses:
 
-========================  ==========================================================
-nopath verdict            ``PlannerStatus``
-========================  ==========================================================
-infeasible                ``Verdict.INFEASIBLE``
-feasible                  ``EXACT_SOLUTION``, with the witness path (validated every
-                          half cell) added to the problem definition
-unknown (ptc fired)       ``TIMEOUT``
-start / goal in collision ``INVALID_START`` / ``INVALID_GOAL``
-========================  ==========================================================
+=============================  ==========================================================
+nopath verdict                 ``PlannerStatus``
+=============================  ==========================================================
+infeasible                     ``INFEASIBLE``
+feasible                       ``EXACT_SOLUTION``, with the witness path (validated every
+                               half cell) added to the problem definition
+feasible, witness unverified   ``APPROXIMATE_SOLUTION``, the grid path added as approximate
+unknown (ptc fired)            ``TIMEOUT``
+start / goal invalid           ``INVALID_START`` / ``INVALID_GOAL`` (out of limits or in
+                               collision: :attr:`ConfigurationError.which <nopath.exceptions.ConfigurationError>`)
+goal not a ``GoalState``       ``UNRECOGNIZED_GOAL_TYPE``
+=============================  ==========================================================
 
-OMPL's ``PlannerStatus.asString()`` prints ``Verdict.INFEASIBLE`` as "Unknown status" and
+OMPL's ``PlannerStatus.asString()`` prints ``INFEASIBLE`` as "Unknown status" and
 Planner Arena does the same; :class:`BenchmarkRecorder` records nopath's own run
 properties (infeasibility proven, collision checks, bitmap cells, iterations) in a
-``tools.Benchmark`` log through :class:`BenchmarkRecorder`.
+``tools.Benchmark`` log.
 """
 
 from __future__ import annotations
 
 import logging
+from typing import Any
 
 import numpy as np
 from ompl import base as ob
 from ompl import util as ou
 
+from nopath.cspace.grid import Grid
+from nopath.exceptions import ConfigurationError
+from nopath.planning.ompl_space import JointSpace
 from nopath.proof.collision import LinkwiseChecker
 from nopath.proof.detector import Options
+from nopath.prove import prove_problem, uses_ladder
 from nopath.verdict import Result, Verdict
-from nopath.exceptions import ConfigurationError
-from nopath.cspace.grid import Grid
-from nopath.planning.ompl_space import JointSpace
 
-__all__ = ["BenchmarkRecorder", "InfeasibilityPlanner", "STATUS_OF_VERDICT", "quiet_ompl", "run_properties"]
+__all__ = ["BenchmarkRecorder", "InfeasibilityPlanner", "PLANNER_NAME", "STATUS_OF_VERDICT", "quiet_ompl",
+           "run_properties"]
 
 log = logging.getLogger(__name__)
 
+#: Default planner name in OMPL's logs and benchmarks.
 PLANNER_NAME = "NoPath"
 
 #: nopath verdict -> OMPL status name.
-STATUS_OF_VERDICT = {
+STATUS_OF_VERDICT: dict[Verdict, str] = {
     Verdict.INFEASIBLE: "INFEASIBLE",
     Verdict.FEASIBLE: "EXACT_SOLUTION",
-    "unknown": "TIMEOUT",
+    Verdict.UNKNOWN: "TIMEOUT",
 }
+
+#: nopath verdict -> the ``nopath verdict INTEGER`` run property.
+_VERDICT_CODE: dict[Verdict, str] = {Verdict.INFEASIBLE: "0", Verdict.FEASIBLE: "1", Verdict.UNKNOWN: "2"}
+
+
+class _UnsupportedGoal(Exception):
+    """The problem definition's goal is not a single goal state."""
 
 
 def quiet_ompl() -> None:
@@ -73,92 +87,94 @@ class InfeasibilityPlanner(ob.Planner):
             state space stays the full one; only the proof is made in a quotient.
 
     Attributes:
-        last_result: The :class:`~nopath.proof.detector.Result` of the latest ``solve`` (for
-            the ladder, its summary over the levels).
-        last_ladder: The :class:`~nopath.quotient.LadderResult` of the latest ``solve``
-            when the ladder ran, else ``None``.
+        last_result: The :class:`~nopath.verdict.Result` of the latest ``solve`` (for
+            the ladder, its summary over the levels, with ``proved_at`` and ``levels``),
+            or ``None`` when the start or goal was refused.
     """
 
     def __init__(self, si: ob.SpaceInformation, joint_space: JointSpace, checker: LinkwiseChecker,
                  options: Options = Options(timeout=1e9), name: str = PLANNER_NAME, reduce: bool | None = None):
         super().__init__(si, name)
-        from nopath.prove import uses_ladder
-
         self.joint_space = joint_space
         self.checker = checker
         self.options = options
         self.reduce = uses_ladder(joint_space.grid.ndim, reduce)
         self.last_result: Result | None = None
-        self.last_ladder = None
 
     @property
     def grid(self) -> Grid:
         return self.joint_space.grid
 
-    def _ends(self) -> tuple[np.ndarray, np.ndarray]:
+    def _start(self) -> np.ndarray:
+        """The first valid start state (OMPL skips starts out of bounds or invalid), copied."""
         pis = self.getPlannerInputStates()
         pis.restart()  # a second solve() on a new query reads its start again
         start = pis.nextStart()
         if start is None:
-            raise ConfigurationError("the problem definition has no valid start state")
-        start = self.joint_space.to_array(start)
-        goal_state = self.getProblemDefinition().getGoal().getState()
-        return start, self.joint_space.to_array(goal_state)
+            raise ConfigurationError("the problem definition has no valid start state", which="start")
+        return self.joint_space.to_array(start)
 
-    def solve(self, ptc) -> ob.PlannerStatus:  # noqa: D401 - OMPL's signature
+    def _goal(self) -> np.ndarray:
+        """The goal state, copied.
+
+        Raises:
+            _UnsupportedGoal: The goal is not a ``GoalState`` (a region, several states, ...).
+            ConfigurationError: The ``GoalState`` holds no state.
+        """
+        goal = self.getProblemDefinition().getGoal()
+        if not isinstance(goal, ob.GoalState):
+            raise _UnsupportedGoal(type(goal).__name__)
+        state = goal.getState()
+        if state is None:
+            raise ConfigurationError("the goal holds no state", which="goal")
+        return self.joint_space.to_array(state)
+
+    def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
         """Run Algorithm 1 until a verdict or until ``ptc`` fires."""
-        self.last_result = self.last_ladder = None
+        self.last_result = None
         try:
-            start, goal = self._ends()
-        except ConfigurationError as exc:
-            log.warning("%s", exc)
-            return _status("INVALID_START")
-        except AttributeError:
-            log.warning("nopath needs a single goal state (GoalState)")
+            start = self._start()
+            goal = self._goal()
+            res = prove_problem(self.checker.robot, self.checker.obstacles, self.grid, start, goal, self.options,
+                                ladder=self.reduce, checker=self.checker, stop=lambda: bool(ptc()))
+        except _UnsupportedGoal as exc:
+            log.warning("nopath needs a single goal state (GoalState), got %s", exc)
             return _status("UNRECOGNIZED_GOAL_TYPE")
-        try:
-            res = self._run(start, goal, lambda: bool(ptc()))
         except ConfigurationError as exc:
             log.warning("%s", exc)
-            return _status("INVALID_GOAL" if str(exc).startswith("goal") else "INVALID_START")
+            return _status("INVALID_GOAL" if exc.which == "goal" else "INVALID_START")
         self.last_result = res
+        return self._answer(res)
+
+    def _answer(self, res: Result) -> ob.PlannerStatus:
+        """The status of a result; a witness path goes into the problem definition."""
         if res.verdict == Verdict.FEASIBLE and res.path is not None:
+            path = self.joint_space.path_from_array(self.getSpaceInformation(), res.path)
             if not res.path_verified:
                 # The grid path joins free cell centres, but a segment between two of them
                 # clips an obstacle: a witness at this resolution, not a valid motion.
                 log.warning("grid witness path collides between cell centres; reporting APPROXIMATE_SOLUTION")
-                self.getProblemDefinition().addSolutionPath(
-                    self.joint_space.path_from_array(self.getSpaceInformation(), res.path), True, -1.0, self.getName())
+                self.getProblemDefinition().addSolutionPath(path, True, -1.0, self.getName())
                 return _status("APPROXIMATE_SOLUTION")
-            path = self.joint_space.path_from_array(self.getSpaceInformation(), res.path)
             self.getProblemDefinition().addSolutionPath(path, False, -1.0, self.getName())
         return _status(STATUS_OF_VERDICT[res.verdict])
 
 
-    def _run(self, start: np.ndarray, goal: np.ndarray, stop) -> Result:
-        from nopath.prove import prove_problem
-
-        res = prove_problem(self.checker.robot, self.checker.obstacles, self.grid, start, goal, self.options,
-                            ladder=self.reduce, checker=self.checker, stop=stop)
-        self.last_ladder = res if res.ladder else None
-        return res
-
-
-def run_properties(res: Result | None, proved_at: int | None = None) -> dict[str, str]:
+def run_properties(res: Result | None) -> dict[str, str]:
     """nopath's run properties for an OMPL benchmark log (name with type -> value).
 
-    ``proved_at``: the quotient level ``k`` that proved infeasibility (0 when none did
-    or no ladder ran).
+    ``nopath proved at k`` is the quotient level that proved infeasibility
+    (``res.proved_at``), 0 when none did or no ladder ran.
     """
     props = {"infeasibility proven BOOLEAN": "1" if res is not None and res.verdict == Verdict.INFEASIBLE else "0"}
     if res is not None:
         props.update({
-            "nopath verdict INTEGER": {"infeasible": "0", "feasible": "1", "unknown": "2"}[res.verdict],
+            "nopath verdict INTEGER": _VERDICT_CODE[res.verdict],
             "nopath collision checks INTEGER": str(res.collision_checks),
             "nopath bitmap cells INTEGER": str(res.cells),
             "nopath iterations INTEGER": str(res.iterations),
             "nopath speedup blocked INTEGER": str(res.speedup_blocked),
-            "nopath proved at k INTEGER": str(proved_at or 0),
+            "nopath proved at k INTEGER": str(res.proved_at or 0),
         })
     return props
 
@@ -182,43 +198,52 @@ class BenchmarkRecorder:
     def __init__(self) -> None:
         self.runs: dict[str, list[dict[str, str]]] = {}
 
-    def post_run(self, planner: ob.Planner, run) -> None:
-        ladder = getattr(planner, "last_ladder", None)
-        self.runs.setdefault(planner.getName(), []).append(
-            run_properties(getattr(planner, "last_result", None), None if ladder is None else ladder.proved_at))
+    def post_run(self, planner: ob.Planner, run: Any) -> None:
+        """``Benchmark``'s post-run event: keep the run's properties (``run`` is OMPL's copy)."""
+        self.runs.setdefault(planner.getName(), []).append(run_properties(getattr(planner, "last_result", None)))
 
-    def save(self, benchmark, filename: str) -> None:
+    def save(self, benchmark: Any, filename: str) -> None:
         """Save the benchmark's log to ``filename`` with nopath's properties added."""
         if not benchmark.saveResultsToFile(filename):
             raise OSError(f"OMPL could not write the benchmark log '{filename}'")
         with open(filename, encoding="utf-8") as fh:
             lines = fh.read().split("\n")
-        out, i = [], 0
+        with open(filename, "w", encoding="utf-8") as fh:
+            fh.write("\n".join(self._with_properties(lines)))
+
+    def _with_properties(self, lines: list[str]) -> list[str]:
+        """The log's lines with each recorded planner's properties appended to its runs."""
+        out: list[str] = []
+        i = 0
         while i < len(lines):
             line = lines[i]
             out.append(line)
-            name = line.split("_", 1)[1] if line.startswith(("geometric_", "control_")) else None
-            if name is None or name not in self.runs:
-                i += 1
-                continue
-            # <name>; K common properties; K lines; M properties for each run; M lines; R runs; R rows
             i += 1
-            k = int(lines[i].split()[0])
-            out.extend(lines[i:i + 1 + k])
-            i += 1 + k
-            m = int(lines[i].split()[0])
-            names = lines[i + 1:i + 1 + m]
-            extra_all = sorted({key for r in self.runs[name] for key in r})
-            out.append(f"{m + len(extra_all)} properties for each run")
-            out.extend(names + extra_all)
-            i += 1 + m
-            r = int(lines[i].split()[0])
-            out.append(lines[i])
-            for j in range(r):
-                row = lines[i + 1 + j]
-                props = self.runs[name][j] if j < len(self.runs[name]) else {}
-                base = row.rstrip()
-                out.append((base + " " if base else "") + "".join(f"{props.get(key, '')}; " for key in extra_all))
-            i += 1 + r
-        with open(filename, "w", encoding="utf-8") as fh:
-            fh.write("\n".join(out))
+            name = line.split("_", 1)[1] if line.startswith(("geometric_", "control_")) else None
+            if name is not None and name in self.runs:
+                i = self._planner_block(lines, i, self.runs[name], out)
+        return out
+
+    @staticmethod
+    def _planner_block(lines: list[str], i: int, runs: list[dict[str, str]], out: list[str]) -> int:
+        """Copy one planner's block (from line ``i``, after its name) into ``out`` with ``runs``'
+        properties added; returns the index of the line after the block.
+
+        The block: K common properties; K lines; M properties for each run; M lines; R runs; R rows.
+        """
+        k = int(lines[i].split()[0])
+        out.extend(lines[i:i + 1 + k])
+        i += 1 + k
+        m = int(lines[i].split()[0])
+        names = lines[i + 1:i + 1 + m]
+        extra = sorted({key for r in runs for key in r})
+        out.append(f"{m + len(extra)} properties for each run")
+        out.extend(names + extra)
+        i += 1 + m
+        r = int(lines[i].split()[0])
+        out.append(lines[i])
+        for j in range(r):
+            base = lines[i + 1 + j].rstrip()
+            props = runs[j] if j < len(runs) else {}
+            out.append((base + " " if base else "") + "".join(f"{props.get(key, '')}; " for key in extra))
+        return i + 1 + r

@@ -16,7 +16,7 @@ guarantee: every cell's state comes from a check of its own centre.
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 from ompl import base as ob
@@ -25,7 +25,7 @@ from ompl import geometric as og
 from nopath.proof.collision import LinkwiseChecker
 from nopath.cspace.grid import Grid
 
-__all__ = ["JointSpace", "BitmapValidityChecker"]
+__all__ = ["BitmapValidityChecker", "JointSpace"]
 
 
 class JointSpace:
@@ -38,7 +38,7 @@ class JointSpace:
     def __init__(self, grid: Grid):
         self.grid = grid
         self.space = ob.CompoundStateSpace()
-        self._subspaces = []  # keep the Python objects alive beside the compound
+        self._subspaces: list[ob.StateSpace] = []  # keep the Python objects alive beside the compound
         for name, lo, hi, wraps in zip(grid.names, grid.lower, grid.upper, grid.wraps):
             if wraps:
                 sub = ob.SO2StateSpace()
@@ -62,7 +62,7 @@ class JointSpace:
         """Joint values (rad / m, active-joint order) of an OMPL state."""
         return np.array([state[i].value if w else state[i][0] for i, w in enumerate(self._wraps)])
 
-    def fill(self, state: ob.State, values) -> ob.State:
+    def fill(self, state: ob.State, values: Sequence[float] | np.ndarray) -> ob.State:
         """Write joint values (rad / m) into an OMPL state; wrapping joints go to ``[-pi, pi)``."""
         for i, (v, w) in enumerate(zip(values, self._wraps)):
             if w:
@@ -98,7 +98,8 @@ class JointSpace:
         si.setup()
         return si, validity
 
-    def simple_setup(self, si: ob.SpaceInformation, start, goal) -> og.SimpleSetup:
+    def simple_setup(self, si: ob.SpaceInformation, start: Sequence[float] | np.ndarray,
+                     goal: Sequence[float] | np.ndarray) -> og.SimpleSetup:
         """A ``SimpleSetup`` on ``si`` with the start and goal configurations (rad / m) set.
 
         ``setStartAndGoalStates`` copies the states, so none has to outlive this call.

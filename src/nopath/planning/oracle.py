@@ -29,7 +29,7 @@ change                 what is forgotten
 and the component labels, the paths and the proofs are always forgotten. No cell is ever reused across a
 change that could have altered its true state.
 
-On robots with more than :data:`~nopath.quotient.LADDER_ABOVE` active joints the
+On robots with more than :data:`~nopath.prove.LADDER_ABOVE` active joints the
 detector proves infeasibility with the quotient ladder (:mod:`nopath.quotient`): its
 level bitmaps (joints 1..k) live in the detector process and serve later queries
 the same way, there are no full-grid component labels, and any obstacle change
@@ -40,24 +40,30 @@ from __future__ import annotations
 
 import logging
 import time
+from typing import Sequence
 
 import numpy as np
 
 from nopath.cspace.bitmap import BLOCKED, FREE, UNKNOWN
-from nopath.proof.detector import Options
-from nopath.verdict import Verdict
-from nopath.exceptions import ConfigurationError, NopathError
 from nopath.cspace.grid import Grid
+from nopath.exceptions import NopathError
 from nopath.model.obstacles import Obstacle
+from nopath.model.scene import Scene
 from nopath.planning.race import RaceResult, race
-from nopath.proof.segmentation import RunSegmenter
 from nopath.planning.worker import DetectorWorker
+from nopath.proof.detector import Options
+from nopath.proof.ends import check_ends
+from nopath.proof.segmentation import RunSegmenter
+from nopath.verdict import Verdict
 
 __all__ = ["CACHE", "Oracle"]
 
 log = logging.getLogger(__name__)
 
+#: The winner of a query the oracle answered from what it had learned, without planning.
 CACHE = "cache"
+
+Cell = tuple[int, ...]
 
 
 class Oracle:
@@ -73,7 +79,8 @@ class Oracle:
     Use it as a context manager, or call :meth:`close`, to end its detector process.
     """
 
-    def __init__(self, scene, grid: Grid | None = None, options: Options = Options(), *, cache: bool = True):
+    def __init__(self, scene: Scene, grid: Grid | None = None, options: Options = Options(), *,
+                 cache: bool = True):
         self.scene = scene
         self.grid = grid or scene.grid()
         self.options = options
@@ -85,7 +92,7 @@ class Oracle:
         self._segmenter: RunSegmenter | None = None
         self._paths: dict[tuple[bytes, bytes], np.ndarray] = {}
         # cell pairs proved separated in the current scene (either order)
-        self._separated: set[tuple[tuple[int, ...], tuple[int, ...]]] = set()
+        self._separated: set[tuple[Cell, Cell]] = set()
         self.queries = 0
 
     # -- lifecycle ----------------------------------------------------------------------------
@@ -103,7 +110,7 @@ class Oracle:
     def __enter__(self) -> "Oracle":
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     # -- queries ------------------------------------------------------------------------------
@@ -112,7 +119,7 @@ class Oracle:
         """The shared bitmap state (``None`` before the first query)."""
         return None if self._worker is None else self._worker.state
 
-    def _cached_separation(self, start_cell, goal_cell) -> bool:
+    def _cached_separation(self, start_cell: Cell, goal_cell: Cell) -> bool:
         """Start and goal lie in different components of the current passable cells.
 
         The start and goal cells count as passable even where their centres collide:
@@ -138,12 +145,14 @@ class Oracle:
         a, b = self._labels[start_cell], self._labels[goal_cell]
         return bool(a and b and a != b)
 
-    def query(self, start, goal, time_limit: float = 10.0) -> RaceResult:
+    def query(self, start: Sequence[float] | np.ndarray, goal: Sequence[float] | np.ndarray,
+              time_limit: float = 10.0) -> RaceResult:
         """Is there a path from ``start`` to ``goal`` (rad / m, active-joint order)?
 
         Returns:
             A :class:`~nopath.planning.race.RaceResult`; ``winner`` is ``"cache"`` when the
-            oracle's component labels answered without planning.
+            oracle answered from what it had learned (a checked path, a proof, the
+            component labels) without planning.
 
         Raises:
             ConfigurationError: Start or goal is out of limits or in collision.
@@ -152,11 +161,7 @@ class Oracle:
         self.queries += 1
         start = np.asarray(start, dtype=float)
         goal = np.asarray(goal, dtype=float)
-        sc = self.grid.cell_of(start, label="start")
-        gc = self.grid.cell_of(goal, label="goal")
-        for label, q in (("start", start), ("goal", goal)):
-            if not self._checker.is_free(q):
-                raise ConfigurationError(f"{label} configuration is in collision")
+        sc, gc = check_ends(self._checker, self.grid, start, goal)
         if not self.cache:
             return race(self.scene, time_limit, grid=self.grid, options=self.options, start=start, goal=goal,
                         checker=self._checker)
@@ -201,7 +206,8 @@ class Oracle:
         """Remove an obstacle: cells known blocked are forgotten, free ones are kept."""
         self._apply(tuple(o for o in self.scene.obstacles if o.name != self._known(name)), (BLOCKED,))
 
-    def move_obstacle(self, name: str, position=None, rpy=None) -> None:
+    def move_obstacle(self, name: str, position: Sequence[float] | None = None,
+                      rpy: Sequence[float] | None = None) -> None:
         """Move an obstacle to a new pose (m, rad): every cell is forgotten."""
         self._known(name)
         moved = tuple(o.moved(position, rpy) if o.name == name else o for o in self.scene.obstacles)

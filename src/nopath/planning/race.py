@@ -22,23 +22,33 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
 
 import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 
-from nopath.proof.detector import Options
-from nopath.verdict import Result, Verdict
 from nopath.cspace.grid import Grid
+from nopath.model.scene import Scene
 from nopath.planning.ompl_planner import quiet_ompl
 from nopath.planning.ompl_space import JointSpace
-from nopath.planning.worker import DetectorWorker
+from nopath.planning.worker import DetectorWorker, is_decisive
+from nopath.proof.collision import LinkwiseChecker
+from nopath.proof.detector import Options
+from nopath.proof.ends import check_ends
+from nopath.verdict import Result, Verdict
 
-__all__ = ["RaceResult", "race", "rrt_connect"]
+__all__ = ["NOPATH", "RRT", "RaceResult", "race", "rrt_connect"]
 
 log = logging.getLogger(__name__)
 
+#: Winners of a race.
 RRT, NOPATH = "rrt_connect", "nopath"
+
+#: Seconds the race waits for the detector's answer beyond the time limit.
+ANSWER_SLACK = 0.5
+#: Seconds the losing detector gets to stop before its process is restarted.
+STOP_GRACE = 0.1
 
 
 @dataclass
@@ -46,7 +56,7 @@ class RaceResult:
     """Outcome of a race.
 
     Attributes:
-        verdict: ``"feasible"``, ``"infeasible"`` or ``"unknown"``.
+        verdict: The :class:`~nopath.verdict.Verdict`.
         winner: ``"rrt_connect"``, ``"nopath"`` or ``None`` (nobody decided in time).
         time_s: Wall time to the answer (s).
         path: Configurations (rad / m) of the winning path, when feasible.
@@ -57,7 +67,7 @@ class RaceResult:
         stop_latency_s: Time from the winner's answer until the other side stopped (s).
     """
 
-    verdict: str
+    verdict: Verdict
     winner: str | None
     time_s: float
     path: np.ndarray | None = field(default=None, repr=False)
@@ -67,9 +77,13 @@ class RaceResult:
     hints: int = 0
     stop_latency_s: float = 0.0
 
-    def to_dict(self) -> dict:
+    def __post_init__(self) -> None:
+        self.verdict = Verdict(self.verdict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict (the ``--json`` contract of ``nopath solve``); the detector's path is left out."""
         return {
-            "verdict": self.verdict,
+            "verdict": self.verdict.value,
             "winner": self.winner,
             "time_s": self.time_s,
             "rrt_status": self.rrt_status,
@@ -95,13 +109,23 @@ def _seed_ompl(seed: int) -> None:
         log.info("OMPL's seed was set to %d earlier in this process; it cannot change", _OMPL_SEEDED[0])
 
 
-def _verified(joint_space: JointSpace, checker, configs: np.ndarray) -> bool:
+def _verified(joint_space: JointSpace, checker: LinkwiseChecker, configs: np.ndarray) -> bool:
     """Whether a path is collision-free at every half cell along it."""
     return not checker.in_collision(joint_space.densify(configs)).any()
 
 
-def rrt_connect(scene, time_limit: float, *, grid: Grid | None = None, checker=None, goal=None, start=None,
-                stop=None, on_collision=None, seed: int | None = None) -> tuple[str, np.ndarray | None, float]:
+def _termination(time_limit: float, stop: Callable[[], bool] | None) -> ob.PlannerTerminationCondition:
+    """``time_limit`` (s), or ``stop`` returning true, whichever comes first."""
+    ptc = ob.timedPlannerTerminationCondition(float(time_limit))
+    if stop is not None:
+        ptc = ob.plannerOrTerminationCondition(ptc, ob.PlannerTerminationCondition(stop))
+    return ptc
+
+
+def rrt_connect(scene: Scene, time_limit: float, *, grid: Grid | None = None, checker: LinkwiseChecker | None = None,
+                goal: Sequence[float] | np.ndarray | None = None, start: Sequence[float] | np.ndarray | None = None,
+                stop: Callable[[], bool] | None = None, on_collision: Callable[[int], None] | None = None,
+                seed: int | None = None) -> tuple[str, np.ndarray | None, float]:
     """RRT-Connect alone on a scene's query.
 
     Args:
@@ -127,11 +151,8 @@ def rrt_connect(scene, time_limit: float, *, grid: Grid | None = None, checker=N
     joint_space = JointSpace(grid)
     si, validity = joint_space.space_information(checker, on_collision)
     ss = joint_space.simple_setup(si, scene.start if start is None else start, scene.goal if goal is None else goal)
-    planner = og.RRTConnect(si)
-    ss.setPlanner(planner)
-    ptc = ob.timedPlannerTerminationCondition(float(time_limit))
-    if stop is not None:
-        ptc = ob.plannerOrTerminationCondition(ptc, ob.PlannerTerminationCondition(stop))
+    ss.setPlanner(og.RRTConnect(si))
+    ptc = _termination(time_limit, stop)
     t0 = time.perf_counter()
     status = ss.solve(ptc)
     elapsed = time.perf_counter() - t0
@@ -146,9 +167,31 @@ def rrt_connect(scene, time_limit: float, *, grid: Grid | None = None, checker=N
     return name, path, elapsed
 
 
-def race(scene, time_limit: float, *, grid: Grid | None = None, options: Options = Options(),
-         worker: DetectorWorker | None = None, start=None, goal=None, seed: int | None = None,
-         checker=None) -> RaceResult:
+def _run(scene: Scene, time_limit: float, grid: Grid, checker: LinkwiseChecker, worker: DetectorWorker,
+         start: np.ndarray, goal: np.ndarray, seed: int | None, t0: float) -> RaceResult:
+    """The race proper, on a running worker: submit, plan, then take the first decisive answer."""
+    worker.submit(start, goal, time_limit)
+    status, path, rrt_time = rrt_connect(scene, time_limit, grid=grid, checker=checker, start=start, goal=goal,
+                                         stop=worker.decided, on_collision=worker.push_hint, seed=seed)
+    t_answer = time.perf_counter()
+    if path is not None:
+        stopped = worker.stop(grace=STOP_GRACE)
+        latency = time.perf_counter() - t_answer
+        return RaceResult(Verdict.FEASIBLE, RRT, t_answer - t0, path, stopped, status, rrt_time,
+                          worker.hints_sent, latency)
+    remaining = max(0.0, time_limit - (time.perf_counter() - t0)) + ANSWER_SLACK
+    res = worker.result(timeout=remaining)
+    t_end = time.perf_counter()
+    if is_decisive(res):
+        return RaceResult(res.verdict, NOPATH, t_end - t0, res.path, res, status, rrt_time,
+                          worker.hints_sent, max(0.0, t_end - t_answer))
+    return RaceResult(Verdict.UNKNOWN, None, t_end - t0, None, res, status, rrt_time, worker.hints_sent, 0.0)
+
+
+def race(scene: Scene, time_limit: float, *, grid: Grid | None = None, options: Options = Options(),
+         worker: DetectorWorker | None = None, start: Sequence[float] | np.ndarray | None = None,
+         goal: Sequence[float] | np.ndarray | None = None, seed: int | None = None,
+         checker: LinkwiseChecker | None = None) -> RaceResult:
     """Run RRT-Connect and Algorithm 1 concurrently; return the first decisive answer.
 
     Args:
@@ -161,6 +204,10 @@ def race(scene, time_limit: float, *, grid: Grid | None = None, options: Options
         start, goal: Override the scene's start and goal (rad / m).
         seed: Seed for OMPL (the detector uses ``options.seed``).
         checker: Collision checker for RRT-Connect (default: a new one for the scene).
+
+    Raises:
+        ConfigurationError: Start or goal out of limits or in collision (before any
+            process starts; see :func:`~nopath.proof.ends.check_ends`).
     """
     grid = grid or scene.grid()
     start = np.asarray(scene.start if start is None else start, dtype=float)
@@ -168,36 +215,14 @@ def race(scene, time_limit: float, *, grid: Grid | None = None, options: Options
     own = worker is None
     t0 = time.perf_counter()
     checker = checker or scene.checker()
-    # Validate start and goal here, so that bad input fails before any process starts.
-    grid.cell_of(start, label="start")
-    grid.cell_of(goal, label="goal")
-    for label, q in (("start", start), ("goal", goal)):
-        if not checker.is_free(q):
-            from nopath.exceptions import ConfigurationError
-
-            raise ConfigurationError(f"{label} configuration is in collision")
+    check_ends(checker, grid, start, goal)  # bad input fails before any process starts
     if own:
         worker = DetectorWorker(scene, grid, options)
     try:
-        worker.submit(start, goal, time_limit)
-        status, path, rrt_time = rrt_connect(scene, time_limit, grid=grid, checker=checker, start=start, goal=goal,
-                                             stop=worker.decided, on_collision=worker.push_hint, seed=seed)
-        t_answer = time.perf_counter()
-        if path is not None:
-            stopped = worker.stop(grace=0.1)
-            latency = time.perf_counter() - t_answer
-            return RaceResult(Verdict.FEASIBLE, RRT, t_answer - t0, path, stopped, status, rrt_time,
-                              worker.hints_sent, latency)
-        remaining = max(0.0, time_limit - (time.perf_counter() - t0)) + 0.5
-        res = worker.result(timeout=remaining)
-        t_end = time.perf_counter()
-        if res is not None and (res.verdict == Verdict.INFEASIBLE or (res.verdict == Verdict.FEASIBLE and res.path_verified)):
-            return RaceResult(res.verdict, NOPATH, t_end - t0, res.path, res, status, rrt_time,
-                              worker.hints_sent, max(0.0, t_end - t_answer))
-        return RaceResult(Verdict.UNKNOWN, None, t_end - t0, None, res, status, rrt_time, worker.hints_sent, 0.0)
+        return _run(scene, time_limit, grid, checker, worker, start, goal, seed, t0)
     except BaseException:
         if not own:
-            worker.stop(grace=0.1)
+            worker.stop(grace=STOP_GRACE)
         raise
     finally:
         if own:

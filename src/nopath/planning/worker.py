@@ -19,6 +19,7 @@ finaliser does it if the object is dropped without ``close``.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import mmap
 import os
@@ -26,18 +27,30 @@ import threading
 import time
 import weakref
 from multiprocessing import shared_memory
+from multiprocessing.connection import Connection
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from nopath.proof.detector import Options
-from nopath.verdict import Result
 from nopath.cspace.grid import Grid
+from nopath.model.obstacles import Obstacle
+from nopath.model.scene import Scene, rebuild_scene
 from nopath.planning.forkserver import context as _context
 from nopath.planning.forkserver import warm_up
+from nopath.proof.detector import Options
+from nopath.verdict import Result, Verdict
 
-__all__ = ["DetectorWorker", "HintRing", "warm_up"]
+__all__ = ["DetectorWorker", "HintRing", "is_decisive", "wait_until", "warm_up"]
 
 log = logging.getLogger(__name__)
+
+
+def is_decisive(res: Result | None) -> bool:
+    """Whether a detector result settles a query: ``infeasible``, or ``feasible`` with a
+    witness path that is collision-free every half cell."""
+    return res is not None and (res.verdict == Verdict.INFEASIBLE
+                                or (res.verdict == Verdict.FEASIBLE and res.path_verified))
+
 
 class HintRing:
     """Single-producer, single-consumer ring of flat cell indices in shared memory.
@@ -55,14 +68,17 @@ class HintRing:
 
     @classmethod
     def nbytes(cls) -> int:
+        """Bytes of shared memory a ring needs."""
         return 8 * (cls.CAPACITY + 1)
 
     def push(self, cell: int) -> None:
+        """Append a cell (the producer's side)."""
         head = int(self.array[0])
         self.array[1 + head % self.CAPACITY] = cell
         self.array[0] = head + 1
 
     def pop_all(self) -> np.ndarray:
+        """The cells pushed since the last call, oldest first (at most the last ``CAPACITY``)."""
         head = int(self.array[0])
         tail = max(self._tail, head - self.CAPACITY)
         self._tail = head
@@ -94,53 +110,70 @@ class _Attached:
         self._mmap.close()
 
 
-def _attach(name: str) -> _Attached:
-    return _Attached(name)
+class _Session:
+    """The worker process's side: the scene, its checker and the level bitmaps."""
+
+    def __init__(self, rebuild_args: tuple, grid: Grid, options: Options, reduce: bool):
+        self.grid = grid
+        self.options = options
+        self.reduce = reduce
+        self.levels: dict[int, np.ndarray] = {}
+        self.set_scene(rebuild_scene(*rebuild_args))
+
+    def set_scene(self, scene: Scene) -> None:
+        self.scene = scene
+        self.checker = scene.checker(self.options.threads)
+        self.levels.clear()
+
+    def answer(self, start: np.ndarray, goal: np.ndarray, timeout: float, state: np.ndarray | None,
+               hints: Callable[[], np.ndarray], stop: Callable[[], bool]) -> tuple[str, Any]:
+        """``("result", Result)``, or ``("error", exc)`` for a nopath error (bad start or goal, ...)."""
+        from nopath.exceptions import NopathError
+        from nopath.prove import prove_problem
+
+        opts = dataclasses.replace(self.options, timeout=timeout)
+        try:
+            res = prove_problem(self.scene.robot, self.scene.obstacles, self.grid, start, goal, opts,
+                                ladder=self.reduce, checker=self.checker, state=state, states=self.levels,
+                                hints=hints, stop=stop)
+        except NopathError as exc:
+            return "error", exc
+        return "result", res
 
 
-def _worker_main(conn, rebuild_args, grid: Grid, options: Options, state_name: str, hints_name: str, stop,
-                 reduce: bool = False) -> None:
+def _serve(conn: Connection, session: _Session, state: np.ndarray | None, ring: HintRing, stop: Any) -> None:
+    """Answer messages until ``quit``: ``query``, ``obstacles`` and (for tests) ``fail``."""
+    conn.send(("ready", 0, None))
+    while True:
+        msg = conn.recv()
+        if msg[0] == "quit":
+            return
+        if msg[0] == "obstacles":
+            session.set_scene(session.scene.with_obstacles(msg[2]))
+            conn.send(("ok", msg[1], None))
+            continue
+        if msg[0] == "fail":  # for tests: an exception inside the worker
+            raise RuntimeError("worker failure requested")
+        _, qid, start, goal, timeout = msg
+        kind, payload = session.answer(start, goal, timeout, state, ring.pop_all, lambda: stop.value >= qid)
+        conn.send((kind, qid, payload))
+
+
+def _worker_main(conn: Connection, rebuild_args: tuple, grid: Grid, options: Options, state_name: str,
+                 hints_name: str, stop: Any, reduce: bool = False) -> None:
     """Body of the worker process: build the scene, then answer queries until told to quit.
 
     With ``reduce`` it runs the quotient ladder instead of Algorithm 1 on the full grid;
     the level bitmaps live in this process and serve every query until the obstacles
     change.
     """
-    from nopath.exceptions import NopathError
-    from nopath.model.scene import rebuild_scene
-    from nopath.prove import prove_problem
-
-    state_shm = _attach(state_name)
-    hints_shm = _attach(hints_name)
-    levels: dict[int, np.ndarray] = {}
+    state_shm = _Attached(state_name)
+    hints_shm = _Attached(hints_name)
+    state = ring = None
     try:
         state = None if reduce else np.ndarray(grid.shape, dtype=np.uint8, buffer=state_shm.buf)
         ring = HintRing(hints_shm.buf)
-        scene = rebuild_scene(*rebuild_args)
-        checker = scene.checker(options.threads)
-        conn.send(("ready", 0, None))
-        while True:
-            msg = conn.recv()
-            if msg[0] == "quit":
-                break
-            if msg[0] == "obstacles":
-                scene = scene.with_obstacles(msg[2])
-                checker = scene.checker(options.threads)
-                levels.clear()
-                conn.send(("ok", msg[1], None))
-                continue
-            if msg[0] == "fail":  # for tests: an exception inside the worker
-                raise RuntimeError("worker failure requested")
-            _, qid, start, goal, timeout = msg
-            opts = Options(ns=options.ns, d=options.d, seed=options.seed, timeout=timeout,
-                           strategy=options.strategy, threads=options.threads, speedup=options.speedup)
-            try:
-                res = prove_problem(scene.robot, scene.obstacles, grid, start, goal, opts, ladder=reduce,
-                                    checker=checker, state=state, states=levels, hints=ring.pop_all,
-                                    stop=lambda: stop.value >= qid)
-                conn.send(("result", qid, res))
-            except NopathError as exc:
-                conn.send(("error", qid, exc))
+        _serve(conn, _Session(rebuild_args, grid, options, reduce), state, ring, stop)
     except (EOFError, KeyboardInterrupt):
         pass
     finally:
@@ -152,28 +185,35 @@ def _worker_main(conn, rebuild_args, grid: Grid, options: Options, state_name: s
                 pass
 
 
-def _launch(proc, child_conn) -> None:
+def _launch(proc: Any, child_conn: Connection) -> None:
     try:
         proc.start()
     finally:
         child_conn.close()
 
 
-def _cleanup(launcher, proc, shms, conn) -> None:
+def _end_process(proc: Any, conn: Connection, *, ask: bool) -> None:
+    """End the worker process: ask it to quit first (``ask``), then terminate, then kill."""
+    if ask and proc.is_alive():
+        try:
+            conn.send(("quit",))
+        except (OSError, ValueError):
+            pass
+        proc.join(0.2)
+    if proc.is_alive():
+        proc.terminate()
+        proc.join(1.0)
+    if proc.is_alive():  # pragma: no cover
+        proc.kill()
+        proc.join(1.0)
+
+
+def _cleanup(launcher: threading.Thread, proc: Any, shms: Sequence[shared_memory.SharedMemory],
+             conn: Connection) -> None:
+    """End the process, close the pipe, and close and unlink the shared memory (the finaliser)."""
     try:
         launcher.join(60.0)
-        if proc.is_alive():
-            try:
-                conn.send(("quit",))
-            except (OSError, ValueError):
-                pass
-            proc.join(0.2)
-        if proc.is_alive():
-            proc.terminate()
-            proc.join(1.0)
-        if proc.is_alive():  # pragma: no cover
-            proc.kill()
-            proc.join(1.0)
+        _end_process(proc, conn, ask=True)
     finally:
         conn.close()
         for shm in shms:
@@ -200,13 +240,12 @@ class DetectorWorker:
             projected onto each level.
     """
 
-    def __init__(self, scene, grid: Grid, options: Options = Options(), state: np.ndarray | None = None,
+    def __init__(self, scene: Scene, grid: Grid, options: Options = Options(), state: np.ndarray | None = None,
                  reduce: bool | None = None):
         from nopath.prove import uses_ladder
 
         if options.threads is None:
-            options = Options(ns=options.ns, d=options.d, seed=options.seed, timeout=options.timeout,
-                              strategy=options.strategy, threads=1, speedup=options.speedup)
+            options = dataclasses.replace(options, threads=1)
         self.reduce = uses_ladder(grid.ndim, reduce)
         if self.reduce and state is not None:
             raise ValueError("a reducing worker keeps no full-grid state; pass state=None")
@@ -217,14 +256,14 @@ class DetectorWorker:
         self._rebuild_args = scene.rebuild_args()
         self._state_shm = shared_memory.SharedMemory(create=True, size=1 if self.reduce else max(1, grid.size))
         self._hints_shm = shared_memory.SharedMemory(create=True, size=HintRing.nbytes())
-        self.state = None
+        self.state: np.ndarray | None = None
         if not self.reduce:
             self.state = np.ndarray(grid.shape, dtype=np.uint8, buffer=self._state_shm.buf)
             self.state[...] = 0 if state is None else state
         self.hints = HintRing(self._hints_shm.buf)
         self.hints.array[:] = 0
         self.hints_sent = 0
-        self._proc = None
+        self._proc: Any = None
         self._start()
 
     def _start(self) -> None:
@@ -247,10 +286,11 @@ class DetectorWorker:
         self._busy = False
         self._unsettled = 0  # id of a stopped query that may still run (see stop()), else 0
         self._qid = 0
-        self._pending = None
+        self._pending: tuple[str, Any] | None = None
 
     @property
     def pid(self) -> int | None:
+        """The worker process's id (waits for its start)."""
         if self._proc is None:
             return None
         self._launcher.join(60.0)
@@ -258,9 +298,10 @@ class DetectorWorker:
 
     @property
     def shm_names(self) -> tuple[str, str]:
+        """Names of the shared-memory blocks: ``(bitmap state, hint ring)``."""
         return self._state_shm.name, self._hints_shm.name
 
-    def _recv(self, timeout: float | None = None):
+    def _recv(self, timeout: float | None = None) -> tuple[str, int, Any] | None:
         """The next message ``(kind, id, payload)``, or ``None`` after ``timeout`` s."""
         if timeout is not None and not self._conn.poll(timeout):
             return None
@@ -289,7 +330,7 @@ class DetectorWorker:
                     self._unsettled = 0  # the stopped query has answered: it writes no more
                 log.debug("dropping a stale %s message from the detector worker", kind)
 
-    def _take(self, timeout: float | None):
+    def _take(self, timeout: float | None) -> tuple[str, Any] | None:
         if not self._poll(1e9 if timeout is None else timeout):
             return None
         msg, self._pending = self._pending, None
@@ -301,7 +342,8 @@ class DetectorWorker:
         self.hints.push(cell)
         self.hints_sent += 1
 
-    def submit(self, start, goal, timeout: float) -> None:
+    def submit(self, start: Sequence[float] | np.ndarray, goal: Sequence[float] | np.ndarray,
+               timeout: float) -> None:
         """Start a query without waiting (the worker may still be starting up).
 
         :meth:`done` says when its answer is ready.
@@ -333,11 +375,16 @@ class DetectorWorker:
         if not self.done():
             return False
         kind, payload = self._pending
-        return kind == "result" and (payload.verdict == "infeasible"
-                                     or (payload.verdict == "feasible" and payload.path_verified))
+        return kind == "result" and is_decisive(payload)
 
     def result(self, timeout: float | None = None) -> Result:
-        """The running query's :class:`~nopath.proof.detector.Result` (blocks up to ``timeout`` s)."""
+        """The running query's :class:`~nopath.verdict.Result` (blocks up to ``timeout`` s).
+
+        Raises:
+            TimeoutError: No answer within ``timeout`` s.
+            NopathError: The worker refused the query (e.g. ``ConfigurationError``).
+            RuntimeError: The worker process died.
+        """
         msg = self._take(timeout)
         if msg is None:
             raise TimeoutError("detector worker did not answer")
@@ -387,10 +434,11 @@ class DetectorWorker:
     def _restart(self) -> None:
         self._finalizer.detach()
         self._launcher.join(60.0)
-        _cleanup_process_only(self._proc, self._conn)
+        _end_process(self._proc, self._conn, ask=False)
+        self._conn.close()
         self._start()
 
-    def set_obstacles(self, obstacles) -> None:
+    def set_obstacles(self, obstacles: Sequence[Obstacle]) -> None:
         """Give the worker a new obstacle list (the caller resets the bitmap as needed)."""
         self._rebuild_args = self._rebuild_args[:3] + (tuple(obstacles),)
         if self._busy:
@@ -404,6 +452,7 @@ class DetectorWorker:
             raise RuntimeError(f"detector worker did not take the new obstacles: {msg}")
 
     def alive(self) -> bool:
+        """Whether the worker process is running."""
         if self._proc is None:
             return False
         self._launcher.join(60.0)
@@ -416,21 +465,11 @@ class DetectorWorker:
     def __enter__(self) -> "DetectorWorker":
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
-def _cleanup_process_only(proc, conn) -> None:
-    if proc.is_alive():
-        proc.terminate()
-        proc.join(1.0)
-    if proc.is_alive():  # pragma: no cover
-        proc.kill()
-        proc.join(1.0)
-    conn.close()
-
-
-def wait_until(predicate, timeout: float, period: float = 0.001) -> bool:
+def wait_until(predicate: Callable[[], bool], timeout: float, period: float = 0.001) -> bool:
     """Poll ``predicate`` until it is true or ``timeout`` s pass."""
     end = time.perf_counter() + timeout
     while time.perf_counter() < end:

@@ -8,4 +8,6 @@ OpenMP has started can hang.
 
 from nopath.planning.priming import prime
 
+__all__: list[str] = []
+
 prime()
