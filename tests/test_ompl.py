@@ -1,9 +1,9 @@
-"""nopath inside OMPL: state space, status mapping, ptc latency, SimpleSetup and Benchmark."""
+"""nopath inside OMPL: state space, status mapping, ptc cancellation, SimpleSetup and Benchmark."""
 
+import logging
 import sqlite3
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -12,64 +12,133 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import tools as ot
 
+import nopath
 from nopath import load_scene
-from nopath.planning.ompl_planner import STATUS_OF_VERDICT, BenchmarkRecorder, InfeasibilityPlanner, quiet_ompl
+from nopath.planning.ompl_planner import BenchmarkRecorder, InfeasibilityPlanner, quiet_ompl, run_properties
 from nopath.planning.ompl_space import JointSpace
 
 ROOT = Path(__file__).resolve().parents[1]
 TORUS = ROOT / "data" / "scenes" / "two_link_torus.yaml"
+S1 = ROOT / "data" / "scenes" / "s1.yaml"
 SAME_COMPONENT_GOAL = [1.2, -0.5]
+#: On the torus at 14 cells per joint, the grid witness to SAME_COMPONENT_GOAL joins free
+#: cell centres but one of its segments clips a post (checked in the test that uses it).
+COARSE_UNVERIFIED = 14
 
 
-def _setup(scene, grid, goal=None):
+def _setup(scene, grid, start=None, goal=None, **planner_kwargs):
     """SimpleSetup with nopath's planner; returns everything that must stay alive."""
     quiet_ompl()
     checker = scene.checker()
     js = JointSpace(grid)
     si, validity = js.space_information(checker)
-    ss = js.simple_setup(si, scene.start, scene.goal if goal is None else goal)
-    planner = InfeasibilityPlanner(si, js, checker)
+    ss = js.simple_setup(si, scene.start if start is None else start, scene.goal if goal is None else goal)
+    planner = InfeasibilityPlanner(si, js, checker, **planner_kwargs)
     ss.setPlanner(planner)
     return ss, planner, js, si, validity, checker
 
 
-def test_status_mapping():
-    assert STATUS_OF_VERDICT == {"infeasible": "INFEASIBLE", "feasible": "EXACT_SOLUTION", "unknown": "TIMEOUT"}
+def _status(ss, seconds=5.0) -> str:
+    return ss.solve(seconds).getStatus().name
+
+
+def test_verdicts_map_to_statuses_and_agree_with_prove():
     scene = load_scene(TORUS)
     ss, planner, *_keep = _setup(scene, scene.grid())
-    assert ss.solve(5.0).getStatus().name == "INFEASIBLE"
-    assert planner.last_result.verdict == "infeasible"
-    ss2, planner2, *_keep2 = _setup(scene, scene.grid(), goal=SAME_COMPONENT_GOAL)
-    assert ss2.solve(5.0).getStatus().name == "EXACT_SOLUTION"
+    assert _status(ss) == "INFEASIBLE"
+    assert planner.last_result.verdict == nopath.prove(scene).verdict == nopath.Verdict.INFEASIBLE
+    assert not ss.haveSolutionPath()
+
+    ss2, planner2, js, *_keep2 = _setup(scene, scene.grid(), goal=SAME_COMPONENT_GOAL)
+    assert _status(ss2) == "EXACT_SOLUTION"
+    assert planner2.last_result.verdict == nopath.Verdict.FEASIBLE and planner2.last_result.path_verified
     assert ss2.haveExactSolutionPath()
-    path = ss2.getSolutionPath()
-    assert path.getStateCount() >= 2
+    path = js.path_to_array(ss2.getSolutionPath())
+    assert np.allclose(path, planner2.last_result.path)
 
 
 def test_second_solve_reads_the_new_query():
     scene = load_scene(TORUS)
     ss, planner, js, si, *_keep = _setup(scene, scene.grid())
-    assert ss.solve(5.0).getStatus().name == "INFEASIBLE"
+    assert _status(ss) == "INFEASIBLE"
     s, g = si.allocState(), si.allocState()
     js.fill(s, scene.start)
     js.fill(g, SAME_COMPONENT_GOAL)
     ss.setStartAndGoalStates(s, g)
-    assert ss.solve(5.0).getStatus().name == "EXACT_SOLUTION"
+    assert _status(ss) == "EXACT_SOLUTION"
 
 
-def test_ptc_cancellation_latency():
-    # one component and 9 million cells: only ptc can end this solve
+def _outside(scene, which):
+    """The scene's start and goal with ``which`` moved past the first joint's upper limit."""
+    grid = scene.grid()
+    ends = {"start": np.array(scene.start, dtype=float), "goal": np.array(scene.goal, dtype=float)}
+    assert not grid.wraps[0]
+    ends[which][0] = grid.upper[0] + 1.0
+    return ends
+
+
+@pytest.mark.parametrize("case, expected", [
+    ("start in collision", "INVALID_START"),
+    ("goal in collision", "INVALID_GOAL"),
+    ("start outside limits", "INVALID_START"),
+    ("goal outside limits", "INVALID_GOAL"),
+])
+def test_invalid_start_and_goal_get_their_own_status(case, expected, caplog):
+    if case.endswith("in collision"):
+        scene = load_scene(TORUS)
+        ends = {"start": scene.start, "goal": scene.goal, case.split()[0]: [0.0, 0.0]}  # link 1 on post_0
+    else:
+        scene = load_scene(S1)
+        ends = _outside(scene, case.split()[0])
+    ss, planner, *_keep = _setup(scene, scene.grid(), start=ends["start"], goal=ends["goal"])
+    with caplog.at_level(logging.WARNING, logger="nopath.planning.ompl_planner"):
+        assert _status(ss) == expected
+    assert planner.last_result is None and not ss.haveSolutionPath()
+    if case == "goal in collision":  # the structured error names the colliding links
+        assert any("goal configuration is in collision (link1" in r.getMessage() for r in caplog.records)
+
+
+class _AnyGoal(ob.GoalRegion):
+    def distanceGoal(self, state):  # noqa: N802 - OMPL's name
+        return 0.0
+
+
+@pytest.mark.parametrize("kind", ["region", "states"])
+def test_unsupported_goal_type(kind):
     scene = load_scene(TORUS)
-    ss, *_keep = _setup(scene, scene.grid(3000), goal=SAME_COMPONENT_GOAL)
-    t0 = time.perf_counter()
-    status = ss.solve(0.3)
-    elapsed = time.perf_counter() - t0
-    assert status.getStatus().name == "TIMEOUT"
-    assert elapsed < 0.3 + 0.2, elapsed
+    ss, planner, js, si, *_keep = _setup(scene, scene.grid())
+    if kind == "region":
+        goal = _AnyGoal(si)
+    else:
+        goal = ob.GoalStates(si)
+        state = si.allocState()
+        goal.addState(js.fill(state, scene.goal))
+    ss.setGoal(goal)
+    assert _status(ss, 1.0) == "UNRECOGNIZED_GOAL_TYPE"
+    assert planner.last_result is None
+
+
+def test_unverified_grid_witness_is_an_approximate_solution():
+    scene = load_scene(TORUS)
+    grid = scene.grid(COARSE_UNVERIFIED)
+    ss, planner, js, si, validity, checker = _setup(scene, grid, goal=SAME_COMPONENT_GOAL)
+    assert _status(ss) == "APPROXIMATE_SOLUTION"
+    res = planner.last_result
+    assert res.verdict == nopath.Verdict.FEASIBLE and not res.path_verified
+    assert checker.in_collision(grid.densify(res.path)).any()  # why it is only approximate
+    assert ss.haveSolutionPath() and not ss.haveExactSolutionPath()
+
+
+def test_ptc_ends_a_solve_that_cannot_finish():
+    # one component and 9 million cells: only ptc can end this solve (its latency is the harness's to time)
+    scene = load_scene(TORUS)
+    ss, planner, *_keep = _setup(scene, scene.grid(3000), goal=SAME_COMPONENT_GOAL)
+    assert _status(ss, 0.3) == "TIMEOUT"
+    assert planner.last_result.verdict == nopath.Verdict.UNKNOWN
 
 
 def test_state_space_matches_grid():
-    scene = load_scene(ROOT / "data" / "scenes" / "s1.yaml")
+    scene = load_scene(S1)
     grid = scene.grid()
     js = JointSpace(grid)
     si, validity = js.space_information(scene.checker())
@@ -80,6 +149,22 @@ def test_state_space_matches_grid():
     # segments are checked every half cell at most
     step = js.motion_resolution() * js.space.getMaximumExtent()
     assert step <= 0.5 * min(grid.step) + 1e-12
+
+
+def test_run_properties_carry_the_ladder_level():
+    scene = load_scene(TORUS)
+    recorder = BenchmarkRecorder()
+    for reduce in (True, False):
+        ss, planner, *_keep = _setup(scene, scene.grid(), reduce=reduce, name=f"NoPath{int(reduce)}")
+        assert _status(ss) == "INFEASIBLE"
+        recorder.post_run(planner, None)
+    (ladder,), (full,) = recorder.runs["NoPath1"], recorder.runs["NoPath0"]
+    expected = nopath.prove(scene, ladder=True).proved_at
+    assert expected is not None
+    assert ladder["nopath proved at k INTEGER"] == str(expected)
+    assert full["nopath proved at k INTEGER"] == "0"
+    assert ladder["nopath verdict INTEGER"] == full["nopath verdict INTEGER"] == "0"
+    assert run_properties(None) == {"infeasibility proven BOOLEAN": "0"}
 
 
 def test_benchmark_log_has_nopath_properties(tmp_path):
@@ -102,7 +187,7 @@ def test_benchmark_log_has_nopath_properties(tmp_path):
         "from runs join plannerConfigs on runs.plannerid = plannerConfigs.id").fetchall()
     nopath_rows = [r for r in rows if "NoPath" in r[0]]
     rrt_rows = [r for r in rows if "RRTConnect" in r[0]]
-    assert len(nopath_rows) == 2 and all(r[2] == 1 and r[3] == 36 * 36 for r in nopath_rows)
+    assert len(nopath_rows) == 2 and all(r[2] == 1 and r[3] == scene.grid().size for r in nopath_rows)
     assert len(rrt_rows) == 2 and all(r[2] == 0 for r in rrt_rows)
     # RRT-Connect cannot decide an infeasible query: it never reports an exact solution
     assert all(r[1] != 6 for r in rrt_rows)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ground_truth import brute_force_free, connected
-from nopath import Obstacle, load_scene
+from nopath import Obstacle, Verdict, load_scene
 from nopath.exceptions import ConfigurationError, NopathError
 from nopath.planning.oracle import Oracle
 from nopath.planning.worker import warm_up
@@ -35,7 +35,7 @@ def _check_agreement(cached, fresh, scene, grid, rng, k=6):
     for start, goal, truth in _queries(scene, grid, rng, k):
         a = cached.query(start, goal, 20.0)
         b = fresh.query(start, goal, 20.0)
-        assert a.verdict == b.verdict == ("feasible" if truth else "infeasible"), (start, goal, a, b)
+        assert a.verdict == b.verdict == (Verdict.FEASIBLE if truth else Verdict.INFEASIBLE), (start, goal, a, b)
 
 
 def test_cached_and_fresh_answers_agree_also_after_obstacles_change():
@@ -59,10 +59,12 @@ def test_repeat_query_is_answered_from_the_cache():
     scene = load_scene(TORUS)
     with Oracle(scene) as oracle:
         first = oracle.query(scene.start, scene.goal, 20.0)
-        assert first.verdict == "infeasible" and first.winner == "nopath"
+        assert first.verdict is Verdict.INFEASIBLE and first.winner == "nopath"
+        checks = np.count_nonzero(oracle.state)
         again = oracle.query(scene.start, scene.goal, 20.0)
-        assert again.verdict == "infeasible" and again.winner == "cache"
-        assert again.time_s < first.time_s / 10
+        # answered without planning (how much faster, the harness's oracle suite times)
+        assert again.verdict is Verdict.INFEASIBLE and again.winner == "cache" and again.detector is None
+        assert np.count_nonzero(oracle.state) == checks
 
 
 def test_repeat_feasible_query_returns_the_checked_path():
@@ -96,10 +98,15 @@ def test_bad_changes_and_queries_are_refused():
             oracle.remove_obstacle("nope")
         with pytest.raises(NopathError, match="already exists"):
             oracle.add_obstacle(Obstacle("post_0", "sphere", radius=0.1))
-        with pytest.raises(ConfigurationError, match="in collision"):
+        with pytest.raises(ConfigurationError, match="in collision") as info:
             oracle.query([0.0, 0.0], scene.goal)
+        assert info.value.which == "start" and "link1" in info.value.collision
+        with pytest.raises(ConfigurationError, match="in collision") as info:
+            oracle.query(scene.start, [0.0, 0.0])
+        assert info.value.which == "goal"
         with pytest.raises(ConfigurationError, match="has 3 values"):
             oracle.query([0.0, 0.0, 0.0], scene.goal)
+        assert oracle.state is None  # refused before any detector process started
 
 
 def test_a_proof_is_forgotten_when_the_obstacles_change():

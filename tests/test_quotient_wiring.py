@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import nopath
 from nopath import load_scene
 from nopath.cli import main
 from nopath.resolution.check import compare
@@ -15,6 +16,7 @@ from nopath.planning.oracle import Oracle
 from nopath.quotient import LadderOptions, ladder_problem, project_cells, sub_grid
 from nopath.planning.race import race
 from nopath.planning.worker import warm_up
+from nopath.proof.detector import Options
 
 SCENES = Path(__file__).resolve().parents[1] / "data" / "scenes"
 S7, S8 = str(SCENES / "s7.yaml"), str(SCENES / "s8.yaml")
@@ -27,20 +29,35 @@ def _run(capsys, *argv):
     return code, out, err
 
 
+def _same_as_prove(d, scene_file, **kwargs):
+    """The CLI's JSON agrees with :func:`nopath.prove` on the same problem (the CLI's default options)."""
+    scene = load_scene(scene_file)
+    res = nopath.prove(scene, options=Options(timeout=60.0), **kwargs)
+    assert res.ladder and d["verdict"] == res.verdict.value and d["proved_at"] == res.proved_at
+    assert d["resolution"] == list(scene.grid().shape) == list(res.resolution)
+    assert [(lv["k"], lv["verdict"]) for lv in d["levels"]] == [(lv.k, str(lv.verdict)) for lv in res.levels]
+    return res
+
+
 def test_check_uses_the_ladder_above_five_joints(capsys):
     code, out, _ = _run(capsys, "check", S7, "--json", "--no-delta-check")
     d = json.loads(out)
-    assert code == 0 and d["verdict"] == "infeasible" and d["proved_at"] == 3
-    assert d["resolution"] == [36] * 6 and [lv["k"] for lv in d["levels"]] == [1, 2, 3]
+    res = _same_as_prove(d, S7)  # no ladder asked for: six joints run it
+    assert code == 0 and res.verdict == nopath.Verdict.INFEASIBLE
+    assert [lv["k"] for lv in d["levels"]] == list(range(1, res.proved_at + 1))
     assert d["collision_checks"] == sum(lv["checks"] for lv in d["levels"])
-    assert d["levels"][-1]["resolution"] == [36, 36, 36]
+    assert d["levels"][-1]["resolution"] == d["resolution"][:res.proved_at]
 
 
 def test_max_k_bounds_the_ladder(capsys):
     code, out, _ = _run(capsys, "check", S8, "--max-k", "2", "--json", "--no-delta-check")
     d = json.loads(out)
-    assert code == 3 and d["verdict"] == "unknown" and d["proved_at"] is None
-    assert [lv["verdict"] for lv in d["levels"]] == ["skipped", "skipped"]
+    res = _same_as_prove(d, S8, max_k=2)
+    assert code == (0 if res.decided else 3)
+    assert [lv["k"] for lv in d["levels"]] == [1, 2]
+    full = nopath.prove(load_scene(S8), options=Options(timeout=60.0))
+    assert full.proved_at is not None and full.proved_at > 2  # so k <= 2 cannot prove it
+    assert res.verdict == nopath.Verdict.UNKNOWN and res.proved_at is None
 
 
 @pytest.mark.parametrize("argv, needle", [
@@ -107,7 +124,7 @@ def test_ompl_planner_reduces_a_7dof_space():
     ss.setPlanner(planner)
     assert planner.reduce
     assert ss.solve(30.0).getStatus().name == "INFEASIBLE"
-    assert planner.last_ladder.proved_at == 3
+    assert planner.last_result.ladder and planner.last_result.proved_at == nopath.prove(scene).proved_at
     assert planner.last_result.cells == grid.size and planner.last_result.collision_checks > 0
     del validity
 
