@@ -1,15 +1,26 @@
-"""Obstacles: primitive shapes or meshes with a name and a pose in the world frame (m, rad)."""
+"""Obstacles: primitive shapes or meshes with a name and a pose in the world frame (m, rad).
+
+An :class:`Obstacle` checks its fields when it is built: a shape name outside
+:data:`SHAPES`, a missing or non-positive size, or a parameter that the shape does not
+take raises :class:`ObstacleError` (a :class:`~nopath.exceptions.SceneError`) that
+names the field, the value and what would be valid.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any, Sequence, TypeGuard, cast
 
 import coal
 import numpy as np
+import numpy.typing as npt
 import pinocchio as pin
 
-__all__ = ["Obstacle", "SHAPES"]
+from nopath.exceptions import SceneError
+
+__all__ = ["SHAPES", "Obstacle", "ObstacleError"]
 
 #: Shape name -> the parameters it takes (m).
 SHAPES: dict[str, tuple[str, ...]] = {
@@ -20,6 +31,63 @@ SHAPES: dict[str, tuple[str, ...]] = {
     "mesh": ("file", "scale"),
 }
 
+#: What each parameter must be, for messages.
+_WANT = {
+    "size": "3 positive edge lengths (x, y, z) in m",
+    "radius": "a positive radius in m",
+    "length": "a positive length in m (along the local z axis)",
+    "file": "a mesh file path (any format assimp reads)",
+    "scale": "3 finite scale factors (x, y, z)",
+    "position": "3 finite coordinates (x, y, z) in m",
+    "rpy": "3 finite angles (roll, pitch, yaw) in rad",
+}
+_PARAMETERS = ("size", "radius", "length", "file", "scale")
+_UNIT_SCALE = (1.0, 1.0, 1.0)
+
+Vec3 = tuple[float, float, float]
+
+
+class ObstacleError(SceneError):
+    """An :class:`Obstacle` field is invalid.
+
+    Attributes:
+        obstacle: The obstacle's name.
+        field: The offending field (``"shape"``, ``"size"``, ...).
+        problem: What is wrong and what would be valid, without the obstacle's name.
+    """
+
+    def __init__(self, obstacle: str, field: str, problem: str):
+        self.obstacle = obstacle
+        self.problem = problem
+        super().__init__(f"obstacle '{obstacle}': {problem}", field=field)
+
+
+def _is_number(x: object) -> TypeGuard[float | np.integer[Any] | np.floating[Any]]:
+    """Whether ``x`` is a real number (an int, a float or a numpy scalar; not a bool)."""
+    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, (bool, np.bool_))
+
+
+def _triple(v: object, *, positive: bool) -> Vec3 | None:
+    """``v`` as three floats, or ``None`` when it is not three finite (positive) numbers."""
+    if isinstance(v, (str, bytes)) or not isinstance(v, (Sequence, np.ndarray)) or len(v) != 3:
+        return None
+    if not all(_is_number(x) and math.isfinite(x) and (x > 0 or not positive) for x in v):
+        return None
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def _positive(v: object) -> float | None:
+    """``v`` as a float, or ``None`` when it is not a finite positive number."""
+    if not _is_number(v):
+        return None
+    x = float(v)
+    return x if math.isfinite(x) and x > 0 else None
+
+
+def _pose(v: Sequence[float]) -> Vec3:
+    """A pose vector as a tuple of floats (:class:`Obstacle` checks that there are 3)."""
+    return cast(Vec3, tuple(float(x) for x in v))
+
 
 @dataclass(frozen=True)
 class Obstacle:
@@ -28,55 +96,112 @@ class Obstacle:
     Attributes:
         name: Unique name.
         shape: One of :data:`SHAPES`.
+        position: Centre in the world frame (m).
+        rpy: Orientation as roll, pitch, yaw (rad).
         size: Box edge lengths ``(x, y, z)`` (m).
         radius: Sphere, cylinder or capsule radius (m).
         length: Cylinder or capsule length along its local z axis (m).
         file: Mesh file path (any format assimp reads).
         scale: Mesh scale per axis.
-        position: Centre in the world frame (m).
-        rpy: Orientation as roll, pitch, yaw (rad).
+
+    Numbers are stored as floats and vectors as tuples, whatever sequence was given.
+
+    Raises:
+        ObstacleError: An unknown shape, a parameter the shape needs that is missing or
+            invalid (a size that is not 3 positive numbers, a non-positive radius...),
+            a parameter the shape does not take, or a pose that is not 3 finite numbers.
     """
 
     name: str
     shape: str
-    position: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    size: tuple[float, float, float] | None = None
+    position: Vec3 = (0.0, 0.0, 0.0)
+    rpy: Vec3 = (0.0, 0.0, 0.0)
+    size: Vec3 | None = None
     radius: float | None = None
     length: float | None = None
     file: str | None = None
-    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    scale: Vec3 = _UNIT_SCALE
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise ObstacleError(str(self.name), "name", f"the name must be a string, got {self.name!r}")
+        if self.shape not in SHAPES:
+            raise self._error("shape", f"unknown shape {self.shape!r}; valid: {', '.join(SHAPES)}")
+        for key in ("position", "rpy"):
+            self._set(key, self._vector(key, positive=False))
+        for key in _PARAMETERS:
+            if key in SHAPES[self.shape]:
+                self._set(key, self._parameter(key))
+            else:
+                self._refuse(key)
+
+    def _parameter(self, key: str) -> Any:
+        """The normalised value of parameter ``key``, which this shape takes."""
+        if key in ("size", "scale"):
+            return self._vector(key, positive=key == "size")
+        if key == "file":
+            if not isinstance(self.file, (str, Path)) or not str(self.file):
+                raise self._error(key, self._needs(key, self.file))
+            return str(self.file)
+        value = getattr(self, key)
+        out = _positive(value)
+        if out is None:
+            raise self._error(key, self._needs(key, value))
+        return out
+
+    def _refuse(self, key: str) -> None:
+        """Refuse a parameter that this shape does not take (``scale`` may stay at 1)."""
+        value = getattr(self, key)
+        if value is None or (key == "scale" and _triple(value, positive=False) == _UNIT_SCALE):
+            return
+        takes = ", ".join(SHAPES[self.shape])
+        raise self._error(key, f"a {self.shape} takes no {key} (it takes {takes}), got {value!r}")
+
+    def _error(self, field: str, problem: str) -> ObstacleError:
+        return ObstacleError(self.name, field, problem)
+
+    def _set(self, key: str, value: Any) -> None:
+        object.__setattr__(self, key, value)  # normalising a frozen dataclass's own field
+
+    def _vector(self, key: str, *, positive: bool) -> Vec3:
+        value = getattr(self, key)
+        out = _triple(value, positive=positive)
+        if out is None:
+            raise self._error(key, self._needs(key, value))
+        return out
+
+    def _needs(self, key: str, value: object) -> str:
+        """What field ``key`` must be, and the ``value`` it got."""
+        if key in _PARAMETERS:
+            return f"a {self.shape} needs {key}, {_WANT[key]}; got {value!r}"
+        return f"{key} must be {_WANT[key]}, got {value!r}"
 
     def placement(self) -> pin.SE3:
-        """World pose of the obstacle."""
+        """World pose of the obstacle (translation in m)."""
         rot = pin.rpy.rpyToMatrix(*self.rpy)
         return pin.SE3(rot, np.asarray(self.position, dtype=float))
 
     def collision_geometry(self) -> coal.CollisionGeometry:
-        """The coal geometry, centred at the obstacle's local origin."""
+        """The coal geometry, centred at the obstacle's local origin (m)."""
         if self.shape == "box":
+            assert self.size is not None  # __post_init__
             return coal.Box(*self.size)
         if self.shape == "sphere":
             return coal.Sphere(self.radius)
-        if self.shape == "cylinder":
-            return coal.Cylinder(self.radius, self.length)
-        if self.shape == "capsule":
-            return coal.Capsule(self.radius, self.length)
-        if self.shape == "mesh":
-            loader = coal.MeshLoader()
-            return loader.load(str(Path(self.file)), np.asarray(self.scale, dtype=float))
-        raise ValueError(f"unknown obstacle shape '{self.shape}'")
+        if self.shape in ("cylinder", "capsule"):
+            kind = coal.Cylinder if self.shape == "cylinder" else coal.Capsule
+            return kind(self.radius, self.length)
+        scale: npt.NDArray[np.float64] = np.asarray(self.scale, dtype=float)
+        return coal.MeshLoader().load(str(Path(str(self.file))), scale)
 
     def geometry_object(self) -> pin.GeometryObject:
         """A Pinocchio geometry object fixed to the world (joint 0)."""
         return pin.GeometryObject(f"obstacle:{self.name}", 0, 0, self.placement(), self.collision_geometry())
 
-    def moved(self, position=None, rpy=None) -> "Obstacle":
-        """A copy at a new pose (m, rad)."""
-        from dataclasses import replace
-
+    def moved(self, position: Sequence[float] | None = None, rpy: Sequence[float] | None = None) -> Obstacle:
+        """A copy at a new pose: ``position`` (m) and ``rpy`` (rad); ``None`` keeps the current one."""
         return replace(
             self,
-            position=self.position if position is None else tuple(float(v) for v in position),
-            rpy=self.rpy if rpy is None else tuple(float(v) for v in rpy),
+            position=self.position if position is None else _pose(position),
+            rpy=self.rpy if rpy is None else _pose(rpy),
         )

@@ -13,13 +13,17 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 import pinocchio as pin
 
 from nopath.exceptions import RobotError
 
-__all__ = ["Robot", "ActiveJoint"]
+__all__ = ["ActiveJoint", "FloatArray", "Robot", "build_joints"]
 
 log = logging.getLogger(__name__)
+
+#: An array of configurations or joint values (rad / m).
+FloatArray = npt.NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -68,23 +72,29 @@ class Robot:
     model: pin.Model
     geometry: pin.GeometryModel
     joints: tuple[ActiveJoint, ...]
-    q_template: np.ndarray
+    q_template: FloatArray
     self_pairs: list[tuple[int, int]] = field(default_factory=list)
     axis_markers: frozenset[int] = frozenset()
 
     @property
     def ndim(self) -> int:
+        """Number of active joints (C-space dimensions)."""
         return len(self.joints)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
+        """Names of the active joints, in kinematic order."""
         return tuple(j.name for j in self.joints)
 
-    def to_q(self, configs: np.ndarray) -> np.ndarray:
-        """Pinocchio configurations, ``(nq, m)`` column-major, for ``(m, n)`` active configs."""
+    def to_q(self, configs: npt.ArrayLike) -> FloatArray:
+        """Pinocchio configurations, ``(nq, m)`` column-major, for ``(m, n)`` active configs (rad / m).
+
+        A continuous joint's angle goes into ``q`` as ``(cos, sin)``, so angles that differ
+        by a multiple of ``2 pi`` give the same ``q``.
+        """
         configs = np.atleast_2d(np.asarray(configs, dtype=float))
         m = configs.shape[0]
-        q = np.empty((self.model.nq, m), order="F")
+        q: FloatArray = np.empty((self.model.nq, m), order="F")
         q[:] = self.q_template[:, None]
         for k, j in enumerate(self.joints):
             if j.continuous:
@@ -97,16 +107,16 @@ class Robot:
     def ancestors(self, joint_id: int) -> frozenset[int]:
         """Active axes (positions in :attr:`joints`) that move the body of ``joint_id``."""
         axis_of = {j.joint_id: k for k, j in enumerate(self.joints)}
-        out = set()
+        out: set[int] = set()
         while joint_id > 0:
             if joint_id in axis_of:
                 out.add(axis_of[joint_id])
-            joint_id = self.model.parents[joint_id]
+            joint_id = int(self.model.parents[joint_id])
         return frozenset(out)
 
     def geometry_axes(self, geom_index: int) -> frozenset[int]:
         """Active axes that move geometry ``geom_index`` (its pose depends on these alone)."""
-        return self.ancestors(self.geometry.geometryObjects[geom_index].parentJoint)
+        return self.ancestors(int(self.geometry.geometryObjects[geom_index].parentJoint))
 
     def pair_axes(self, a: int, b: int) -> frozenset[int]:
         """Active axes that change the relative pose of geometries ``a`` and ``b``.
@@ -124,7 +134,7 @@ def build_joints(
     bounds: dict[str, tuple[float, float]],
     *,
     source: str = "robot",
-) -> tuple[tuple[ActiveJoint, ...], np.ndarray]:
+) -> tuple[tuple[ActiveJoint, ...], FloatArray]:
     """Resolve active and locked joints into :class:`ActiveJoint` and a ``q`` template.
 
     Args:
@@ -142,15 +152,41 @@ def build_joints(
             kinematic, or an invalid bound.
     """
     names = list(model.names)
-    one_dof = [names[i] for i in range(1, model.njoints) if model.joints[i].nv == 1]
     if active is None:
-        active = [n for n in one_dof if n not in locked]
+        active = [n for n in _one_dof(model) if n not in locked]
+    ids = _check_names(model, active, locked, bounds, source)
+    joints = tuple(_active_joint(model, n, jid, bounds, source) for n, jid in zip(active, ids))
+    q: FloatArray = pin.neutral(model)
+    for n, v in locked.items():
+        jm = model.joints[names.index(n)]
+        if jm.nq == 2:
+            q[jm.idx_q], q[jm.idx_q + 1] = math.cos(v), math.sin(v)
+        else:
+            q[jm.idx_q] = v
+    return joints, q
+
+
+def _one_dof(model: pin.Model) -> list[str]:
+    """Names of the model's 1-DOF joints, in kinematic order."""
+    names = list(model.names)
+    return [names[i] for i in range(1, model.njoints) if model.joints[i].nv == 1]
+
+
+def _check_names(
+    model: pin.Model,
+    active: list[str],
+    locked: dict[str, float],
+    bounds: dict[str, tuple[float, float]],
+    source: str,
+) -> list[int]:
+    """Joint ids of ``active``, after checking every name (see :func:`build_joints`)."""
+    names = list(model.names)
     for label, group in (("active", active), ("locked", list(locked)), ("bounds", list(bounds))):
         for n in group:
             if n not in names:
                 raise RobotError(
                     f"{source}: unknown joint '{n}' in '{label}'; the model's 1-DOF joints are: "
-                    f"{', '.join(one_dof)}"
+                    f"{', '.join(_one_dof(model))}"
                 )
             if model.joints[names.index(n)].nv != 1:
                 raise RobotError(f"{source}: joint '{n}' in '{label}' is not a 1-DOF joint")
@@ -167,34 +203,30 @@ def build_joints(
         )
     if not active:
         raise RobotError(f"{source}: no active joint; name at least one in 'active'")
+    return ids
 
-    q = pin.neutral(model)
-    for n, v in locked.items():
-        jm = model.joints[names.index(n)]
-        if jm.nq == 2:
-            q[jm.idx_q], q[jm.idx_q + 1] = math.cos(v), math.sin(v)
-        else:
-            q[jm.idx_q] = v
 
-    joints = []
-    for n, jid in zip(active, ids):
-        jm = model.joints[jid]
-        continuous = jm.nq == 2
-        if n in bounds:
-            lo, hi = (float(b) for b in bounds[n])
-            wraps = False
-        elif continuous:
-            lo, hi, wraps = -math.pi, math.pi, True
-        else:
-            lo = float(model.lowerPositionLimit[jm.idx_q])
-            hi = float(model.upperPositionLimit[jm.idx_q])
-            wraps = False
-            if not (np.isfinite(lo) and np.isfinite(hi)) or hi - lo > 1e6:
-                raise RobotError(
-                    f"{source}: joint '{n}' has no finite limits in the model; give them under "
-                    f"'bounds' ([lower, upper] in rad or m)"
-                )
-        if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
-            raise RobotError(f"{source}: joint '{n}' bounds [{lo}, {hi}] must be finite with upper > lower")
-        joints.append(ActiveJoint(n, jid, jm.idx_q, continuous, lo, hi, wraps, jm.shortname().startswith("JointModelP")))
-    return tuple(joints), q
+def _active_joint(
+    model: pin.Model, name: str, jid: int, bounds: dict[str, tuple[float, float]], source: str
+) -> ActiveJoint:
+    """The C-space axis of joint ``name``: its limits (rad / m) and whether it wraps."""
+    jm = model.joints[jid]
+    continuous = jm.nq == 2
+    if name in bounds:
+        lo, hi = (float(b) for b in bounds[name])
+        wraps = False
+    elif continuous:
+        lo, hi, wraps = -math.pi, math.pi, True
+    else:
+        lo = float(model.lowerPositionLimit[jm.idx_q])
+        hi = float(model.upperPositionLimit[jm.idx_q])
+        wraps = False
+        if not (np.isfinite(lo) and np.isfinite(hi)) or hi - lo > 1e6:
+            raise RobotError(
+                f"{source}: joint '{name}' has no finite limits in the model; give them under "
+                f"'bounds' ([lower, upper] in rad or m)"
+            )
+    if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
+        raise RobotError(f"{source}: joint '{name}' bounds [{lo}, {hi}] must be finite with upper > lower")
+    prismatic = str(jm.shortname()).startswith("JointModelP")
+    return ActiveJoint(name, jid, int(jm.idx_q), continuous, lo, hi, wraps, prismatic)

@@ -65,11 +65,12 @@ def example_robot_data_dir() -> Path:
         if "example-robot-data" in parts and "robots" in parts:
             i = parts.index("example-robot-data")
             if i + 1 < len(parts) and parts[i + 1] == "robots":
-                return Path(dist.locate_file(Path(*parts[: i + 2])))
+                return Path(str(dist.locate_file(Path(*parts[: i + 2]))))
     raise RobotError("could not find the robots/ folder inside the installed example-robot-data")
 
 
 def _self_pairs_from_model(geom: pin.GeometryModel) -> list[tuple[int, int]]:
+    """The collision pairs of ``geom`` as ``(first, second)`` geometry indices."""
     return [(int(p.first), int(p.second)) for p in geom.collisionPairs]
 
 
@@ -83,6 +84,7 @@ def _finish(
     bounds: dict[str, tuple[float, float]],
     axis_markers: frozenset[int] = frozenset(),
 ) -> Robot:
+    """The :class:`Robot`, keeping only the self-collision pairs that some active joint moves."""
     joints, q = build_joints(model, active, locked, bounds, source=name)
     robot = Robot(name, model, geom, joints, q, [], axis_markers)
     # A pair whose relative pose no active joint changes collides everywhere or nowhere.
@@ -90,7 +92,9 @@ def _finish(
     return robot
 
 
-def _urdf_models(urdf: Path, srdf: Path | None, package_dirs: Sequence[Path]):
+def _urdf_models(urdf: Path, srdf: Path | None, package_dirs: Sequence[Path]) -> tuple[pin.Model, pin.GeometryModel]:
+    """Kinematic and collision models of a URDF, with every collision pair except those the
+    SRDF disables and those between adjacent bodies."""
     try:
         model = pin.buildModelFromUrdf(str(urdf))
         geom = pin.buildGeomFromUrdf(
@@ -129,7 +133,11 @@ def example_robot(
     locked: dict[str, float] | None = None,
     bounds: dict[str, tuple[float, float]] | None = None,
 ) -> Robot:
-    """A robot of ``example-robot-data`` by name (see :data:`EXAMPLE_ROBOTS`)."""
+    """A robot of ``example-robot-data`` by name (see :data:`EXAMPLE_ROBOTS`).
+
+    ``active``, ``locked`` (rad / m) and ``bounds`` (rad / m) are as in
+    :func:`~nopath.model.robot.build_joints`.
+    """
     if name not in EXAMPLE_ROBOTS:
         raise RobotError(f"unknown robot '{name}'; choose one of: {', '.join(sorted(EXAMPLE_ROBOTS))}")
     robots = example_robot_data_dir()
@@ -174,6 +182,7 @@ class LinkSpec:
 
 
 def _link_geometry(link: LinkSpec, height: float) -> tuple[coal.CollisionGeometry, pin.SE3]:
+    """A link's shape, extruded ``height`` m along z, and its pose in the joint frame."""
     if link.shape == "box":
         return coal.Box(link.length, link.width, height), pin.SE3(np.eye(3), np.array([link.length / 2, 0, 0]))
     if link.shape == "capsule":

@@ -10,22 +10,27 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
 import numpy as np
 import yaml
 
-from nopath.proof.collision import LinkwiseChecker
-from nopath.exceptions import NopathError, RobotError, SceneError
 from nopath.cspace.grid import Grid
-from nopath.model.obstacles import SHAPES, Obstacle
-from nopath.model.robot import Robot
+from nopath.exceptions import NopathError, RobotError, SceneError
 from nopath.model import robot_models
+from nopath.model.obstacles import SHAPES, Obstacle, ObstacleError
+from nopath.model.robot import FloatArray, Robot
+from nopath.proof.collision import LinkwiseChecker
 
-__all__ = ["Resolution", "Scene", "load_scene", "rebuild_scene", "scene_from_dict", "ROBOT_TYPES"]
+__all__ = ["ROBOT_TYPES", "RebuildArgs", "Resolution", "Scene", "load_scene", "rebuild_scene", "scene_from_dict"]
 
 ROBOT_TYPES = ("planar_chain", "planar_body", "example_robot_data", "urdf")
 _PLANAR_HEIGHT = 1.0  # z extent (m) of obstacles given in 2-D
+
+#: What :meth:`Scene.rebuild_args` returns: ``(spec, base, source, obstacles)``.
+RebuildArgs = tuple[dict[str, Any], "Path | None", str, tuple[Obstacle, ...]]
+#: Parsed ``joints`` section: active names (or ``None``), locked values, bounds (rad / m).
+_JointSpec = tuple["list[str] | None", dict[str, float], dict[str, tuple[float, float]]]
 
 
 @dataclass(frozen=True)
@@ -56,7 +61,7 @@ class Scene:
         robot: Robot with active and locked joints.
         obstacles: Obstacles in the world frame.
         start: Start configuration (rad / m, active-joint order).
-        goal: Goal configuration.
+        goal: Goal configuration (rad / m, active-joint order).
         resolution: Default resolution.
         source: File it came from, for messages.
         spec: The parsed mapping it was built from, so that another process can
@@ -68,21 +73,25 @@ class Scene:
     description: str
     robot: Robot
     obstacles: tuple[Obstacle, ...]
-    start: np.ndarray
-    goal: np.ndarray
+    start: FloatArray
+    goal: FloatArray
     resolution: Resolution
     source: str = "<scene>"
-    spec: dict | None = None
+    spec: dict[str, Any] | None = None
     base: Path | None = None
 
-    def rebuild_args(self) -> tuple:
-        """Picklable ``(spec, base, source, obstacles)`` for :func:`rebuild_scene` in another process."""
+    def rebuild_args(self) -> RebuildArgs:
+        """Picklable ``(spec, base, source, obstacles)`` for :func:`rebuild_scene` in another process.
+
+        Raises:
+            NopathError: The scene was built in code, not from a mapping.
+        """
         if self.spec is None:
             raise NopathError("this scene was not built from a mapping and cannot be rebuilt in another process")
         return (self.spec, self.base, self.source, self.obstacles)
 
     def grid(self, cells: int | tuple[int, ...] | None = None, step_deg: float | None = None) -> Grid:
-        """The bitmap grid at the scene's resolution, or at ``cells`` / ``step_deg``.
+        """The bitmap grid at the scene's resolution, or at ``cells`` / ``step_deg`` (deg).
 
         Raises:
             SceneError: A non-positive or mis-sized resolution.
@@ -93,22 +102,7 @@ class Scene:
             res = Resolution(cells=_cells_tuple(cells, len(joints), self.source, "--resolution"))
         elif step_deg is not None:
             res = Resolution(step_deg=_positive(step_deg, self.source, "--step"), step_m=res.step_m)
-        if res.cells is not None:
-            counts = res.cells if len(res.cells) == len(joints) else res.cells * len(joints)
-        else:
-            counts = []
-            for j in joints:
-                if j.prismatic:
-                    if res.step_m is None:
-                        raise SceneError(
-                            f"joint '{j.name}' is prismatic, so a step in degrees does not apply; "
-                            f"give resolution.step_m (m) or cells per joint",
-                            source=self.source, field="resolution",
-                        )
-                    step = res.step_m
-                else:
-                    step = math.radians(res.step_deg)
-                counts.append(max(1, math.ceil((j.upper - j.lower) / step - 1e-9)))
+        counts = self._cell_counts(res)
         try:
             return Grid(
                 names=tuple(j.name for j in joints),
@@ -120,23 +114,45 @@ class Scene:
         except ValueError as exc:
             raise SceneError(str(exc), source=self.source, field="resolution") from exc
 
+    def _cell_counts(self, res: Resolution) -> list[int]:
+        """Cells per active joint at resolution ``res``."""
+        joints = self.robot.joints
+        if res.cells is not None:
+            return list(res.cells if len(res.cells) == len(joints) else res.cells * len(joints))
+        counts = []
+        for j in joints:
+            if j.prismatic:
+                if res.step_m is None:
+                    raise SceneError(
+                        f"joint '{j.name}' is prismatic, so a step in degrees does not apply; "
+                        f"give resolution.step_m (m) or cells per joint",
+                        source=self.source, field="resolution",
+                    )
+                step = res.step_m
+            elif res.step_deg is None:
+                raise SceneError("give cells per joint or step_deg", source=self.source, field="resolution")
+            else:
+                step = math.radians(res.step_deg)
+            counts.append(max(1, math.ceil((j.upper - j.lower) / step - 1e-9)))
+        return counts
+
     def checker(self, threads: int | None = None) -> LinkwiseChecker:
         """A link-wise collision checker for this robot and these obstacles."""
         return LinkwiseChecker(self.robot, self.obstacles, threads)
 
-    def with_obstacles(self, obstacles) -> "Scene":
+    def with_obstacles(self, obstacles: Iterable[Obstacle]) -> Scene:
         """A copy with another obstacle list."""
         return replace(self, obstacles=tuple(obstacles))
 
 
 # -- parsing helpers --------------------------------------------------------------------------
-def _require(d: dict, key: str, source: str, prefix: str) -> Any:
+def _require(d: dict[str, Any], key: str, source: str, prefix: str) -> Any:
     if key not in d:
-        raise SceneError(f"is missing", source=source, field=f"{prefix}{key}")
+        raise SceneError("is missing", source=source, field=f"{prefix}{key}")
     return d[key]
 
 
-def _mapping(v: Any, source: str, field: str) -> dict:
+def _mapping(v: Any, source: str, field: str) -> dict[str, Any]:
     if not isinstance(v, dict):
         raise SceneError(f"must be a mapping, got {v!r}", source=source, field=field)
     return v
@@ -160,6 +176,11 @@ def _vector(v: Any, source: str, field: str, lengths: tuple[int, ...]) -> tuple[
         want = " or ".join(str(n) for n in lengths)
         raise SceneError(f"must be a list of {want} numbers, got {v!r}", source=source, field=field)
     return tuple(_number(x, source, f"{field}[{i}]") for i, x in enumerate(v))
+
+
+def _xyz(v: tuple[float, ...], z: float) -> tuple[float, float, float]:
+    """A 2- or 3-vector as 3 numbers; ``z`` completes a 2-vector."""
+    return (v[0], v[1], v[2] if len(v) == 3 else z)
 
 
 def _cells_tuple(v: Any, n: int, source: str, field: str) -> tuple[int, ...]:
@@ -191,46 +212,34 @@ def _resolve_path(p: Any, base: Path, source: str, field: str) -> Path:
     return path
 
 
+# -- obstacles -------------------------------------------------------------------------------
+_OBSTACLE_KEYS = {"name", "shape", "size", "radius", "length", "file", "scale", "position", "rpy", "yaw"}
+
+
 def _parse_obstacle(i: int, d: Any, base: Path, source: str) -> Obstacle:
+    """Obstacle ``i`` of the scene's ``obstacles`` list (a 2-D position puts it at ``z = 0``)."""
     f = f"obstacles[{i}]"
     d = _mapping(d, source, f)
-    known = {"name", "shape", "size", "radius", "length", "file", "scale", "position", "rpy", "yaw"}
-    extra = set(d) - known
+    extra = set(d) - _OBSTACLE_KEYS
     if extra:
-        raise SceneError(f"unknown key(s) {sorted(extra)}; valid keys: {sorted(known)}", source=source, field=f)
+        raise SceneError(f"unknown key(s) {sorted(extra)}; valid keys: {sorted(_OBSTACLE_KEYS)}", source=source, field=f)
     shape = _require(d, "shape", source, f + ".")
     if shape not in SHAPES:
         raise SceneError(f"unknown shape {shape!r}; valid: {', '.join(SHAPES)}", source=source, field=f + ".shape")
     name = str(d.get("name", f"{shape}{i}"))
     pos = _vector(d.get("position", [0, 0, 0]), source, f + ".position", (2, 3))
     planar = len(pos) == 2
-    pos = pos + (0.0,) if planar else pos
     if "rpy" in d and "yaw" in d:
         raise SceneError("give either rpy or yaw, not both", source=source, field=f)
-    rpy = (0.0, 0.0, _number(d["yaw"], source, f + ".yaw")) if "yaw" in d else _vector(d.get("rpy", [0, 0, 0]), source, f + ".rpy", (3,))
-    kw: dict[str, Any] = {}
-    if shape == "box":
-        size = _vector(_require(d, "size", source, f + "."), source, f + ".size", (2, 3))
-        if len(size) == 2:
-            size = size + (_PLANAR_HEIGHT,)
-        for k, s in enumerate(size):
-            if s <= 0:
-                raise SceneError(f"box edge lengths must be positive (m), got {list(size)}", source=source, field=f"{f}.size")
-        kw["size"] = size
-    elif shape == "sphere":
-        kw["radius"] = _positive(_require(d, "radius", source, f + "."), source, f + ".radius")
-    elif shape in ("cylinder", "capsule"):
-        kw["radius"] = _positive(_require(d, "radius", source, f + "."), source, f + ".radius")
-        default_len = _PLANAR_HEIGHT if planar else None
-        length = d.get("length", default_len)
-        if length is None:
-            raise SceneError("is missing", source=source, field=f + ".length")
-        kw["length"] = _positive(length, source, f + ".length")
-    elif shape == "mesh":
-        kw["file"] = str(_resolve_path(_require(d, "file", source, f + "."), base, source, f + ".file"))
-        scale = d.get("scale", [1, 1, 1])
-        kw["scale"] = _vector([scale] * 3 if isinstance(scale, (int, float)) else scale, source, f + ".scale", (3,))
-    obstacle = Obstacle(name=name, shape=shape, position=pos, rpy=rpy, **kw)
+    if "yaw" in d:
+        rpy = (0.0, 0.0, _number(d["yaw"], source, f + ".yaw"))
+    else:
+        rpy = _xyz(_vector(d.get("rpy", [0, 0, 0]), source, f + ".rpy", (3,)), 0.0)
+    kw = _shape_parameters(shape, d, planar, base, source, f)
+    try:
+        obstacle = Obstacle(name=name, shape=shape, position=_xyz(pos, 0.0), rpy=rpy, **kw)
+    except ObstacleError as exc:
+        raise SceneError(exc.problem, source=source, field=f"{f}.{exc.field}") from exc
     try:
         obstacle.collision_geometry()
     except Exception as exc:  # coal / assimp errors
@@ -238,13 +247,54 @@ def _parse_obstacle(i: int, d: Any, base: Path, source: str) -> Obstacle:
     return obstacle
 
 
-def _joint_spec(d: dict, source: str) -> tuple[list[str] | None, dict[str, float], dict[str, tuple[float, float]]]:
+def _shape_parameters(shape: str, d: dict[str, Any], planar: bool, base: Path, source: str, f: str) -> dict[str, Any]:
+    """The size parameters of an obstacle of ``shape`` (m); 2-D obstacles are
+    :data:`_PLANAR_HEIGHT` m tall unless the scene says otherwise."""
+    kw: dict[str, Any] = {}
+    if shape == "box":
+        size = _vector(_require(d, "size", source, f + "."), source, f + ".size", (2, 3))
+        if any(s <= 0 for s in size):
+            raise SceneError(f"box edge lengths must be positive (m), got {list(_xyz(size, _PLANAR_HEIGHT))}",
+                             source=source, field=f"{f}.size")
+        kw["size"] = _xyz(size, _PLANAR_HEIGHT)
+    elif shape == "sphere":
+        kw["radius"] = _positive(_require(d, "radius", source, f + "."), source, f + ".radius")
+    elif shape in ("cylinder", "capsule"):
+        kw["radius"] = _positive(_require(d, "radius", source, f + "."), source, f + ".radius")
+        length = d.get("length", _PLANAR_HEIGHT if planar else None)
+        if length is None:
+            raise SceneError("is missing", source=source, field=f + ".length")
+        kw["length"] = _positive(length, source, f + ".length")
+    elif shape == "mesh":
+        kw["file"] = str(_resolve_path(_require(d, "file", source, f + "."), base, source, f + ".file"))
+        scale = d.get("scale", [1, 1, 1])
+        kw["scale"] = _vector([scale] * 3 if isinstance(scale, (int, float)) else scale, source, f + ".scale", (3,))
+    return kw
+
+
+def _parse_obstacles(d: dict[str, Any], base: Path, source: str) -> tuple[Obstacle, ...]:
+    """The scene's ``obstacles`` list; names must be unique."""
+    obstacles_raw = d.get("obstacles", []) or []
+    if not isinstance(obstacles_raw, list):
+        raise SceneError(f"must be a list, got {obstacles_raw!r}", source=source, field="obstacles")
+    obstacles = tuple(_parse_obstacle(i, o, base, source) for i, o in enumerate(obstacles_raw))
+    names = [o.name for o in obstacles]
+    dup = {n for n in names if names.count(n) > 1}
+    if dup:
+        raise SceneError(f"obstacle names must be unique; repeated: {sorted(dup)}", source=source, field="obstacles")
+    return obstacles
+
+
+# -- robot -----------------------------------------------------------------------------------
+def _joint_spec(d: dict[str, Any], source: str) -> _JointSpec:
+    """The ``joints`` section: active names, locked values and bounds (rad / m)."""
     j = _mapping(d.get("joints", {}) or {}, source, "joints")
     extra = set(j) - {"active", "locked", "bounds"}
     if extra:
         raise SceneError(f"unknown key(s) {sorted(extra)}; valid: active, locked, bounds", source=source, field="joints")
     active = _names(j["active"], source, "joints.active") if "active" in j else None
-    locked = {str(k): _number(v, source, f"joints.locked.{k}") for k, v in _mapping(j.get("locked", {}) or {}, source, "joints.locked").items()}
+    locked = {str(k): _number(v, source, f"joints.locked.{k}")
+              for k, v in _mapping(j.get("locked", {}) or {}, source, "joints.locked").items()}
     bounds = {}
     for k, v in _mapping(j.get("bounds", {}) or {}, source, "joints.bounds").items():
         lo, hi = _vector(v, source, f"joints.bounds.{k}", (2,))
@@ -254,33 +304,48 @@ def _joint_spec(d: dict, source: str) -> tuple[list[str] | None, dict[str, float
     return active, locked, bounds
 
 
-def _parse_robot(d: Any, joints: tuple, base: Path, source: str) -> Robot:
+def _parse_links(d: dict[str, Any], source: str) -> list[robot_models.LinkSpec]:
+    """The ``robot.links`` of a planar chain: lengths and widths (m), shapes."""
+    links_raw = _require(d, "links", source, "robot.")
+    if not isinstance(links_raw, list) or not links_raw:
+        raise SceneError(f"must be a non-empty list of links, got {links_raw!r}", source=source, field="robot.links")
+    links = []
+    for i, raw in enumerate(links_raw):
+        f = f"robot.links[{i}]"
+        link = _mapping(raw, source, f)
+        shape = link.get("shape", "box")
+        if shape not in ("box", "capsule"):
+            raise SceneError(f"unknown link shape {shape!r}; valid: box, capsule", source=source, field=f"{f}.shape")
+        links.append(robot_models.LinkSpec(
+            _positive(_require(link, "length", source, f"{f}."), source, f"{f}.length"),
+            _positive(_require(link, "width", source, f"{f}."), source, f"{f}.width"),
+            shape,
+        ))
+    return links
+
+
+def _parse_planar_chain(d: dict[str, Any], joints: _JointSpec, source: str) -> Robot:
+    """A ``planar_chain`` robot: links (m), base position (m) and angle (rad), height (m)."""
+    active, locked, bounds = joints
+    links = _parse_links(d, source)
+    bx, by = _vector(d.get("base", [0, 0]), source, "robot.base", (2,))
+    return robot_models.planar_chain(
+        links,
+        base=(bx, by),
+        base_angle=_number(d.get("base_angle", 0.0), source, "robot.base_angle"),
+        height=_positive(d.get("height", 0.1), source, "robot.height"),
+        self_collision=bool(d.get("self_collision", False)),
+        bounds=bounds, locked=locked, active=active,
+    )
+
+
+def _parse_robot(d: Any, joints: _JointSpec, base: Path, source: str) -> Robot:
+    """The ``robot`` section, one of :data:`ROBOT_TYPES`."""
     d = _mapping(d, source, "robot")
     kind = _require(d, "type", source, "robot.")
     active, locked, bounds = joints
     if kind == "planar_chain":
-        links_raw = _require(d, "links", source, "robot.")
-        if not isinstance(links_raw, list) or not links_raw:
-            raise SceneError(f"must be a non-empty list of links, got {links_raw!r}", source=source, field="robot.links")
-        links = []
-        for i, l in enumerate(links_raw):
-            l = _mapping(l, source, f"robot.links[{i}]")
-            shape = l.get("shape", "box")
-            if shape not in ("box", "capsule"):
-                raise SceneError(f"unknown link shape {shape!r}; valid: box, capsule", source=source, field=f"robot.links[{i}].shape")
-            links.append(robot_models.LinkSpec(
-                _positive(_require(l, "length", source, f"robot.links[{i}]."), source, f"robot.links[{i}].length"),
-                _positive(_require(l, "width", source, f"robot.links[{i}]."), source, f"robot.links[{i}].width"),
-                shape,
-            ))
-        return robot_models.planar_chain(
-            links,
-            base=_vector(d.get("base", [0, 0]), source, "robot.base", (2,)),
-            base_angle=_number(d.get("base_angle", 0.0), source, "robot.base_angle"),
-            height=_positive(d.get("height", 0.1), source, "robot.height"),
-            self_collision=bool(d.get("self_collision", False)),
-            bounds=bounds, locked=locked, active=active,
-        )
+        return _parse_planar_chain(d, joints, source)
     if kind == "planar_body":
         return robot_models.planar_body(
             _positive(_require(d, "length", source, "robot."), source, "robot.length"),
@@ -299,7 +364,9 @@ def _parse_robot(d: Any, joints: tuple, base: Path, source: str) -> Robot:
     raise SceneError(f"unknown robot type {kind!r}; valid: {', '.join(ROBOT_TYPES)}", source=source, field="robot.type")
 
 
+# -- the scene -------------------------------------------------------------------------------
 def _parse_resolution(v: Any, source: str) -> Resolution:
+    """The ``resolution`` field: cells per joint, or a mapping with ``cells`` or ``step_deg``."""
     if isinstance(v, dict):
         extra = set(v) - {"cells", "step_deg", "step_m"}
         if extra:
@@ -307,7 +374,8 @@ def _parse_resolution(v: Any, source: str) -> Resolution:
         if ("cells" in v) == ("step_deg" in v):
             raise SceneError("give exactly one of 'cells' or 'step_deg'", source=source, field="resolution")
         if "cells" in v:
-            return Resolution(cells=_cells_tuple(v["cells"], len(v["cells"]) if isinstance(v["cells"], list) else 1, source, "resolution.cells"))
+            n = len(v["cells"]) if isinstance(v["cells"], list) else 1
+            return Resolution(cells=_cells_tuple(v["cells"], n, source, "resolution.cells"))
         return Resolution(
             step_deg=_positive(v["step_deg"], source, "resolution.step_deg"),
             step_m=_positive(v["step_m"], source, "resolution.step_m") if "step_m" in v else None,
@@ -316,42 +384,39 @@ def _parse_resolution(v: Any, source: str) -> Resolution:
     return Resolution(cells=_cells_tuple(v, n, source, "resolution"))
 
 
+_SCENE_KEYS = {"name", "description", "robot", "joints", "obstacles", "start", "goal", "resolution"}
+
+
 def scene_from_dict(d: Any, *, source: str = "<scene>", base: Path | None = None) -> Scene:
     """Build a :class:`Scene` from a parsed YAML mapping.
 
     Args:
         d: The mapping.
         source: File name for messages.
-        base: Folder that relative file paths (URDF, meshes) start from.
+        base: Folder that relative file paths (URDF, meshes) start from (default: the
+            current directory).
 
     Raises:
         SceneError: Any malformed field, or a robot that cannot be built.
     """
     base = base or Path.cwd()
     d = _mapping(d, source, "(top level)")
-    known = {"name", "description", "robot", "joints", "obstacles", "start", "goal", "resolution"}
-    extra = set(d) - known
+    extra = set(d) - _SCENE_KEYS
     if extra:
-        raise SceneError(f"unknown key(s) {sorted(extra)}; valid keys: {sorted(known)}", source=source, field="(top level)")
+        raise SceneError(f"unknown key(s) {sorted(extra)}; valid keys: {sorted(_SCENE_KEYS)}", source=source, field="(top level)")
     joints = _joint_spec(d, source)
     try:
         robot = _parse_robot(_require(d, "robot", source, ""), joints, base, source)
     except RobotError as exc:
         raise SceneError(str(exc), source=source, field="robot") from exc
-    obstacles_raw = d.get("obstacles", []) or []
-    if not isinstance(obstacles_raw, list):
-        raise SceneError(f"must be a list, got {obstacles_raw!r}", source=source, field="obstacles")
-    obstacles = tuple(_parse_obstacle(i, o, base, source) for i, o in enumerate(obstacles_raw))
-    names = [o.name for o in obstacles]
-    dup = {n for n in names if names.count(n) > 1}
-    if dup:
-        raise SceneError(f"obstacle names must be unique; repeated: {sorted(dup)}", source=source, field="obstacles")
+    obstacles = _parse_obstacles(d, base, source)
     n = robot.ndim
     start = np.array(_vector(_require(d, "start", source, ""), source, "start", (n,)))
     goal = np.array(_vector(_require(d, "goal", source, ""), source, "goal", (n,)))
     resolution = _parse_resolution(d.get("resolution", 36), source)
     if resolution.cells is not None and len(resolution.cells) not in (1, n):
-        raise SceneError(f"needs 1 or {n} values (one per active joint), got {list(resolution.cells)}", source=source, field="resolution")
+        raise SceneError(f"needs 1 or {n} values (one per active joint), got {list(resolution.cells)}",
+                         source=source, field="resolution")
     return Scene(
         name=str(d.get("name", Path(source).stem)),
         description=str(d.get("description", "")).strip(),
@@ -366,7 +431,7 @@ def scene_from_dict(d: Any, *, source: str = "<scene>", base: Path | None = None
     )
 
 
-def rebuild_scene(spec: dict, base: Path | None, source: str, obstacles: tuple[Obstacle, ...]) -> Scene:
+def rebuild_scene(spec: dict[str, Any], base: Path | None, source: str, obstacles: tuple[Obstacle, ...]) -> Scene:
     """Rebuild a scene from :meth:`Scene.rebuild_args` (in a worker process)."""
     return scene_from_dict(spec, source=source, base=base).with_obstacles(obstacles)
 

@@ -25,15 +25,16 @@ from __future__ import annotations
 import logging
 import os
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Any, Iterable, Sequence
 
 import numpy as np
+import numpy.typing as npt
 import pinocchio as pin
 
 from nopath.cspace.bitmap import lazy_zeros
 from nopath.cspace.grid import Grid
 from nopath.model.obstacles import Obstacle
-from nopath.model.robot import Robot
+from nopath.model.robot import FloatArray, Robot
 
 __all__ = ["BROADPHASE_MIN_PAIRS", "MEMO_MAX_ENTRIES", "CheckGroup", "LinkwiseChecker", "default_threads"]
 
@@ -46,6 +47,11 @@ BROADPHASE_MIN_PAIRS = 4
 #: Largest table of remembered group answers (:meth:`LinkwiseChecker.first_hits_cells`).
 MEMO_MAX_ENTRIES = 1 << 26
 _MEMO_FREE, _MEMO_HIT = np.uint8(1), np.uint8(2)
+
+IntArray = npt.NDArray[np.int64]
+#: A group's table of remembered answers: its axes, the strides of its key over those
+#: axes' cell indices, and one byte per key (0 unknown, 1 free, 2 hit).
+_Memo = tuple[IntArray, IntArray, npt.NDArray[np.uint8]]
 
 
 def default_threads() -> int:
@@ -88,11 +94,12 @@ class LinkwiseChecker:
         self.robot = robot
         self.obstacles = tuple(obstacles)
         self.threads = threads or default_threads()
+        self.static_pairs: tuple[tuple[int, int], ...] = ()
         self.groups: list[CheckGroup] = self._make_groups()
-        self._pools = [self._make_pool(g) for g in self.groups]
-        self._single = None
+        self._pools: list[Any] = [self._make_pool(g) for g in self.groups]
+        self._single: tuple[Any, Any, Any] | None = None  # is_free's geometry model, data, geometry data
         self._single_ids: dict[tuple[str, int], int] = {}
-        self._memos: dict[tuple, list] = {}  # per grid: remembered group answers
+        self._memos: dict[tuple[Any, ...], list[_Memo | None]] = {}  # per grid: remembered group answers
         self.checks = 0  # configurations checked so far
 
     # -- construction -----------------------------------------------------------------------
@@ -100,7 +107,7 @@ class LinkwiseChecker:
         robot = self.robot
         geoms = robot.geometry.geometryObjects
         by_axes: dict[tuple[frozenset[int], str], list[tuple[int, int]]] = {}
-        static = []
+        static: list[tuple[int, int]] = []
         for g in range(len(geoms)):
             axes = robot.geometry_axes(g)
             kind = "axis" if g in robot.axis_markers else "obstacle"
@@ -115,7 +122,7 @@ class LinkwiseChecker:
             log.debug("%d static robot/obstacle pairs are not checked (no active joint moves them)", len(static))
         self.static_pairs = tuple(static)
 
-        def key(item):
+        def key(item: tuple[tuple[frozenset[int], str], list[tuple[int, int]]]) -> tuple[int, tuple[int, ...], int]:
             (axes, kind), _ = item
             return (len(axes), tuple(sorted(axes)), {"axis": 0, "obstacle": 1, "self": 2}[kind])
 
@@ -130,7 +137,7 @@ class LinkwiseChecker:
             groups.append(CheckGroup(label, tuple(sorted(axes)), kind, tuple(pairs)))
         return groups
 
-    def _make_pool(self, group: CheckGroup, broadphase: bool | None = None):
+    def _make_pool(self, group: CheckGroup, broadphase: bool | None = None) -> Any:
         """The C++ batch checker of one group: a ``GeometryPool``, or a broad-phase pool
         (``broadphase=None``: for obstacle groups of :data:`BROADPHASE_MIN_PAIRS` pairs or more)."""
         robot = self.robot
@@ -160,7 +167,7 @@ class LinkwiseChecker:
         return pin.GeometryPool(robot.model, gm, self.threads)
 
     # -- queries ----------------------------------------------------------------------------
-    def first_hits(self, configs: np.ndarray) -> np.ndarray:
+    def first_hits(self, configs: npt.ArrayLike) -> IntArray:
         """First group each configuration collides with.
 
         Args:
@@ -176,7 +183,7 @@ class LinkwiseChecker:
         self.checks += configs.shape[0]
         return self._first_hits(self.robot.to_q(configs), range(len(self._pools)))
 
-    def first_hits_cells(self, grid: Grid, cells: np.ndarray, groups: Sequence[int] | None = None) -> np.ndarray:
+    def first_hits_cells(self, grid: Grid, cells: npt.ArrayLike, groups: Sequence[int] | None = None) -> IntArray:
         """:meth:`first_hits` at the centres of grid cells, remembering each group's answers.
 
         A group's answer depends only on the cell's indices on the group's axes (the
@@ -209,7 +216,8 @@ class LinkwiseChecker:
         return self._first_hits(self.robot.to_q(grid.centres(cells)),
                                 range(len(self._pools)) if groups is None else groups, cells, self._memos_for(grid))
 
-    def _first_hits(self, q: np.ndarray, order, cells: np.ndarray | None = None, memos: list | None = None) -> np.ndarray:
+    def _first_hits(self, q: FloatArray, order: Iterable[int], cells: IntArray | None = None,
+                    memos: list[_Memo | None] | None = None) -> IntArray:
         """The first group of ``order`` that each configuration (a column of ``q``) hits;
         configurations leave the batch at their first hit. With ``cells`` and ``memos``,
         groups that have a table answer from it (see :meth:`first_hits_cells`)."""
@@ -220,7 +228,7 @@ class LinkwiseChecker:
             if remaining.size == 0:
                 break
             pool, memo = self._pools[gi], None if memos is None else memos[gi]
-            if memo is None:
+            if memo is None or cells is None:
                 hit = self._run(pool, q if remaining.size == m else q[:, remaining])
             else:
                 axes, strides, table = memo
@@ -237,7 +245,7 @@ class LinkwiseChecker:
             remaining = remaining[~hit]
         return out
 
-    def _run(self, pool, q: np.ndarray) -> np.ndarray:
+    def _run(self, pool: Any, q: FloatArray) -> npt.NDArray[np.bool_]:
         """One group's C++ batch check of the Pinocchio configurations ``q`` (columns): hit mask."""
         q = np.asfortranarray(q)
         # A parallel region costs tens of microseconds, and far more when another
@@ -245,12 +253,12 @@ class LinkwiseChecker:
         threads = self.threads if q.shape[1] >= _PARALLEL_MIN_BATCH else 1
         return np.asarray(pin.computeCollisionsInParallel(threads, pool, q, True), dtype=bool)
 
-    def _memos_for(self, grid: Grid) -> list:
+    def _memos_for(self, grid: Grid) -> list[_Memo | None]:
         """Per group: ``(axes, strides, table)`` over the grid's cells on the group's axes,
         or ``None`` for a group that depends on every joint (or whose table is too big)."""
         key = (tuple(map(float, grid.lower)), tuple(map(float, grid.upper)), tuple(map(int, grid.cells)))
         if key not in self._memos:
-            memos = []
+            memos: list[_Memo | None] = []
             for group in self.groups:
                 axes = np.array(group.axes, dtype=np.int64)
                 size = int(np.prod([grid.shape[a] for a in group.axes])) if group.axes else 1
@@ -264,7 +272,7 @@ class LinkwiseChecker:
             self._memos[key] = memos
         return self._memos[key]
 
-    def is_free(self, config: np.ndarray) -> bool:
+    def is_free(self, config: npt.ArrayLike) -> bool:
         """Whether one configuration is collision-free: one serial C++ call over every pair.
 
         For callers that check one state at a time (OMPL's validity checker); batches
@@ -281,17 +289,18 @@ class LinkwiseChecker:
         gm, data, gdata = self._single
         self.checks += 1
         q = self.robot.to_q(np.asarray(config, dtype=float)[None])[:, 0]
-        return not pin.computeCollisions(self.robot.model, data, gm, gdata, q, True)
+        return not bool(pin.computeCollisions(self.robot.model, data, gm, gdata, q, True))
 
     def _single_index(self, gm: pin.GeometryModel, kind: str, i: int) -> int:
+        """Index in ``gm`` of robot geometry (``kind == "r"``) or obstacle ``i``, added on first use."""
         key = (kind, i)
         if key not in self._single_ids:
             obj = (pin.GeometryObject(self.robot.geometry.geometryObjects[i]) if kind == "r"
                    else self.obstacles[i].geometry_object())
-            self._single_ids[key] = gm.addGeometryObject(obj)
+            self._single_ids[key] = int(gm.addGeometryObject(obj))
         return self._single_ids[key]
 
-    def in_collision(self, configs: np.ndarray) -> np.ndarray:
+    def in_collision(self, configs: npt.ArrayLike) -> npt.NDArray[np.bool_]:
         """``(m,)`` bool: whether each configuration collides (with obstacles or itself)."""
         return self.first_hits(configs) >= 0
 
