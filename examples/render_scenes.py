@@ -4,16 +4,21 @@ Run from the repository root:  python examples/render_scenes.py
 The README shows these pictures.
 """
 
+from __future__ import annotations
+
 import logging
 from pathlib import Path
 
-from nopath.plot import plot_scene
 from nopath.model.scene import load_scene
+from nopath.plot import plot_scene
+
+__all__ = ["main"]
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def main() -> None:
+    """Write ``data/scenes/img/<scene>.png`` for every ``data/scenes/*.yaml``."""
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     out = ROOT / "data" / "scenes" / "img"
     out.mkdir(exist_ok=True)

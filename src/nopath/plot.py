@@ -6,77 +6,161 @@
   components in distinct colours, blocked cells dark grey, start and goal as green and
   red dots. With more than two active joints it is a 2-D slice through the start's
   cell (the other joints fixed at that cell's centre), and its components are those
-  of the slice alone, not of the full C-space;
+  of the slice alone, not of the full C-space. With one active joint it is a line of
+  cells;
 * right, the workspace: a top view for planar robots, a 3-D view (obstacles as
   translucent solids, the robot as a skeleton of joint positions) otherwise; the
   robot at the start in green and at the goal in red.
+
+:func:`cspace_slice` returns the data of the left panel (which cells are free, their
+components) and :func:`scene_figure` the figure itself, so that both can be checked.
 """
 
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Sequence
 
 import coal
 import matplotlib
-from matplotlib.figure import Figure
 import numpy as np
+import numpy.typing as npt
 import pinocchio as pin
+from matplotlib.axes import Axes
 from matplotlib.colors import ListedColormap
+from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon
-from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the 3d projection)
+from mpl_toolkits.mplot3d import Axes3D  # also registers the 3d projection
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from scipy.spatial import ConvexHull
 
-from nopath.exceptions import GridTooLargeError, NopathError
 from nopath.cspace.grid import Grid
+from nopath.exceptions import GridTooLargeError, NopathError
 from nopath.model.obstacles import Obstacle
+from nopath.model.robot import FloatArray
 from nopath.proof.segmentation import component_labels
 
 if TYPE_CHECKING:
     from nopath.model.scene import Scene
 
-__all__ = ["plot_scene", "MAX_PLOT_CHECKS", "is_planar"]
+__all__ = ["BLOCKED_COLOUR", "MAX_PLOT_CHECKS", "CSpaceSlice", "cspace_slice", "is_planar", "plot_scene",
+           "plot_axes", "scene_figure"]
 
 log = logging.getLogger(__name__)
 
 #: Most collision checks one picture may take (cells of the full C-space or of the slice).
 MAX_PLOT_CHECKS = 4_000_000
-_BLOCKED = (0.22, 0.22, 0.25)
+#: Colour (RGB) of blocked cells in the C-space panel.
+BLOCKED_COLOUR = (0.22, 0.22, 0.25)
 _OBSTACLE_COLOURS = ("#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f")
 _START, _GOAL = "#2ca02c", "#d62728"
 _BOX_FACES = ((0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5))
 
 
-def is_planar(scene: "Scene") -> bool:
+def is_planar(scene: Scene) -> bool:
     """Whether the robot lives in the ``z = 0`` plane (then the workspace is drawn from above)."""
     return scene.robot.name in ("planar_chain", "planar_body")
 
 
+def plot_axes(grid: Grid, axes: Sequence[int] | None = None) -> tuple[int, ...]:
+    """The active joints (indices) the C-space panel shows: ``axes``, checked, or the default.
+
+    The default is ``(0, 1)``, or ``(0,)`` for a robot with one active joint.
+
+    Raises:
+        NopathError: ``axes`` is not two different joint indices (or ``(0,)`` for one joint).
+    """
+    if axes is None:
+        return (0, 1) if grid.ndim >= 2 else (0,)
+    out = tuple(int(a) for a in axes)
+    if grid.ndim == 1:
+        if out != (0,):
+            raise NopathError(f"this scene has 1 active joint, whose C-space is drawn as a line; "
+                              f"axes must be (0,) or None, got {out}")
+        return out
+    if len(out) != 2 or out[0] == out[1] or not all(0 <= a < grid.ndim for a in out):
+        raise NopathError(f"axes must be two different joint indices in 0..{grid.ndim - 1}, got {out}")
+    return out
+
+
 # -- C-space ------------------------------------------------------------------------------
-def _cspace(scene: "Scene", grid: Grid, axes: tuple[int, int]) -> tuple[np.ndarray, int, tuple, tuple]:
-    """Labels of the ``axes`` plane (through the start for ``n > 2``), count, start and goal cells."""
-    i, j = axes
-    n_checks = grid.shape[i] * grid.shape[j]
+@dataclass(frozen=True)
+class CSpaceSlice:
+    """What the C-space panel draws.
+
+    Attributes:
+        axes: The active joints shown (indices into the grid's joints), one or two.
+        free: Whether each cell centre is collision-free, a bool array over the shown
+            axes: ``free[a, b]`` is cell ``a`` of ``axes[0]`` and cell ``b`` of ``axes[1]``.
+            With more joints than axes, the others are fixed at the start cell.
+        labels: Free component of each cell (``0`` blocked, ``1..count`` free), of the
+            slice alone, with wrap-around; same shape as ``free``.
+        count: Number of free components.
+        start: The start's cell on the shown axes.
+        goal: The goal's cell on the shown axes (projected when the grid has more joints).
+        sliced: Whether the grid has more joints than the panel shows.
+    """
+
+    axes: tuple[int, ...]
+    free: npt.NDArray[np.bool_]
+    labels: npt.NDArray[np.int64]
+    count: int
+    start: tuple[int, ...]
+    goal: tuple[int, ...]
+    sliced: bool
+
+    def image(self) -> npt.NDArray[np.int64]:
+        """The labels as drawn: rows are the second axis (bottom row first), columns the first;
+        one row for a single axis."""
+        return self.labels[None, :] if self.labels.ndim == 1 else self.labels.T
+
+    def state(self) -> str:
+        """Whether start and goal are blocked, connected or not, within the slice."""
+        ls, lg = self.labels[self.start], self.labels[self.goal]
+        return ("start cell blocked" if ls == 0 else "goal cell blocked" if lg == 0
+                else "start and goal connected" if ls == lg else "start and goal NOT connected")
+
+
+def cspace_slice(scene: Scene, grid: Grid, axes: Sequence[int] | None = None) -> CSpaceSlice:
+    """Check the cell centres of the ``axes`` plane (through the start's cell for more joints)
+    and label its free components.
+
+    Args:
+        scene: The scene.
+        grid: The grid whose cell centres are checked.
+        axes: One or two active joints (indices); default as :func:`plot_axes`.
+
+    Raises:
+        NopathError: Invalid ``axes``.
+        GridTooLargeError: The slice has more than :data:`MAX_PLOT_CHECKS` cells.
+        ConfigurationError: The start or goal lies outside the joint limits.
+    """
+    shown = plot_axes(grid, axes)
+    shape = tuple(grid.shape[a] for a in shown)
+    n_checks = int(np.prod(shape))
     if n_checks > MAX_PLOT_CHECKS:
         raise GridTooLargeError(
-            f"plotting the C-space {'slice ' if grid.ndim > 2 else ''}of {grid.shape[i]}x{grid.shape[j]} cells "
+            f"plotting the C-space {'slice ' if grid.ndim > len(shown) else ''}of {'x'.join(map(str, shape))} cells "
             f"takes {n_checks:,} collision checks, more than the {MAX_PLOT_CHECKS:,} a plot may take; "
             f"use fewer cells per joint (--resolution)"
         )
     start = grid.cell_of(scene.start, label="start")
     goal = grid.cell_of(scene.goal, label="goal")
-    ii, jj = np.meshgrid(np.arange(grid.shape[i]), np.arange(grid.shape[j]), indexing="ij")
-    cells = np.tile(np.asarray(start, dtype=np.int64), (ii.size, 1))
-    cells[:, i], cells[:, j] = ii.ravel(), jj.ravel()
+    index = np.meshgrid(*(np.arange(n) for n in shape), indexing="ij")
+    cells = np.tile(np.asarray(start, dtype=np.int64), (index[0].size, 1))
+    for a, idx in zip(shown, index):
+        cells[:, a] = idx.ravel()
     log.info("checking %d cell centres for the C-space plot", len(cells))
-    free = (scene.checker().first_hits(grid.centres(cells)) < 0).reshape(ii.shape)
-    labels, count = component_labels(free, (grid.wraps[i], grid.wraps[j]))
-    return labels, count, (start[i], start[j]), (goal[i], goal[j])
+    free = (scene.checker().first_hits(grid.centres(cells)) < 0).reshape(shape)
+    labels, count = component_labels(free, tuple(grid.wraps[a] for a in shown))
+    return CSpaceSlice(shown, free, np.asarray(labels, dtype=np.int64), int(count),
+                       tuple(start[a] for a in shown), tuple(goal[a] for a in shown), grid.ndim > len(shown))
 
 
-def _unit(scene: "Scene", k: int) -> tuple[float, str]:
+def _unit(scene: Scene, k: int) -> tuple[float, str]:
+    """Display factor and unit of active joint ``k``: m, or deg for a revolute joint (rad)."""
     return (1.0, "m") if scene.robot.joints[k].prismatic else (180.0 / np.pi, "deg")
 
 
@@ -84,49 +168,62 @@ def _components(count: int) -> str:
     return f"{count} free component{'' if count == 1 else 's'}"
 
 
-def _draw_cspace(ax, scene: "Scene", grid: Grid, axes: tuple[int, int]) -> None:
-    labels, count, s, g = _cspace(scene, grid, axes)
+def _colours(count: int) -> list[Any]:
+    """Colour of each label: blocked, then one per free component."""
     palette = matplotlib.colormaps["tab20" if count > 10 else "Set3"]
-    colours = [_BLOCKED] + [palette(k % palette.N) for k in range(count)]
-    (fi, ui), (fj, uj) = _unit(scene, axes[0]), _unit(scene, axes[1])
-    i, j = axes
-    extent = (grid.lower[i] * fi, grid.upper[i] * fi, grid.lower[j] * fj, grid.upper[j] * fj)
-    ax.imshow(labels.T, origin="lower", extent=extent, aspect="auto", interpolation="nearest",
-              cmap=ListedColormap(colours), vmin=-0.5, vmax=count + 0.5)
-    ci, cj = grid.centre_axes()[i], grid.centre_axes()[j]
-    ax.plot(ci[s[0]] * fi, cj[s[1]] * fj, "o", color=_START, ms=9, mec="white", label="start")
-    sliced = grid.ndim > 2
-    ax.plot(ci[g[0]] * fi, cj[g[1]] * fj, "o", color=_GOAL, ms=9, mec=_GOAL if sliced else "white",
+    return [BLOCKED_COLOUR] + [palette(k % palette.N) for k in range(count)]
+
+
+def _draw_cspace(ax: Axes, scene: Scene, grid: Grid, cs: CSpaceSlice) -> None:
+    """The C-space panel: the labels of ``cs`` as an image, start and goal as dots."""
+    units = [_unit(scene, a) for a in cs.axes]
+    ranges = [(grid.lower[a] * f, grid.upper[a] * f) for a, (f, _) in zip(cs.axes, units)]
+    extent = (*ranges[0], *(ranges[1] if len(ranges) == 2 else (0.0, 1.0)))
+    ax.imshow(cs.image(), origin="lower", extent=extent, aspect="auto", interpolation="nearest",
+              cmap=ListedColormap(_colours(cs.count)), vmin=-0.5, vmax=cs.count + 0.5)
+    centres = grid.centre_axes()
+
+    def at(cell: tuple[int, ...]) -> tuple[float, float]:
+        xy = [centres[a][c] * f for a, c, (f, _) in zip(cs.axes, cell, units)]
+        return (xy[0], xy[1] if len(xy) == 2 else 0.5)
+
+    ax.plot(*at(cs.start), "o", color=_START, ms=9, mec="white", label="start")
+    sliced = cs.sliced
+    ax.plot(*at(cs.goal), "o", color=_GOAL, ms=9, mec=_GOAL if sliced else "white",
             mfc="none" if sliced else _GOAL, mew=2.5 if sliced else 1,
             label="goal (projected)" if sliced else "goal")
-    ax.set_xlabel(f"{grid.names[i]} ({ui})")
-    ax.set_ylabel(f"{grid.names[j]} ({uj})")
-    dims = "x".join(str(c) for c in grid.shape)
-    ls, lg = labels[s], labels[g]
-    if sliced:
-        ax.set_title(f"slice through the start, {grid.shape[i]}x{grid.shape[j]} of {dims} cells\n"
-                     f"{_components(count)} of this slice only", fontsize=9)
+    ax.set_xlabel(f"{grid.names[cs.axes[0]]} ({units[0][1]})")
+    if len(cs.axes) == 2:
+        ax.set_ylabel(f"{grid.names[cs.axes[1]]} ({units[1][1]})")
     else:
-        state = ("start cell blocked" if ls == 0 else "goal cell blocked" if lg == 0
-                 else "start and goal connected" if ls == lg else "start and goal NOT connected")
-        ax.set_title(f"C-space {dims} cells: {_components(count)}\n{state}", fontsize=9)
+        ax.set_yticks([])
+    ax.set_title(_cspace_title(grid, cs), fontsize=9)
     ax.legend(loc="best", fontsize=7, framealpha=0.8)
 
 
+def _cspace_title(grid: Grid, cs: CSpaceSlice) -> str:
+    dims = "x".join(str(c) for c in grid.shape)
+    if cs.sliced:
+        shown = "x".join(str(grid.shape[a]) for a in cs.axes)
+        return f"slice through the start, {shown} of {dims} cells\n{_components(cs.count)} of this slice only"
+    return f"C-space {dims} cells: {_components(cs.count)}\n{cs.state()}"
+
+
 # -- workspace geometry -------------------------------------------------------------------
-def _box_corners(lo: np.ndarray, hi: np.ndarray, M: pin.SE3) -> np.ndarray:
-    """World coordinates ``(8, 3)`` of the box ``[lo, hi]`` given in the frame ``M``."""
+def _box_corners(lo: FloatArray, hi: FloatArray, M: pin.SE3) -> FloatArray:
+    """World coordinates ``(8, 3)`` (m) of the box ``[lo, hi]`` given in the frame ``M``."""
     c = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    return c @ M.rotation.T + M.translation
+    return np.asarray(c @ M.rotation.T + M.translation, dtype=float)
 
 
-def _local_aabb(shape: coal.CollisionGeometry) -> tuple[np.ndarray, np.ndarray]:
+def _local_aabb(shape: coal.CollisionGeometry) -> tuple[FloatArray, FloatArray]:
+    """Corners (m) of a shape's bounding box in its own frame."""
     shape.computeLocalAABB()
     return np.asarray(shape.aabb_local.min_), np.asarray(shape.aabb_local.max_)
 
 
-def _outline_xy(shape: coal.CollisionGeometry, M: pin.SE3) -> np.ndarray | float:
-    """A top-view polygon ``(k, 2)`` of a shape at ``M``, or a circle's radius for round ones."""
+def _outline_xy(shape: coal.CollisionGeometry, M: pin.SE3) -> FloatArray | float:
+    """A top-view polygon ``(k, 2)`` (m) of a shape at ``M``, or a circle's radius (m) for round ones."""
     if isinstance(shape, coal.Sphere) or (isinstance(shape, coal.Cylinder) and abs(M.rotation[2, 2]) > 0.99):
         return float(shape.radius)
     if isinstance(shape, (coal.Capsule, coal.Cylinder)):
@@ -138,17 +235,20 @@ def _outline_xy(shape: coal.CollisionGeometry, M: pin.SE3) -> np.ndarray | float
                           p0 + r * np.c_[np.cos(a + np.pi + cap), np.sin(a + np.pi + cap)]])
     lo, hi = (-shape.halfSide, shape.halfSide) if isinstance(shape, coal.Box) else _local_aabb(shape)
     c = _box_corners(np.asarray(lo), np.asarray(hi), M)[:, :2]
-    return c[ConvexHull(c).vertices]  # the footprint, whatever the box's tilt
+    footprint: FloatArray = c[ConvexHull(c).vertices]  # whatever the box's tilt
+    return footprint
 
 
-def _patch(ax, outline, M: pin.SE3, **kw) -> None:
+def _patch(ax: Axes, outline: FloatArray | float, M: pin.SE3, **kw: Any) -> None:
+    """Draw an outline of :func:`_outline_xy` (a circle about ``M``'s origin, or a polygon)."""
     if isinstance(outline, float):
         ax.add_patch(Circle(tuple(M.translation[:2]), outline, **kw))
     else:
         ax.add_patch(Polygon(outline, closed=True, **kw))
 
 
-def _robot_poses(scene: "Scene", config: np.ndarray) -> tuple[pin.Data, pin.GeometryData]:
+def _robot_poses(scene: Scene, config: FloatArray) -> tuple[pin.Data, pin.GeometryData]:
+    """Joint and geometry placements of the robot at ``config`` (rad / m)."""
     robot = scene.robot
     q = robot.to_q(np.asarray(config, dtype=float)[None])[:, 0]
     data, gdata = robot.model.createData(), pin.GeometryData(robot.geometry)
@@ -157,17 +257,18 @@ def _robot_poses(scene: "Scene", config: np.ndarray) -> tuple[pin.Data, pin.Geom
     return data, gdata
 
 
-def _chain(scene: "Scene") -> list[int]:
+def _chain(scene: Scene) -> list[int]:
     """Joint ids from the base to the deepest joint, the one the skeleton follows."""
     model = scene.robot.model
-    j, out = model.njoints - 1, []
+    j, out = int(model.njoints) - 1, []
     while j > 0:
         out.append(j)
-        j = model.parents[j]
+        j = int(model.parents[j])
     return [0] + out[::-1]
 
 
-def _draw_planar(ax, scene: "Scene") -> None:
+def _draw_planar(ax: Axes, scene: Scene) -> None:
+    """The workspace from above: obstacles, and the robot at the start and at the goal."""
     for k, o in enumerate(scene.obstacles):
         colour = _OBSTACLE_COLOURS[k % len(_OBSTACLE_COLOURS)]
         M = o.placement()
@@ -193,17 +294,17 @@ def _draw_planar(ax, scene: "Scene") -> None:
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, framealpha=0.8)
 
 
-def _solid(ax, o: Obstacle, colour: str) -> np.ndarray:
-    """Draw obstacle ``o`` in 3-D; return sample points of it for the axis limits."""
+def _solid(ax: Axes3D, o: Obstacle, colour: str) -> FloatArray:
+    """Draw obstacle ``o`` in 3-D; return sample points (m) of it for the axis limits."""
     M, shape = o.placement(), o.collision_geometry()
     if o.shape in ("sphere", "cylinder", "capsule"):
         u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 20), np.linspace(0, np.pi, 10))
-        r = o.radius
+        r = float(o.radius or 0.0)
         if o.shape == "sphere":
             pts = r * np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)], -1)
         else:
-            pts = np.stack([r * np.cos(u), r * np.sin(u), o.length * (v / np.pi - 0.5)], -1)
-        w = pts @ M.rotation.T + M.translation
+            pts = np.stack([r * np.cos(u), r * np.sin(u), float(o.length or 0.0) * (v / np.pi - 0.5)], -1)
+        w: FloatArray = pts @ M.rotation.T + M.translation
         ax.plot_surface(w[..., 0], w[..., 1], w[..., 2], color=colour, alpha=0.35, linewidth=0)
         return w.reshape(-1, 3)
     lo, hi = (-shape.halfSide, shape.halfSide) if o.shape == "box" else _local_aabb(shape)
@@ -213,7 +314,8 @@ def _solid(ax, o: Obstacle, colour: str) -> np.ndarray:
     return c
 
 
-def _draw_3d(ax, scene: "Scene") -> None:
+def _draw_3d(ax: Axes3D, scene: Scene) -> None:
+    """The workspace in 3-D: obstacles, and the robot's skeleton at the start and at the goal."""
     pts = [np.zeros((1, 3))]
     for k, o in enumerate(scene.obstacles):
         colour = _OBSTACLE_COLOURS[k % len(_OBSTACLE_COLOURS)]
@@ -242,34 +344,43 @@ def _draw_3d(ax, scene: "Scene") -> None:
 
 
 # -- entry point ----------------------------------------------------------------------------
-def plot_scene(scene: "Scene", grid: Grid, out: Path, axes: tuple[int, int] = (0, 1)) -> None:
+def scene_figure(scene: Scene, grid: Grid, axes: Sequence[int] | None = None) -> Figure:
+    """The picture of :func:`plot_scene` as a matplotlib figure (no pyplot: the caller's backend
+    stays as it is). Its first axes hold the C-space panel, whose image is
+    :meth:`CSpaceSlice.image` of :func:`cspace_slice`.
+
+    Raises:
+        As :func:`plot_scene`.
+    """
+    cs = cspace_slice(scene, grid, axes)
+    fig = Figure(figsize=(12, 5.2))
+    _draw_cspace(fig.add_subplot(1, 2, 1), scene, grid, cs)
+    if is_planar(scene):
+        _draw_planar(fig.add_subplot(1, 2, 2), scene)
+    else:
+        _draw_3d(fig.add_subplot(1, 2, 2, projection="3d"), scene)
+    fig.suptitle(scene.name)
+    fig.tight_layout()
+    return fig
+
+
+def plot_scene(scene: Scene, grid: Grid, out: str | Path, axes: Sequence[int] | None = None) -> None:
     """Draw ``scene``'s C-space (or a slice through the start) and workspace into a PNG.
 
     Args:
         scene: The scene.
         grid: The grid whose cell centres are checked (the C-space panel's resolution).
         out: Output PNG file.
-        axes: The two active joints (indices) the C-space panel shows.
+        axes: The two active joints (indices) the C-space panel shows; default ``(0, 1)``,
+            or ``(0,)`` (a line of cells) for a robot with one active joint.
 
     Raises:
-        NopathError: Fewer than two active joints, or ``axes`` not two distinct joints.
+        NopathError: ``axes`` not two distinct joints (see :func:`plot_axes`).
         GridTooLargeError: The panel would take more than :data:`MAX_PLOT_CHECKS` checks.
         ConfigurationError: The start or goal lies outside the joint limits.
     """
-    axes = (int(axes[0]), int(axes[1]))
-    if grid.ndim < 2:
-        raise NopathError(f"plotting needs at least 2 active joints; this scene has {grid.ndim}")
-    if axes[0] == axes[1] or not all(0 <= a < grid.ndim for a in axes):
-        raise NopathError(f"axes must be two different joint indices in 0..{grid.ndim - 1}, got {axes}")
-    fig = Figure(figsize=(12, 5.2))  # no pyplot: the caller's backend stays as it is
+    fig = scene_figure(scene, grid, axes)
     try:
-        _draw_cspace(fig.add_subplot(1, 2, 1), scene, grid, axes)
-        if is_planar(scene):
-            _draw_planar(fig.add_subplot(1, 2, 2), scene)
-        else:
-            _draw_3d(fig.add_subplot(1, 2, 2, projection="3d"), scene)
-        fig.suptitle(scene.name)
-        fig.tight_layout()
         fig.savefig(Path(out), dpi=110)
         log.info("wrote %s", out)
     finally:
