@@ -1,0 +1,195 @@
+"""nopath.model.scene: loading scenes, errors that name the field and the value, the grid
+a resolution gives, and rebuilding a scene in another process."""
+
+import copy
+import math
+import pickle
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nopath.exceptions import NopathError, SceneError
+from nopath.model.obstacles import Obstacle
+from nopath.model.scene import Resolution, Scene, load_scene, rebuild_scene, scene_from_dict
+from nopath.model.scenes import bundled_scene
+
+ARM = {
+    "name": "arm",
+    "robot": {"type": "planar_chain", "links": [{"length": 1.0, "width": 0.1}, {"length": 0.8, "width": 0.1}]},
+    "obstacles": [{"name": "post", "shape": "box", "size": [0.2, 0.2], "position": [0.6, 0.0]},
+                  {"name": "ball", "shape": "sphere", "radius": 0.1, "position": [0.0, 1.2, 0.05]}],
+    "start": [1.0, 0.5],
+    "goal": [3.0, -0.5],
+    "resolution": 24,
+}
+
+
+def _with(path: str, value):
+    """A copy of :data:`ARM` with the field at dotted ``path`` set to ``value``."""
+    d = copy.deepcopy(ARM)
+    keys = path.replace("[", ".").replace("]", "").split(".")
+    node = d
+    for k in keys[:-1]:
+        node = node[int(k)] if k.isdigit() else node[k]
+    node[int(keys[-1]) if keys[-1].isdigit() else keys[-1]] = value
+    return d
+
+
+# -- loading -----------------------------------------------------------------------------------
+def test_bundled_planar_body_scene():
+    path = bundled_scene("s1")
+    scene = load_scene(path)
+    assert (scene.name, scene.source, scene.base) == ("s1", str(path), path.parent)
+    assert scene.robot.joint_names == ("x", "y", "theta")
+    assert len(scene.obstacles) == 8 and scene.obstacles[0].name == "outer_bottom"
+    crate = next(o for o in scene.obstacles if o.name == "crate")
+    # a 2-D box sits at z = 0 and is 1 m tall; yaw (rad) is a rotation about z
+    assert crate.position == (7.0, 14.0, 0.0) and crate.size == (3.0, 3.0, 1.0) and crate.rpy == (0.0, 0.0, 0.5)
+    pillar = next(o for o in scene.obstacles if o.name == "pillar")
+    assert (pillar.shape, pillar.radius, pillar.length) == ("cylinder", 1.5, 1.0)
+    np.testing.assert_array_equal(scene.start, [5.0, 5.0, 0.0])
+    assert scene.goal.dtype == np.float64 and scene.goal.shape == (3,)
+    assert scene.resolution == Resolution(cells=(34, 20, 36))
+    grid = scene.grid()
+    assert grid.shape == (34, 20, 36) and grid.wraps == (False, False, True)
+    assert grid.lower == (0.0, 0.0, -math.pi) and grid.upper == (34.0, 20.0, math.pi)
+
+
+def test_every_bundled_scene_loads_with_start_and_goal_of_the_right_length():
+    for path in sorted(bundled_scene("s1").parent.glob("*.yaml")):
+        scene = load_scene(path)
+        n = scene.robot.ndim
+        assert scene.start.shape == scene.goal.shape == (n,), path.name
+        assert scene.grid().ndim == n
+
+
+def test_load_scene_errors_name_the_file(tmp_path):
+    with pytest.raises(SceneError, match="missing.yaml: file does not exist"):
+        load_scene(tmp_path / "missing.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\nrobot: {type: planar_chain\n", encoding="utf-8")
+    with pytest.raises(SceneError, match=r"bad.yaml: is not valid YAML at line \d+, column \d+"):
+        load_scene(bad)
+
+
+# -- errors name the field and the value --------------------------------------------------------
+@pytest.mark.parametrize("path,value,field,words", [
+    ("obstacles[0].size", [0.2, -1], "obstacles[0].size", ["positive", "-1"]),
+    ("obstacles[0].shape", "cube", "obstacles[0].shape", ["'cube'", "valid: box, sphere"]),
+    ("obstacles[1].radius", 0, "obstacles[1].radius", ["must be positive, got 0"]),
+    ("obstacles[1].position", [0, 1, 2, 3], "obstacles[1].position", ["2 or 3 numbers", "[0, 1, 2, 3]"]),
+    ("obstacles[1].name", "post", "obstacles", ["unique", "'post'"]),
+    ("start", [1.0], "start", ["list of 2 numbers", "[1.0]"]),
+    ("goal", [0.0, "a"], "goal[1]", ["finite number", "'a'"]),
+    ("resolution", 0, "resolution", ["positive integers", "0"]),
+    ("resolution", [10, 10, 10], "resolution", ["1 or 2 values", "[10, 10, 10]"]),
+    ("robot.type", "arm", "robot.type", ["'arm'", "valid: planar_chain, planar_body"]),
+    ("robot.links[1].width", -0.1, "robot.links[1].width", ["positive", "-0.1"]),
+    ("robot.links[0].shape", "blob", "robot.links[0].shape", ["'blob'", "valid: box, capsule"]),
+    ("joints", {"bounds": {"joint1": [1.0, 0.0]}}, "joints.bounds.joint1", ["upper bound must exceed", "[1.0, 0.0]"]),
+    ("joints", {"active": ["elbow"]}, "robot", ["unknown joint 'elbow'", "joint1, joint2"]),
+    ("colour", "red", "(top level)", ["unknown key(s) ['colour']"]),
+])
+def test_errors_name_the_field_and_the_value(path, value, field, words):
+    with pytest.raises(SceneError) as info:
+        scene_from_dict(_with(path, value), source="arm.yaml")
+    exc = info.value
+    assert (exc.source, exc.field) == ("arm.yaml", field)
+    message = str(exc)
+    assert message.startswith(f"arm.yaml: field '{field}': ")
+    for w in words:
+        assert w in message, message
+
+
+def test_missing_fields_are_named():
+    for key in ("robot", "start", "goal"):
+        d = copy.deepcopy(ARM)
+        del d[key]
+        with pytest.raises(SceneError, match=f"field '{key}': is missing"):
+            scene_from_dict(d)
+    with pytest.raises(SceneError, match=r"field 'obstacles\[0\].size': is missing"):
+        scene_from_dict(_with("obstacles[0]", {"shape": "box"}))
+
+
+# -- resolution --------------------------------------------------------------------------------
+def test_resolution_in_cells_and_in_degrees():
+    assert scene_from_dict(ARM).grid().shape == (24, 24)
+    assert scene_from_dict(_with("resolution", [12, 18])).grid().shape == (12, 18)
+    assert scene_from_dict(_with("resolution", {"cells": 9})).grid().shape == (9, 9)
+    by_step = scene_from_dict(_with("resolution", {"step_deg": 7.0}))
+    assert by_step.resolution == Resolution(step_deg=7.0)
+    assert by_step.grid().shape == (math.ceil(360 / 7.0),) * 2
+    scene = scene_from_dict(ARM)
+    assert scene.grid(10).shape == (10, 10)  # overrides, as --resolution does
+    assert scene.grid((10, 15)).shape == (10, 15)
+    assert scene.grid(step_deg=10.0).shape == (36, 36)
+    with pytest.raises(SceneError, match="field '--resolution': needs 1 or 2 values"):
+        scene.grid((10, 15, 20))
+    with pytest.raises(SceneError, match="field 'resolution': .*at least 3 cells"):
+        scene.grid(2)  # a joint that wraps around needs 3 cells
+
+
+def test_prismatic_joints_need_a_step_in_metres():
+    body = {"name": "body", "robot": {"type": "planar_body", "length": 1.0, "width": 0.5},
+            "joints": {"bounds": {"x": [0.0, 4.0], "y": [0.0, 2.0]}},
+            "start": [1.0, 1.0, 0.0], "goal": [3.0, 1.0, 0.0], "resolution": {"step_deg": 10}}
+    with pytest.raises(SceneError, match="joint 'x' is prismatic.*step_m"):
+        scene_from_dict(body).grid()
+    body["resolution"] = {"step_deg": 10, "step_m": 0.3}
+    assert scene_from_dict(body).grid().shape == (math.ceil(4 / 0.3), math.ceil(2 / 0.3), 36)
+
+
+# -- rebuilding and copies ---------------------------------------------------------------------
+def test_rebuild_args_round_trip():
+    scene = load_scene(bundled_scene("two_link_torus"))
+    args = pickle.loads(pickle.dumps(scene.rebuild_args()))  # as a worker process receives them
+    spec, base, source, obstacles = args
+    assert (spec, base, source, obstacles) == (scene.spec, scene.base, scene.source, scene.obstacles)
+    again = rebuild_scene(*args)
+    assert again.robot.joint_names == scene.robot.joint_names
+    assert again.obstacles == scene.obstacles and again.grid() == scene.grid()
+    np.testing.assert_array_equal(again.start, scene.start)
+    np.testing.assert_array_equal(again.goal, scene.goal)
+    configs = np.random.default_rng(0).uniform(-math.pi, math.pi, (200, 2))
+    np.testing.assert_array_equal(again.checker(1).first_hits(configs), scene.checker(1).first_hits(configs))
+
+
+def test_rebuild_keeps_changed_obstacles():
+    scene = load_scene(bundled_scene("two_link_torus"))
+    fewer = scene.with_obstacles(o for o in scene.obstacles if o.name != "post_0")
+    again = rebuild_scene(*fewer.rebuild_args())
+    assert [o.name for o in again.obstacles] == ["post_120", "post_240", "far_post"]
+
+
+def test_a_scene_built_in_code_cannot_be_rebuilt():
+    scene = scene_from_dict(ARM)
+    code = Scene(scene.name, "", scene.robot, scene.obstacles, scene.start, scene.goal, scene.resolution)
+    with pytest.raises(NopathError, match="cannot be rebuilt"):
+        code.rebuild_args()
+
+
+def test_with_obstacles_is_a_copy():
+    scene = scene_from_dict(ARM)
+    wall = Obstacle("wall", "box", position=(0.0, -0.7, 0.0), size=(2.0, 0.1, 1.0))
+    other = scene.with_obstacles([wall])
+    assert other.obstacles == (wall,) and other is not scene
+    assert [o.name for o in scene.obstacles] == ["post", "ball"]  # the original is unchanged
+    assert other.robot is scene.robot and other.spec is scene.spec
+    assert other.checker(1).obstacles == (wall,)
+    # link 1 pointing down (-90 deg) crosses the wall only in the copy
+    down = np.array([[-math.pi / 2, 0.0]])
+    assert other.checker(1).in_collision(down)[0] and not scene.checker(1).in_collision(down)[0]
+
+
+def test_relative_paths_start_from_the_base(tmp_path):
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "meshes" / "cube.obj").write_text(
+        "\n".join([f"v {x} {y} {z}" for x in (0, 1) for y in (0, 1) for z in (0, 1)] + ["f 1 2 4 3"]) + "\n",
+        encoding="ascii")
+    d = _with("obstacles[1]", {"name": "mesh", "shape": "mesh", "file": "meshes/cube.obj", "scale": 0.5})
+    scene = scene_from_dict(d, base=tmp_path)
+    assert scene.obstacles[1].file == str(tmp_path / "meshes" / "cube.obj")
+    assert scene.obstacles[1].scale == (0.5, 0.5, 0.5)
+    with pytest.raises(SceneError, match=r"field 'obstacles\[1\].file': file 'meshes/cube.obj' does not exist"):
+        scene_from_dict(d, base=Path(tmp_path / "elsewhere"))
