@@ -165,6 +165,7 @@ def _unit(scene: Scene, k: int) -> tuple[float, str]:
 
 
 def _components(count: int) -> str:
+    """The count in words: ``"3 free components"``."""
     return f"{count} free component{'' if count == 1 else 's'}"
 
 
@@ -184,6 +185,7 @@ def _draw_cspace(ax: Axes, scene: Scene, grid: Grid, cs: CSpaceSlice) -> None:
     centres = grid.centre_axes()
 
     def at(cell: tuple[int, ...]) -> tuple[float, float]:
+        """Where a cell's centre is drawn (deg or m; a line of cells is drawn at height 0.5)."""
         xy = [centres[a][c] * f for a, c, (f, _) in zip(cs.axes, cell, units)]
         return (xy[0], xy[1] if len(xy) == 2 else 0.5)
 
@@ -202,6 +204,7 @@ def _draw_cspace(ax: Axes, scene: Scene, grid: Grid, cs: CSpaceSlice) -> None:
 
 
 def _cspace_title(grid: Grid, cs: CSpaceSlice) -> str:
+    """The C-space panel's title: the grid, the components, and whether start and goal connect."""
     dims = "x".join(str(c) for c in grid.shape)
     if cs.sliced:
         shown = "x".join(str(grid.shape[a]) for a in cs.axes)

@@ -158,12 +158,15 @@ class Obstacle:
         raise self._error(key, f"a {self.shape} takes no {key} (it takes {takes}), got {value!r}")
 
     def _error(self, field: str, problem: str) -> ObstacleError:
+        """The error for ``field`` of this obstacle."""
         return ObstacleError(self.name, field, problem)
 
     def _set(self, key: str, value: Any) -> None:
+        """Store the normalised ``value`` of field ``key``."""
         object.__setattr__(self, key, value)  # normalising a frozen dataclass's own field
 
     def _vector(self, key: str, *, positive: bool) -> Vec3:
+        """Field ``key`` as 3 floats; it must be 3 finite (``positive``: positive) numbers."""
         value = getattr(self, key)
         out = _triple(value, positive=positive)
         if out is None:

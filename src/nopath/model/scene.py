@@ -147,24 +147,28 @@ class Scene:
 
 # -- parsing helpers --------------------------------------------------------------------------
 def _require(d: dict[str, Any], key: str, source: str, prefix: str) -> Any:
+    """The value of ``key``; a missing key is an error naming ``prefix + key``."""
     if key not in d:
         raise SceneError("is missing", source=source, field=f"{prefix}{key}")
     return d[key]
 
 
 def _mapping(v: Any, source: str, field: str) -> dict[str, Any]:
+    """``v``, which must be a mapping."""
     if not isinstance(v, dict):
         raise SceneError(f"must be a mapping, got {v!r}", source=source, field=field)
     return v
 
 
 def _number(v: Any, source: str, field: str) -> float:
+    """``v`` as a float; it must be a finite number (not a bool)."""
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
         raise SceneError(f"must be a finite number, got {v!r}", source=source, field=field)
     return float(v)
 
 
 def _positive(v: Any, source: str, field: str) -> float:
+    """``v`` as a float; it must be a finite positive number."""
     x = _number(v, source, field)
     if x <= 0:
         raise SceneError(f"must be positive, got {v!r}", source=source, field=field)
@@ -172,6 +176,7 @@ def _positive(v: Any, source: str, field: str) -> float:
 
 
 def _vector(v: Any, source: str, field: str, lengths: tuple[int, ...]) -> tuple[float, ...]:
+    """``v`` as floats; it must be a list of one of ``lengths`` finite numbers."""
     if not isinstance(v, (list, tuple)) or len(v) not in lengths:
         want = " or ".join(str(n) for n in lengths)
         raise SceneError(f"must be a list of {want} numbers, got {v!r}", source=source, field=field)
@@ -184,6 +189,7 @@ def _xyz(v: tuple[float, ...], z: float) -> tuple[float, float, float]:
 
 
 def _cells_tuple(v: Any, n: int, source: str, field: str) -> tuple[int, ...]:
+    """Cells per joint: one positive integer, or a list of 1 or ``n`` of them."""
     vals = list(v) if isinstance(v, (list, tuple)) else [v]
     if len(vals) not in (1, n):
         raise SceneError(f"needs 1 or {n} values (one per active joint), got {v!r}", source=source, field=field)
@@ -196,12 +202,14 @@ def _cells_tuple(v: Any, n: int, source: str, field: str) -> tuple[int, ...]:
 
 
 def _names(v: Any, source: str, field: str) -> list[str]:
+    """``v``, which must be a list of joint names."""
     if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
         raise SceneError(f"must be a list of joint names, got {v!r}", source=source, field=field)
     return v
 
 
 def _resolve_path(p: Any, base: Path, source: str, field: str) -> Path:
+    """The existing file ``p``; a relative path starts from ``base``."""
     if not isinstance(p, str):
         raise SceneError(f"must be a file path, got {p!r}", source=source, field=field)
     path = Path(p)

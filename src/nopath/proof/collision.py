@@ -104,6 +104,7 @@ class LinkwiseChecker:
 
     # -- construction -----------------------------------------------------------------------
     def _make_groups(self) -> list[CheckGroup]:
+        """The check groups (see the module docstring), fewest axes first; sets :attr:`static_pairs`."""
         robot = self.robot
         geoms = robot.geometry.geometryObjects
         by_axes: dict[tuple[frozenset[int], str], list[tuple[int, int]]] = {}
