@@ -96,6 +96,14 @@ def test_moved_keeps_the_shape_and_changes_the_pose():
         o.moved(position=(1.0, 2.0))
 
 
+def test_zero_thickness_is_a_degenerate_but_valid_shape():
+    # scene files refuse it; in code it is allowed, and delta* reports it as too thin
+    flat = Obstacle("flat", "box", size=(0.3, 0.0, 0.2))
+    assert flat.size == (0.3, 0.0, 0.2)
+    np.testing.assert_allclose(flat.collision_geometry().halfSide, [0.15, 0.0, 0.1])
+    assert Obstacle("point", "sphere", radius=0.0).radius == 0.0
+
+
 def test_fields_are_stored_as_floats_and_tuples():
     o = Obstacle("b", "box", position=np.array([1, 2, 3]), size=[1, 2, 3])
     assert o.position == (1.0, 2.0, 3.0) and o.size == (1.0, 2.0, 3.0)
@@ -106,13 +114,13 @@ def test_fields_are_stored_as_floats_and_tuples():
 
 # -- validation ------------------------------------------------------------------------------------
 @pytest.mark.parametrize("kwargs,field,words", [
-    (dict(shape="box"), "size", ["a box needs size", "3 positive edge lengths", "got None"]),
+    (dict(shape="box"), "size", ["a box needs size", "3 non-negative edge lengths", "got None"]),
     (dict(shape="cube", size=(1, 1, 1)), "shape", ["unknown shape 'cube'", "valid: box, sphere, cylinder"]),
-    (dict(shape="box", size=(1.0, 2.0)), "size", ["3 positive edge lengths", "(1.0, 2.0)"]),
+    (dict(shape="box", size=(1.0, 2.0)), "size", ["3 non-negative edge lengths", "(1.0, 2.0)"]),
     (dict(shape="box", size=(1.0, -2.0, 1.0)), "size", ["(1.0, -2.0, 1.0)"]),
     (dict(shape="box", size="abc"), "size", ["'abc'"]),
-    (dict(shape="sphere"), "radius", ["a sphere needs radius", "positive radius in m", "got None"]),
-    (dict(shape="sphere", radius=0.0), "radius", ["got 0.0"]),
+    (dict(shape="sphere"), "radius", ["a sphere needs radius", "non-negative radius in m", "got None"]),
+    (dict(shape="sphere", radius=-0.1), "radius", ["got -0.1"]),
     (dict(shape="sphere", radius=True), "radius", ["got True"]),
     (dict(shape="cylinder", radius=0.1), "length", ["a cylinder needs length", "got None"]),
     (dict(shape="capsule", radius=0.1, length=math.inf), "length", ["got inf"]),

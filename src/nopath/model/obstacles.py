@@ -1,7 +1,7 @@
 """Obstacles: primitive shapes or meshes with a name and a pose in the world frame (m, rad).
 
 An :class:`Obstacle` checks its fields when it is built: a shape name outside
-:data:`SHAPES`, a missing or non-positive size, or a parameter that the shape does not
+:data:`SHAPES`, a missing or negative size, or a parameter that the shape does not
 take raises :class:`ObstacleError` (a :class:`~nopath.exceptions.SceneError`) that
 names the field, the value and what would be valid.
 """
@@ -33,9 +33,9 @@ SHAPES: dict[str, tuple[str, ...]] = {
 
 #: What each parameter must be, for messages.
 _WANT = {
-    "size": "3 positive edge lengths (x, y, z) in m",
-    "radius": "a positive radius in m",
-    "length": "a positive length in m (along the local z axis)",
+    "size": "3 non-negative edge lengths (x, y, z) in m",
+    "radius": "a non-negative radius in m",
+    "length": "a non-negative length in m (along the local z axis)",
     "file": "a mesh file path (any format assimp reads)",
     "scale": "3 finite scale factors (x, y, z)",
     "position": "3 finite coordinates (x, y, z) in m",
@@ -67,21 +67,21 @@ def _is_number(x: object) -> TypeGuard[float | np.integer[Any] | np.floating[Any
     return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, (bool, np.bool_))
 
 
-def _triple(v: object, *, positive: bool) -> Vec3 | None:
-    """``v`` as three floats, or ``None`` when it is not three finite (positive) numbers."""
+def _triple(v: object, *, nonnegative: bool) -> Vec3 | None:
+    """``v`` as three floats, or ``None`` when it is not three finite (non-negative) numbers."""
     if isinstance(v, (str, bytes)) or not isinstance(v, (Sequence, np.ndarray)) or len(v) != 3:
         return None
-    if not all(_is_number(x) and math.isfinite(x) and (x > 0 or not positive) for x in v):
+    if not all(_is_number(x) and math.isfinite(x) and (x >= 0 or not nonnegative) for x in v):
         return None
     return (float(v[0]), float(v[1]), float(v[2]))
 
 
-def _positive(v: object) -> float | None:
-    """``v`` as a float, or ``None`` when it is not a finite positive number."""
+def _length(v: object) -> float | None:
+    """``v`` as a float, or ``None`` when it is not a finite non-negative number (m)."""
     if not _is_number(v):
         return None
     x = float(v)
-    return x if math.isfinite(x) and x > 0 else None
+    return x if math.isfinite(x) and x >= 0 else None
 
 
 def _pose(v: Sequence[float]) -> Vec3:
@@ -108,7 +108,7 @@ class Obstacle:
 
     Raises:
         ObstacleError: An unknown shape, a parameter the shape needs that is missing or
-            invalid (a size that is not 3 positive numbers, a non-positive radius...),
+            invalid (a size that is not 3 non-negative numbers, a negative radius...),
             a parameter the shape does not take, or a pose that is not 3 finite numbers.
     """
 
@@ -128,7 +128,7 @@ class Obstacle:
         if self.shape not in SHAPES:
             raise self._error("shape", f"unknown shape {self.shape!r}; valid: {', '.join(SHAPES)}")
         for key in ("position", "rpy"):
-            self._set(key, self._vector(key, positive=False))
+            self._set(key, self._vector(key, nonnegative=False))
         for key in _PARAMETERS:
             if key in SHAPES[self.shape]:
                 self._set(key, self._parameter(key))
@@ -138,13 +138,13 @@ class Obstacle:
     def _parameter(self, key: str) -> Any:
         """The normalised value of parameter ``key``, which this shape takes."""
         if key in ("size", "scale"):
-            return self._vector(key, positive=key == "size")
+            return self._vector(key, nonnegative=key == "size")
         if key == "file":
             if not isinstance(self.file, (str, Path)) or not str(self.file):
                 raise self._error(key, self._needs(key, self.file))
             return str(self.file)
         value = getattr(self, key)
-        out = _positive(value)
+        out = _length(value)
         if out is None:
             raise self._error(key, self._needs(key, value))
         return out
@@ -152,7 +152,7 @@ class Obstacle:
     def _refuse(self, key: str) -> None:
         """Refuse a parameter that this shape does not take (``scale`` may stay at 1)."""
         value = getattr(self, key)
-        if value is None or (key == "scale" and _triple(value, positive=False) == _UNIT_SCALE):
+        if value is None or (key == "scale" and _triple(value, nonnegative=False) == _UNIT_SCALE):
             return
         takes = ", ".join(SHAPES[self.shape])
         raise self._error(key, f"a {self.shape} takes no {key} (it takes {takes}), got {value!r}")
@@ -165,10 +165,10 @@ class Obstacle:
         """Store the normalised ``value`` of field ``key``."""
         object.__setattr__(self, key, value)  # normalising a frozen dataclass's own field
 
-    def _vector(self, key: str, *, positive: bool) -> Vec3:
-        """Field ``key`` as 3 floats; it must be 3 finite (``positive``: positive) numbers."""
+    def _vector(self, key: str, *, nonnegative: bool) -> Vec3:
+        """Field ``key`` as 3 floats; it must be 3 finite (``nonnegative``: non-negative) numbers."""
         value = getattr(self, key)
-        out = _triple(value, positive=positive)
+        out = _triple(value, nonnegative=nonnegative)
         if out is None:
             raise self._error(key, self._needs(key, value))
         return out
