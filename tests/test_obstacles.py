@@ -8,7 +8,8 @@ import pinocchio as pin
 import pytest
 
 from nopath.exceptions import SceneError
-from nopath.model.obstacles import SHAPES, Obstacle, ObstacleError
+from nopath.exceptions import ObstacleError
+from nopath.model.obstacles import SHAPES, Obstacle
 
 CUBE_OBJ = "\n".join(
     [f"v {x} {y} {z}" for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)]

@@ -12,6 +12,7 @@ __all__ = [
     "ConfigurationError",
     "GridTooLargeError",
     "NopathError",
+    "ObstacleError",
     "OptionsError",
     "ResolutionError",
     "RobotError",
@@ -43,6 +44,21 @@ class SceneError(NopathError, ValueError):
         if field:
             where += f"field '{field}': "
         super().__init__(where + message)
+
+
+class ObstacleError(SceneError):
+    """An :class:`Obstacle` field is invalid.
+
+    Attributes:
+        obstacle: The obstacle's name.
+        field: The offending field (``"shape"``, ``"size"``, ...).
+        problem: What is wrong and what would be valid, without the obstacle's name.
+    """
+
+    def __init__(self, obstacle: str, field: str, problem: str):
+        self.obstacle = obstacle
+        self.problem = problem
+        super().__init__(f"obstacle '{obstacle}': {problem}", field=field)
 
 
 class RobotError(NopathError, ValueError):

@@ -2,7 +2,7 @@
 
 An :class:`Obstacle` checks its fields when it is built: a shape name outside
 :data:`SHAPES`, a missing or negative size, or a parameter that the shape does not
-take raises :class:`ObstacleError` (a :class:`~nopath.exceptions.SceneError`) that
+take raises :class:`~nopath.exceptions.ObstacleError` (a :class:`~nopath.exceptions.SceneError`) that
 names the field, the value and what would be valid.
 """
 
@@ -18,9 +18,9 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from nopath.exceptions import SceneError
+from nopath.exceptions import ObstacleError
 
-__all__ = ["SHAPES", "Obstacle", "ObstacleError"]
+__all__ = ["SHAPES", "Obstacle"]
 
 #: Shape name -> the parameters it takes (m).
 SHAPES: dict[str, tuple[str, ...]] = {
@@ -45,21 +45,6 @@ _PARAMETERS = ("size", "radius", "length", "file", "scale")
 _UNIT_SCALE = (1.0, 1.0, 1.0)
 
 Vec3 = tuple[float, float, float]
-
-
-class ObstacleError(SceneError):
-    """An :class:`Obstacle` field is invalid.
-
-    Attributes:
-        obstacle: The obstacle's name.
-        field: The offending field (``"shape"``, ``"size"``, ...).
-        problem: What is wrong and what would be valid, without the obstacle's name.
-    """
-
-    def __init__(self, obstacle: str, field: str, problem: str):
-        self.obstacle = obstacle
-        self.problem = problem
-        super().__init__(f"obstacle '{obstacle}': {problem}", field=field)
 
 
 def _is_number(x: object) -> TypeGuard[float | np.integer[Any] | np.floating[Any]]:

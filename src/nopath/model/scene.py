@@ -18,7 +18,8 @@ import yaml
 from nopath.cspace.grid import Grid
 from nopath.exceptions import NopathError, RobotError, SceneError
 from nopath.model import robot_models
-from nopath.model.obstacles import SHAPES, Obstacle, ObstacleError
+from nopath.exceptions import ObstacleError
+from nopath.model.obstacles import SHAPES, Obstacle
 from nopath.model.robot import FloatArray, Robot
 from nopath.proof.collision import LinkwiseChecker
 
