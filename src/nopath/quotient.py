@@ -480,6 +480,17 @@ def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid,
         Others: as :func:`ladder`.
     """
     t0 = time.perf_counter()
+    max_k = _checked_levels(robot, full_grid, options)
+    start = np.asarray(start, dtype=float)
+    goal = np.asarray(goal, dtype=float)
+    check_ends(LinkwiseChecker(robot, obstacles, options.detector.threads), full_grid, start, goal)
+    run = _Ladder(robot, obstacles, full_grid, start, goal, options, {} if states is None else states, hints,
+                  progress, iteration, stop, t0)
+    return run.climb(max_k)
+
+
+def _checked_levels(robot: Robot, full_grid: Grid, options: LadderOptions) -> int:
+    """The highest level to try, after checking the levels and the grid against the robot."""
     n = robot.ndim
     max_k = n if options.max_k is None else options.max_k
     if max_k > n:
@@ -489,101 +500,181 @@ def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid,
     if full_grid.names != robot.joint_names:
         raise QuotientError(f"the grid's joints {list(full_grid.names)} are not the robot's active joints "
                             f"{list(robot.joint_names)}")
-    start = np.asarray(start, dtype=float)
-    goal = np.asarray(goal, dtype=float)
-    check_ends(LinkwiseChecker(robot, obstacles, options.detector.threads), full_grid, start, goal)
-    states = {} if states is None else states
+    return max_k
 
-    levels: list[LevelReport] = []
+
+@dataclass
+class _Level:
+    """One level being set up: its sub-chain, grid and bitmap state."""
+
+    k: int
+    tk: float  # time.perf_counter() at the level's start
+    sub: Robot
+    grid: Grid
+    state: np.ndarray | None = None
+    fresh: bool = False  # the state was created for this call
+    seeded: int = 0
+
+    @property
+    def dims(self) -> str:
+        return "x".join(map(str, self.grid.shape))
+
+    def report(self, verdict: str, reason: str, checks: int = 0, result: Result | None = None, *,
+               seeded: bool = True) -> LevelReport:
+        """The level's report; ``seeded=False`` reports no seeded cells (a level that never ran)."""
+        return LevelReport(self.k, self.grid, verdict, reason, time.perf_counter() - self.tk, checks,
+                           self.seeded if seeded else 0, result)
+
+
+@dataclass
+class _Ladder:
+    """One call of :func:`ladder_problem`: levels ``min_k..max_k`` within one budget."""
+
+    robot: Robot
+    obstacles: Sequence[Obstacle]
+    full_grid: Grid
+    start: np.ndarray
+    goal: np.ndarray
+    options: LadderOptions
+    states: dict[int, np.ndarray]
+    hints: Callable[[], np.ndarray] | None
+    progress: Callable[[LevelReport], None] | None
+    iteration: Callable[[Result], None] | None
+    stop: Callable[[], bool] | None
+    t0: float
+    levels: list[LevelReport] = field(default_factory=list)
     prev_state: np.ndarray | None = None  # the state of the last level that ran
 
-    def finish(verdict: str, reason: str, proved_at: int | None = None) -> LadderResult:
-        res = LadderResult(verdict, reason, proved_at, levels, time.perf_counter() - t0, n)
+    @property
+    def n(self) -> int:
+        return self.robot.ndim
+
+    def left(self) -> float:
+        """What is left of the budget (s)."""
+        return self.options.timeout - (time.perf_counter() - self.t0)
+
+    def climb(self, max_k: int) -> LadderResult:
+        """Levels ``min_k..max_k`` in order, up to the first that decides."""
+        for k in range(self.options.min_k, max_k + 1):
+            done = self.level(k)
+            if done is not None:
+                return done
+        return self.finish(Verdict.UNKNOWN, f"no level up to k = {max_k} proved infeasibility"
+                           + ("" if max_k == self.n else f" (levels above {max_k} were not tried)"))
+
+    def finish(self, verdict: str, reason: str, proved_at: int | None = None) -> LadderResult:
+        res = LadderResult(verdict, reason, proved_at, self.levels, time.perf_counter() - self.t0, self.n)
         log.info("ladder: %s after %.3f s: %s", verdict, res.time_s, reason)
         return res
 
-    for k in range(options.min_k, max_k + 1):
+    def stopped(self, reason: str) -> LadderResult:
+        """``unknown``, for ``reason``, naming the levels that did not prove it."""
+        return self.finish(Verdict.UNKNOWN, reason + _not_proven_suffix(self.levels))
+
+    def report(self, report: LevelReport) -> None:
+        _report(self.levels, report, self.progress)
+
+    def level(self, k: int) -> LadderResult | None:
+        """Set up, seed and run level ``k``; the ladder's result when it ends here, else ``None``."""
         tk = time.perf_counter()
-        left = options.timeout - (tk - t0)
-        if left <= 0:
-            return finish(Verdict.UNKNOWN, f"time budget of {options.timeout:g} s ran out before level {k}"
-                          + _not_proven_suffix(levels))
-        if stop is not None and stop():
-            return finish(Verdict.UNKNOWN, f"stopped before level {k}" + _not_proven_suffix(levels))
-        sub = reduce_robot(robot, k)
-        g = sub_grid(full_grid, k)
-        dims = "x".join(map(str, g.shape))
-        if options.skip_untouched and not can_collide(sub, obstacles):
-            report = LevelReport(k, g, SKIPPED, f"links 1..{k} cannot touch any obstacle and have no "
-                                 "self-collision pair, so no cell can be blocked", time.perf_counter() - tk)
-            _report(levels, report, progress)
-            continue
-        state = states.get(k)
-        if state is None or state.shape != g.shape:
-            try:
-                g.check_fits(LEVEL_BYTES_PER_CELL, what=f"level {k} bitmap")
-            except GridTooLargeError as exc:
-                report = LevelReport(k, g, TOO_LARGE, str(exc), time.perf_counter() - tk)
-                _report(levels, report, progress)
-                return finish(Verdict.UNKNOWN, f"level {k} ({dims} cells) does not fit in memory"
-                              + _not_proven_suffix(levels))
-            state = states[k] = np.zeros(g.shape, dtype=np.uint8)
-            fresh = True
-        else:
-            fresh = False
-        seeded = 0
-        blocked = None if prev_state is None or not options.reuse else prev_state == BLOCKED
-        if blocked is not None:
-            # The new axes are trailing: every (c_1..c_j, *) of a cell blocked at level j is
-            # blocked here too (the same pair collides at the same first j coordinates), and
-            # none of them can be FREE at this level, so the write never overwrites knowledge.
-            boxes = state.reshape(blocked.shape + (-1,))
-            if fresh:  # nothing blocked yet: no pass over the whole level to count
-                boxes[blocked] = BLOCKED
-                seeded = int(np.count_nonzero(blocked)) * boxes.shape[-1]
-            else:
-                before = int(np.count_nonzero(state == BLOCKED))
-                boxes[blocked] = BLOCKED
-                seeded = int(np.count_nonzero(state == BLOCKED)) - before
-        checker = LinkwiseChecker(sub, obstacles, options.detector.threads)
-        level_hints = None if hints is None else (lambda k=k: project_cells(hints(), full_grid, k))
+        if self.options.timeout - (tk - self.t0) <= 0:
+            return self.stopped(f"time budget of {self.options.timeout:g} s ran out before level {k}")
+        if self.stop is not None and self.stop():
+            return self.stopped(f"stopped before level {k}")
+        sub = reduce_robot(self.robot, k)
+        lv = _Level(k, tk, sub, sub_grid(self.full_grid, k))
+        if self.options.skip_untouched and not can_collide(sub, self.obstacles):
+            self.report(lv.report(SKIPPED, f"links 1..{k} cannot touch any obstacle and have no "
+                                  "self-collision pair, so no cell can be blocked"))
+            return None
+        if not self.level_state(lv):
+            return self.stopped(f"level {k} ({lv.dims} cells) does not fit in memory")
+        self.seed(lv)
+        return self.run_level(lv)
+
+    def level_state(self, lv: _Level) -> bool:
+        """Set ``lv.state`` (kept from an earlier call, or a new one); ``False`` (and a
+        ``too_large`` report) when a new one does not fit in memory."""
+        state = self.states.get(lv.k)
+        if state is not None and state.shape == lv.grid.shape:
+            lv.state, lv.fresh = state, False
+            return True
         try:
-            det = Detector(checker, g, start[:k], goal[:k], replace(options.detector, timeout=left), state=state,
-                           hints=level_hints)
+            lv.grid.check_fits(LEVEL_BYTES_PER_CELL, what=f"level {lv.k} bitmap")
         except GridTooLargeError as exc:
-            report = LevelReport(k, g, TOO_LARGE, str(exc), time.perf_counter() - tk)
-            _report(levels, report, progress)
-            return finish(Verdict.UNKNOWN, f"level {k} ({dims} cells) does not fit in memory"
-                          + _not_proven_suffix(levels))
+            self.report(lv.report(TOO_LARGE, str(exc)))
+            return False
+        lv.state = self.states[lv.k] = np.zeros(lv.grid.shape, dtype=np.uint8)
+        lv.fresh = True
+        return True
+
+    def seed(self, lv: _Level) -> None:
+        """Block the cells the previous level's blocked cells imply (``lv.seeded`` counts them).
+
+        The new axes are trailing: every ``(c_1..c_j, *)`` of a cell blocked at level
+        ``j`` is blocked here too (the same pair collides at the same first ``j``
+        coordinates), and none of them can be FREE at this level, so the write never
+        overwrites knowledge.
+        """
+        if self.prev_state is None or not self.options.reuse:
+            return
+        blocked = self.prev_state == BLOCKED
+        boxes = lv.state.reshape(blocked.shape + (-1,))
+        if lv.fresh:  # nothing blocked yet: no pass over the whole level to count
+            boxes[blocked] = BLOCKED
+            lv.seeded = int(np.count_nonzero(blocked)) * boxes.shape[-1]
+        else:
+            before = int(np.count_nonzero(lv.state == BLOCKED))
+            boxes[blocked] = BLOCKED
+            lv.seeded = int(np.count_nonzero(lv.state == BLOCKED)) - before
+
+    def detector(self, lv: _Level) -> Detector:
+        """The level's detector on its seeded state (its budget is given to :meth:`Detector.run`).
+
+        Raises:
+            GridTooLargeError: The detector's structures do not fit in memory.
+        """
+        k, hints = lv.k, self.hints
+        checker = LinkwiseChecker(lv.sub, self.obstacles, self.options.detector.threads)
+        level_hints = None if hints is None else (lambda: project_cells(hints(), self.full_grid, k))
+        return Detector(checker, lv.grid, self.start[:k], self.goal[:k], self.options.detector, state=lv.state,
+                        hints=level_hints)
+
+    def run_level(self, lv: _Level) -> LadderResult | None:
+        """Build the level's detector, run it on what is left of the budget, report."""
+        try:
+            det = self.detector(lv)
+        except GridTooLargeError as exc:
+            self.report(lv.report(TOO_LARGE, str(exc), seeded=False))
+            return self.stopped(f"level {lv.k} ({lv.dims} cells) does not fit in memory")
         # the level's setup (seeding, the detector's pass over a seeded state) counts
         # against the budget too
-        left = options.timeout - (time.perf_counter() - t0)
+        left = self.left()
+        timeout = self.options.timeout
         if left <= 0:
-            report = LevelReport(k, g, Verdict.UNKNOWN, f"time budget of {options.timeout:g} s ran out while "
-                                 "setting up this level", time.perf_counter() - tk, 0, seeded)
-            _report(levels, report, progress)
-            return finish(Verdict.UNKNOWN, f"time budget of {options.timeout:g} s ran out at level {k}"
-                          + _not_proven_suffix(levels))
-        det.options = replace(det.options, timeout=left)
-        result = det.run(progress=iteration, stop=stop)
-        prev_state = state  # its blocked cells seed the next level, once that level fits
+            self.report(lv.report(Verdict.UNKNOWN, f"time budget of {timeout:g} s ran out while setting up this level"))
+            return self.stopped(f"time budget of {timeout:g} s ran out at level {lv.k}")
+        result = det.run(progress=self.iteration, stop=self.stop, timeout=left)
+        self.prev_state = lv.state  # its blocked cells seed the next level, once that level fits
+        return self.level_done(lv, result)
+
+    def level_done(self, lv: _Level, result: Result) -> LadderResult | None:
+        """Report the level's result; the ladder's result when it decides, else ``None``."""
+        k, n = lv.k, self.n
         verdict, reason = result.verdict, result.reason
         if verdict == Verdict.FEASIBLE and k < n:
             verdict = NOT_PROVEN
             reason = f"joints 1..{k}: {reason}; that proves nothing about the full robot"
-        report = LevelReport(k, g, verdict, reason, time.perf_counter() - tk, result.collision_checks, seeded,
-                             result)
-        _report(levels, report, progress)
+        self.report(lv.report(verdict, reason, result.collision_checks, result))
         if verdict == Verdict.INFEASIBLE:
-            return finish(Verdict.INFEASIBLE, f"joints 1..{k} alone cannot join start and goal ({dims} cells): "
-                          f"the {n}-joint problem is infeasible at this resolution", k)
+            return self.finish(Verdict.INFEASIBLE, f"joints 1..{k} alone cannot join start and goal ({lv.dims} "
+                               f"cells): the {n}-joint problem is infeasible at this resolution", k)
         if verdict == Verdict.FEASIBLE:
-            return finish(Verdict.FEASIBLE, f"every cell of the full {dims} grid is known and a path of free cells "
-                          "joins start and goal")
+            return self.finish(Verdict.FEASIBLE, f"every cell of the full {lv.dims} grid is known and a path of "
+                               "free cells joins start and goal")
         if verdict == Verdict.UNKNOWN:
-            return finish(Verdict.UNKNOWN, f"level {k}: {reason}" + _not_proven_suffix(levels))
-    return finish(Verdict.UNKNOWN, f"no level up to k = {max_k} proved infeasibility"
-                  + ("" if max_k == n else f" (levels above {max_k} were not tried)"))
+            return self.stopped(f"level {k}: {reason}")
+        return None
 
 
 def _not_proven_suffix(levels: list[LevelReport]) -> str:

@@ -20,7 +20,7 @@ import numpy as np
 
 from nopath.cspace.bitmap import BLOCKED, FREE
 from nopath.proof.collision import CheckGroup
-from nopath.proof.detector import Detector, Options
+from nopath.proof.detector import STRATEGIES, Detector, Options
 from nopath.cspace.grid import Grid
 from nopath.proof.segmentation import RunSegmenter
 
@@ -74,7 +74,7 @@ def prime(ndims=(2, 3, 4, 5), cells: tuple[int, ...] = (6, 8)) -> None:
                             (wraps,) * n)
                 start = np.full(n, -2.0)
                 for goal in (np.full(n, 2.0), np.full(n, -2.5)):  # separated by the diagonal band; same side
-                    for strategy in ("default", "paper"):
+                    for strategy in STRATEGIES:
                         try:
                             Detector(_DiscChecker(n), grid, start, goal, Options(seed=0, timeout=5.0,
                                                                                 strategy=strategy)).run()
