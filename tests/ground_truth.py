@@ -79,3 +79,67 @@ def brute_force_free(robot, obstacles, grid) -> np.ndarray:
     for k in range(len(cells)):
         free[k] = not pin.computeCollisions(robot.model, data, gm, gdata, q[:, k], True)
     return free.reshape(grid.shape)
+
+
+# -- random problems ------------------------------------------------------------------------------
+def random_chain_problem(rng, n_links, wraps=None, obstacles=(2, 6)):
+    """A random planar chain of ``n_links`` links and boxes and cylinders within its reach.
+
+    Args:
+        wraps: Per joint, whether it wraps around (``True``) or has random joint
+            limits (``False``); default: a coin flip per joint.
+        obstacles: The number of obstacles is drawn from ``range(*obstacles)``.
+    """
+    from nopath import Obstacle
+    from nopath.model.robot_models import LinkSpec, planar_chain
+
+    links = [LinkSpec(float(rng.uniform(0.5, 1.0)), float(rng.uniform(0.05, 0.15))) for _ in range(n_links)]
+    bounds = {}
+    for i in range(n_links):
+        limited = rng.random() < 0.5 if wraps is None else not wraps[i]
+        if limited:  # joint limits on about half the joints, wrap-around on the rest
+            lo = float(rng.uniform(-3.0, -0.5))
+            bounds[f"joint{i + 1}"] = (lo, float(rng.uniform(0.5, 3.0)))
+    robot = planar_chain(links, bounds=bounds, self_collision=bool(rng.random() < 0.5))
+    reach = sum(link.length for link in links)
+    count = int(rng.integers(*obstacles))
+    obstacles = []
+    for k in range(count):
+        r, a = rng.uniform(0.3, reach), rng.uniform(-np.pi, np.pi)
+        pos = (float(r * np.cos(a)), float(r * np.sin(a)), 0.0)
+        if rng.random() < 0.5:
+            obstacles.append(Obstacle(f"b{k}", "box", position=pos, rpy=(0, 0, float(rng.uniform(0, 3))),
+                                      size=(float(rng.uniform(0.1, 0.5)), float(rng.uniform(0.1, 0.5)), 1.0)))
+        else:
+            obstacles.append(Obstacle(f"c{k}", "cylinder", position=pos, radius=float(rng.uniform(0.05, 0.3)),
+                                      length=1.0))
+    return robot, obstacles
+
+
+def chain_grid(robot, cells):
+    """The grid of ``robot``'s active joints with ``cells`` cells each (their limits and wrap-around)."""
+    from nopath import Grid
+
+    j = robot.joints
+    return Grid(tuple(x.name for x in j), tuple(x.lower for x in j), tuple(x.upper for x in j),
+                tuple(cells), tuple(x.wraps for x in j))
+
+
+def pick_ends(rng, grid, free):
+    """Start and goal: random collision-free cell centres, and their cells."""
+    cells = np.argwhere(free)
+    s, g = cells[rng.choice(len(cells), 2, replace=len(cells) < 2)]
+    return grid.centres(s[None])[0], grid.centres(g[None])[0], tuple(s), tuple(g)
+
+
+def nondegenerate(rng, build, min_free=2, tries=100):
+    """Draw ``build(rng) -> (robot, obstacles, grid)`` until at least ``min_free`` cells are
+    free (brute force); returns ``(robot, obstacles, grid, free)``. The draws come from
+    ``rng``, so a seed always gives the same problem, and a problem that has free cells
+    at the first draw is the one that draw gives."""
+    for _ in range(tries):
+        robot, obstacles, grid = build(rng)
+        free = brute_force_free(robot, obstacles, grid)
+        if free.sum() >= min_free:
+            return robot, obstacles, grid, free
+    raise AssertionError(f"no problem with {min_free} free cells in {tries} draws")

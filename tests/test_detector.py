@@ -3,10 +3,12 @@
 import numpy as np
 import pytest
 
-from ground_truth import brute_force_free, connected
-from nopath import Detector, Grid, Obstacle, Options
+from ground_truth import brute_force_free, chain_grid, connected, nondegenerate, pick_ends, random_chain_problem
+from nopath import Detector, Obstacle, Options
 from nopath.cspace.bitmap import BLOCKED
-from nopath.model.robot_models import LinkSpec, planar_body, planar_chain
+from nopath.model.robot_models import planar_body
+from nopath.proof.detector import DefaultTuning
+from nopath.proof.strategies import DefaultStrategy
 
 STRATEGIES = ["default", "paper"]
 #: (strategy, prefix sweep, small grids checked in full): the default strategy also runs
@@ -14,47 +16,21 @@ STRATEGIES = ["default", "paper"]
 #: the main loop (floods, tracers, segmentation) each meet the ground truth on their own.
 VARIANTS = [("default", True, True), ("default", False, True), ("default", False, False), ("paper", False, False)]
 
-
-def _random_chain_problem(rng, n_links):
-    links = [LinkSpec(float(rng.uniform(0.5, 1.0)), float(rng.uniform(0.05, 0.15))) for _ in range(n_links)]
-    bounds = {}
-    for i in range(n_links):
-        if rng.random() < 0.5:  # joint limits on about half the joints, wrap-around on the rest
-            lo = float(rng.uniform(-3.0, -0.5))
-            bounds[f"joint{i + 1}"] = (lo, float(rng.uniform(0.5, 3.0)))
-    robot = planar_chain(links, bounds=bounds, self_collision=bool(rng.random() < 0.5))
-    reach = sum(l.length for l in links)
-    obstacles = []
-    for k in range(int(rng.integers(2, 6))):
-        r, a = rng.uniform(0.3, reach), rng.uniform(-np.pi, np.pi)
-        pos = (float(r * np.cos(a)), float(r * np.sin(a)), 0.0)
-        if rng.random() < 0.5:
-            obstacles.append(Obstacle(f"b{k}", "box", position=pos, rpy=(0, 0, float(rng.uniform(0, 3))),
-                                      size=(float(rng.uniform(0.1, 0.5)), float(rng.uniform(0.1, 0.5)), 1.0)))
-        else:
-            obstacles.append(Obstacle(f"c{k}", "cylinder", position=pos, radius=float(rng.uniform(0.05, 0.3)), length=1.0))
-    return robot, obstacles
+# the helpers' old names (tests/test_surface.py imports them from here)
+_random_chain_problem, _grid, _pick_ends = random_chain_problem, chain_grid, pick_ends
 
 
-def _grid(robot, cells):
-    j = robot.joints
-    return Grid(tuple(x.name for x in j), tuple(x.lower for x in j), tuple(x.upper for x in j),
-                tuple(cells), tuple(x.wraps for x in j))
+def _options(strategy, sweep, complete, seed):
+    off = {} if sweep else {"prefix_sweep_cells": 0}
+    if not complete:
+        off["complete_cells"] = 0
+    return Options(seed=seed, strategy=strategy, ns=7, d=3, tuning=DefaultTuning(**off))
 
 
-def _pick_ends(rng, grid, free):
-    """Start and goal: random collision-free cell centres (in different components half the time)."""
-    cells = np.argwhere(free)
-    s, g = cells[rng.choice(len(cells), 2, replace=len(cells) < 2)]
-    return grid.centres(s[None])[0], grid.centres(g[None])[0], tuple(s), tuple(g)
-
-
-def _assert_matches_truth(robot, obstacles, grid, rng, trials=3):
+def _assert_matches_truth(robot, obstacles, grid, free, rng, trials=3):
     from nopath.proof.collision import LinkwiseChecker
 
-    free = brute_force_free(robot, obstacles, grid)
-    if free.sum() < 2:
-        pytest.skip("degenerate random problem")
+    assert free.sum() >= 2
     checker = LinkwiseChecker(robot, obstacles)
     outcomes = set()
     for _ in range(trials):
@@ -62,11 +38,7 @@ def _assert_matches_truth(robot, obstacles, grid, rng, trials=3):
         truth = connected(free, grid.wraps, sc, gc)
         for strategy, sweep, complete in VARIANTS:
             for seed in (0, 1):
-                det = Detector(checker, grid, start, goal, Options(seed=seed, strategy=strategy, ns=7, d=3))
-                if not sweep:
-                    det.PREFIX_SWEEP_CELLS = 0
-                if not complete:
-                    det.COMPLETE_CELLS = 0
+                det = Detector(checker, grid, start, goal, _options(strategy, sweep, complete, seed))
                 res = det.run()
                 assert res.verdict == ("feasible" if truth else "infeasible"), (strategy, sweep, complete, seed, sc, gc)
                 # SpeedUp and direct checks only ever block cells whose centre collides
@@ -77,22 +49,28 @@ def _assert_matches_truth(robot, obstacles, grid, rng, trials=3):
     return outcomes
 
 
+def _chain(n, cells):
+    """A builder for :func:`ground_truth.nondegenerate`: a random ``n``-link chain on a grid
+    of ``cells(rng, robot)`` cells per joint."""
+    def build(rng):
+        robot, obstacles = random_chain_problem(rng, n)
+        return robot, obstacles, chain_grid(robot, cells(rng, robot))
+    return build
+
+
 @pytest.mark.parametrize("seed", range(12))
 def test_planar_chain_2d_3d_matches_brute_force(seed):
     rng = np.random.default_rng(seed)
     n = 2 + seed % 2
-    robot, obstacles = _random_chain_problem(rng, n)
-    grid = _grid(robot, [int(rng.integers(6, 16)) if not robot.joints[i].wraps else int(rng.integers(3, 16))
-                         for i in range(n)])
-    _assert_matches_truth(robot, obstacles, grid, rng)
+    cells = lambda rng, robot: [int(rng.integers(6, 16)) if not j.wraps else int(rng.integers(3, 16))  # noqa: E731
+                                for j in robot.joints]
+    _assert_matches_truth(*nondegenerate(rng, _chain(n, cells)), rng)
 
 
 @pytest.mark.parametrize("seed", range(4))
 def test_planar_chain_4d_matches_brute_force(seed):
     rng = np.random.default_rng(100 + seed)
-    robot, obstacles = _random_chain_problem(rng, 4)
-    grid = _grid(robot, [7, 6, 5, 6])
-    _assert_matches_truth(robot, obstacles, grid, rng, trials=2)
+    _assert_matches_truth(*nondegenerate(rng, _chain(4, lambda rng, robot: [7, 6, 5, 6])), rng, trials=2)
 
 
 def test_both_verdicts_are_exercised():
@@ -100,20 +78,21 @@ def test_both_verdicts_are_exercised():
     seen = set()
     for seed in range(12):
         rng = np.random.default_rng(seed)
-        robot, obstacles = _random_chain_problem(rng, 2)
-        grid = _grid(robot, [12, 12])
-        seen |= _assert_matches_truth(robot, obstacles, grid, rng, trials=4)
+        seen |= _assert_matches_truth(*nondegenerate(rng, _chain(2, lambda rng, robot: [12, 12])), rng, trials=4)
     assert seen == {"feasible", "infeasible"}
 
 
 @pytest.mark.parametrize("seed", range(4))
 def test_planar_body_rotation_axis_rule_matches_brute_force(seed):
+    def build(rng):
+        robot = planar_body(float(rng.uniform(1.0, 3.0)), float(rng.uniform(0.3, 1.0)),
+                            bounds={"x": (0, 10), "y": (0, 8)})
+        obstacles = [Obstacle(f"w{k}", "box", position=(float(rng.uniform(0, 10)), float(rng.uniform(0, 8)), 0.0),
+                              size=(float(rng.uniform(0.5, 3)), float(rng.uniform(0.5, 3)), 1.0)) for k in range(4)]
+        return robot, obstacles, chain_grid(robot, [10, 8, 8])
+
     rng = np.random.default_rng(200 + seed)
-    robot = planar_body(float(rng.uniform(1.0, 3.0)), float(rng.uniform(0.3, 1.0)), bounds={"x": (0, 10), "y": (0, 8)})
-    obstacles = [Obstacle(f"w{k}", "box", position=(float(rng.uniform(0, 10)), float(rng.uniform(0, 8)), 0.0),
-                          size=(float(rng.uniform(0.5, 3)), float(rng.uniform(0.5, 3)), 1.0)) for k in range(4)]
-    grid = _grid(robot, [10, 8, 8])
-    _assert_matches_truth(robot, obstacles, grid, rng)
+    _assert_matches_truth(*nondegenerate(rng, build), rng)
 
 
 def test_same_seed_same_result():
@@ -172,5 +151,6 @@ def test_prefix_sweep_proofs_match_brute_force(name, cells):
     det = Detector(scene.checker(), grid, scene.start, scene.goal, Options(seed=0))
     res = det.run()
     assert res.verdict == ("feasible" if connected(with_ends, grid.wraps, sc, gc) else "infeasible")
-    assert res.iterations == 0 and det.separated_at is not None  # decided by the sweep
+    assert isinstance(det.strategy, DefaultStrategy)
+    assert res.iterations == 0 and det.strategy.separated_at is not None  # decided by the sweep
     assert not np.any((det.bitmap.state == BLOCKED) & free)

@@ -8,7 +8,6 @@ import pytest
 
 from ground_truth import bfs_labels, brute_force_free, connected
 from nopath import ConfigurationError, Grid, LinkwiseChecker, Obstacle, Options, load_scene
-from nopath.cspace.bitmap import BLOCKED
 from nopath.quotient import (
     NOT_PROVEN,
     SKIPPED,
@@ -77,16 +76,22 @@ def _level_truth(robot, obstacles, grid, k, start, goal):
 # -- soundness -----------------------------------------------------------------------------------
 @functools.lru_cache(maxsize=None)
 def _random_problem(seed):
-    """A random 3- or 4-joint planar problem, its grid, start, goal and the brute-force truth."""
+    """A random 3- or 4-joint planar problem, its grid, start, goal and the brute-force truth.
+
+    Problems are drawn from the seed's generator until one has two free cells, so every
+    seed gives a problem to test (and the same one every time)."""
     rng = np.random.default_rng(1000 + seed)
     n = 3 + seed % 2
-    robot, obstacles = _random_chain_problem(rng, n)
-    grid = _grid(robot, [9, 8, 7] if n == 3 else [7, 6, 5, 6])
-    free = brute_force_free(robot, obstacles, grid)
+    for _ in range(100):
+        robot, obstacles = _random_chain_problem(rng, n)
+        grid = _grid(robot, [9, 8, 7] if n == 3 else [7, 6, 5, 6])
+        free = brute_force_free(robot, obstacles, grid)
+        cells = np.argwhere(free)
+        if len(cells) >= 2:
+            break
+    else:  # pragma: no cover - a hundred draws without two free cells
+        raise AssertionError(f"seed {seed}: no random problem with two free cells")
     labels = bfs_labels(free, grid.wraps)
-    cells = np.argwhere(free)
-    if len(cells) < 2:
-        return None
     s = cells[rng.integers(len(cells))]
     other = cells[labels[tuple(cells.T)] != labels[tuple(s)]]
     pool = other if len(other) and rng.random() < 0.7 else cells  # other components most of the time
@@ -97,10 +102,7 @@ def _random_problem(seed):
 
 @functools.lru_cache(maxsize=None)
 def _check_against_truth(seed):
-    problem = _random_problem(seed)
-    if problem is None:
-        return None
-    robot, obstacles, grid, start, goal, truth = problem
+    robot, obstacles, grid, start, goal, truth = _random_problem(seed)
     n = robot.ndim
     res = ladder(_scene(robot, obstacles, start, goal),
                  LadderOptions(timeout=60.0, detector=Options(seed=seed, ns=7, d=3)), grid=grid)
@@ -127,20 +129,19 @@ SEEDS = range(32)
 @pytest.mark.parametrize("seed", SEEDS)
 def test_ladder_agrees_with_brute_force_on_random_planar_problems(seed):
     """Never infeasible when the full grid connects start and goal; every lower-level proof is a real one."""
-    if _check_against_truth(seed) is None:
-        pytest.skip("degenerate random problem")
+    proved_at, n = _check_against_truth(seed)
+    assert proved_at is None or 1 <= proved_at <= n
 
 
 def test_random_problems_exercise_every_outcome():
     """The random problems hold feasible queries, proofs at k = 1 and proofs at 1 < k."""
-    outcomes = [_random_problem(seed) for seed in SEEDS]
-    truths = [p[-1] for p in outcomes if p is not None]
+    truths = [_random_problem(seed)[-1] for seed in SEEDS]
     assert any(truths) and not all(truths)
     proofs = {}
     for seed in SEEDS:
-        out = _check_against_truth(seed)
-        if out is not None and out[0] is not None:
-            proofs.setdefault(out[0] == 1, []).append(seed)
+        proved_at, _ = _check_against_truth(seed)
+        if proved_at is not None:
+            proofs.setdefault(proved_at == 1, []).append(seed)
     assert set(proofs) == {True, False}, proofs
 
 
@@ -237,17 +238,41 @@ def test_level_without_reachable_obstacle_is_skipped():
 
 
 # -- S7 and S8 ---------------------------------------------------------------------------------------
-@pytest.mark.parametrize("name,skipped", [("s7", 0), ("s8", 2)])
-def test_s7_s8_are_proven_at_k_3(name, skipped):
+def _first_separating_level(scene, grid, max_k):
+    """Brute force, level by level: the first ``k`` whose sub-chain's complete bitmap
+    separates the projected start and goal, and the levels whose sub-chain collides nowhere."""
+    free_levels = []
+    for k in range(1, max_k + 1):
+        g = sub_grid(grid, k)
+        free = brute_force_free(reduce_robot(scene.robot, k), scene.obstacles, g)
+        if free.all():
+            free_levels.append(k)
+        s, e = g.cell_of(scene.start[:k]), g.cell_of(scene.goal[:k])
+        free[s] = free[e] = True
+        if not connected(free, g.wraps, s, e):
+            return k, free_levels
+    return None, free_levels
+
+
+@pytest.mark.parametrize("name", ["s7", "s8"])
+def test_s7_s8_are_proven_at_the_first_level_brute_force_separates(name):
+    """The paper proves S7 and S8 at k = 3; here the level is derived by brute force
+    (the first level whose complete bitmap separates start and goal), and the levels the
+    ladder skips are those the bounding-sphere rule clears, each collision-free by brute force."""
     scene = load_scene(SCENES / f"{name}.yaml")
     assert scene.robot.ndim == (6 if name == "s7" else 7)
+    grid = scene.grid(36)
+    want, free_levels = _first_separating_level(scene, grid, 3)
+    assert want is not None
     seen = []
     res = ladder(scene, LadderOptions(cells=36, timeout=60.0), progress=seen.append)
-    assert res.verdict == "infeasible" and res.proved_at == 3, res.reason
-    assert [lv.k for lv in seen] == [1, 2, 3]
-    assert [lv.verdict for lv in seen[:2]].count(SKIPPED) == skipped
-    assert all(lv.verdict in (NOT_PROVEN, SKIPPED) for lv in seen[:2])
-    assert seen[2].result.resolution == (36, 36, 36)
+    assert res.verdict == "infeasible" and res.proved_at == want, res.reason
+    assert [lv.k for lv in seen] == list(range(1, want + 1))
+    skipped = [lv.k for lv in seen if lv.verdict == SKIPPED]
+    assert skipped == [k for k in range(1, want) if not can_collide(reduce_robot(scene.robot, k), scene.obstacles)]
+    assert set(skipped) <= set(free_levels)
+    assert all(lv.verdict == NOT_PROVEN for lv in seen[:-1] if lv.k not in skipped)
+    assert seen[-1].result.resolution == sub_grid(grid, want).shape
 
 
 @pytest.mark.parametrize("name", ["s7_feasible", "s8_feasible"])

@@ -245,25 +245,38 @@ def can_collide(robot: Robot, obstacles: Sequence[Obstacle]) -> bool:
         if not robot.geometry_axes(g):
             continue  # static: LinkwiseChecker never checks it
         moving += 1
-        reach = 0.0
-        j = obj.parentJoint
-        while j != first:
-            if j == 0 or not _revolute(model, j):
-                return True
-            reach += float(np.linalg.norm(model.jointPlacements[j].translation))
-            j = model.parents[j]
-        if not _revolute(model, first):
+        reach = _reach(model, first, obj)
+        if reach is None:
             return True
-        geo = obj.geometry
-        geo.computeLocalAABB()
-        box = geo.aabb_local
-        lo, hi = np.asarray(box.min_), np.asarray(box.max_)
-        scale = max(1.0, float(np.max(np.abs(obj.meshScale))))
-        local_centre = obj.placement.act(0.5 * (lo + hi) * scale)
-        reach += float(np.linalg.norm(local_centre)) + 0.5 * float(np.linalg.norm(hi - lo)) * scale
         radius = max(radius, reach)
     if moving == 0:
         return False
+    return _ball_touches(radius, centre, obstacles)
+
+
+def _reach(model: pin.Model, first: int, obj: pin.GeometryObject) -> float | None:
+    """How far ``obj`` reaches from joint ``first``'s origin, whatever the revolute joints'
+    angles (m); ``None`` when a non-revolute joint lies on the way."""
+    reach = 0.0
+    j = obj.parentJoint
+    while j != first:
+        if j == 0 or not _revolute(model, j):
+            return None
+        reach += float(np.linalg.norm(model.jointPlacements[j].translation))
+        j = model.parents[j]
+    if not _revolute(model, first):
+        return None
+    geo = obj.geometry
+    geo.computeLocalAABB()
+    box = geo.aabb_local
+    lo, hi = np.asarray(box.min_), np.asarray(box.max_)
+    scale = max(1.0, float(np.max(np.abs(obj.meshScale))))
+    local_centre = obj.placement.act(0.5 * (lo + hi) * scale)
+    return reach + float(np.linalg.norm(local_centre)) + 0.5 * float(np.linalg.norm(hi - lo)) * scale
+
+
+def _ball_touches(radius: float, centre: np.ndarray, obstacles: Sequence[Obstacle]) -> bool:
+    """Whether the ball of ``radius`` (m) around ``centre`` touches one of ``obstacles``."""
     ball = coal.Sphere(radius)
     ball_pose = coal.Transform3s(np.eye(3), centre)
     for o in obstacles:
