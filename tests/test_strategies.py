@@ -180,3 +180,10 @@ def test_a_separating_first_joints_bitmap_is_reported_by_the_default_strategy():
     res = det.run()
     assert res.verdict == "infeasible" and res.iterations == 0 and det.strategy.separated_at == 1
     assert res.collision_checks <= 24 + 2
+
+
+def test_the_former_detector_constants_are_refused_with_a_pointer_to_the_tuning():
+    det, _ = _one()
+    with pytest.raises(AttributeError, match=r"DefaultTuning\(prefix_sweep_cells=\.\.\.\)"):
+        det.PREFIX_SWEEP_CELLS = 0
+    assert not hasattr(Detector, "COMPLETE_CELLS")

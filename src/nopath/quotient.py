@@ -300,7 +300,8 @@ class LadderOptions:
             joint (default: the scene's resolution). Level ``k`` uses the first ``k``
             values, so every joint has the same cells at every level.
         timeout: One time budget for all levels together (s). Each level's detector
-            gets what is left of it (the ``timeout`` in :attr:`detector` is ignored).
+            gets what is left of it when the level starts to run (``Detector.run(timeout=...)``;
+            the ``timeout`` in :attr:`detector` is ignored).
         detector: Algorithm 1 parameters for every level (ns, d, seed, strategy, threads).
         skip_untouched: Skip levels whose sub-chain cannot touch an obstacle (:func:`can_collide`).
         reuse: Seed each level's bitmap with the previous level's blocked cells.

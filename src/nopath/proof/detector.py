@@ -85,6 +85,15 @@ class Options:
                                field="tuning", value=self.tuning)
 
 
+#: The default strategy's former ``Detector`` class constants -> their
+#: :class:`DefaultTuning` fields. Setting one on a detector is an error, not a no-op.
+_MOVED_TO_TUNING = {"STEADY_ITERATIONS": "steady_iterations", "BUDGET_GROWTH": "budget_growth",
+                    "SCHEDULE_CELLS": "schedule_cells", "FULL_SEGMENT_CELLS": "full_segment_cells",
+                    "MAX_SHEET_LINES": "max_sheet_lines", "MAX_BUDGET": "max_budget",
+                    "PREFIX_SWEEP_CELLS": "prefix_sweep_cells", "RANDOM_SHARE": "random_share",
+                    "COMPLETE_CELLS": "complete_cells", "SHARE_EXPONENT": "share_exponent"}
+
+
 def _check_timeout(timeout: float) -> None:
     if not timeout > 0:
         raise OptionsError(f"timeout must be positive (s), got {timeout!r}", field="timeout", value=timeout)
@@ -129,6 +138,12 @@ class Detector:
         self.sampler = CobstacleSampler(self.bitmap, checker, self.rng, options.d, options.speedup, hints,
                                         remember=cls.remember)
         self.strategy: Strategy = cls(self)
+
+    def __setattr__(self, name: str, value: object) -> None:
+        if name in _MOVED_TO_TUNING:
+            raise AttributeError(f"Detector.{name} is no longer a setting; pass "
+                                 f"Options(tuning=DefaultTuning({_MOVED_TO_TUNING[name]}=...)) instead")
+        super().__setattr__(name, value)
 
     def passable(self) -> np.ndarray:
         """The bitmap's passable cells (not known blocked), start and goal cells included."""
