@@ -36,7 +36,7 @@ from nopath.model.robot import ActiveJoint, Robot
 from nopath.model.scene import Resolution, Scene, load_scene, scene_from_dict
 from nopath.model.scenes import scenes_dir
 from nopath.proof.collision import LinkwiseChecker
-from nopath.proof.detector import STRATEGIES, Detector, Options
+from nopath.proof.detector import STRATEGIES, DefaultTuning, Detector, Options
 from nopath.prove import LADDER_ABOVE, prove, prove_problem, uses_ladder
 from nopath.quotient import LadderOptions, LadderResult, LevelReport, LevelVerdict, QuotientError, ladder
 from nopath.verdict import Result, Verdict
@@ -53,6 +53,7 @@ __all__ = [
     "STRATEGIES",
     "ActiveJoint",
     "ConfigurationError",
+    "DefaultTuning",
     "DeltaOptions",
     "DeltaReport",
     "Detector",

@@ -305,11 +305,10 @@ def _final_bitmap(scene: Scene, grid: Grid, sweep: bool) -> tuple[Detector, Resu
     It is built directly, not through :func:`nopath.prove_problem`: the timings need its
     bitmap, and ``sweep=False`` turns its prefix sweep off.
     """
-    from nopath.proof.detector import Detector, Options
+    from nopath.proof.detector import DefaultTuning, Detector, Options
 
-    det = Detector(scene.checker(), grid, scene.start, scene.goal, Options(seed=0, timeout=600.0))
-    if not sweep:
-        det.PREFIX_SWEEP_CELLS = 0
+    tuning = DefaultTuning() if sweep else DefaultTuning(prefix_sweep_cells=0)
+    det = Detector(scene.checker(), grid, scene.start, scene.goal, Options(seed=0, timeout=600.0, tuning=tuning))
     return det, det.run()
 
 
