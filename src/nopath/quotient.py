@@ -60,10 +60,11 @@ import enum
 import logging
 import time
 from dataclasses import dataclass, field, replace
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence, cast
 
 import coal
 import numpy as np
+import numpy.typing as npt
 import pinocchio as pin
 
 from nopath.cspace.bitmap import BLOCKED
@@ -185,7 +186,7 @@ def sub_grid(grid: Grid, k: int) -> Grid:
     return Grid(grid.names[:k], grid.lower[:k], grid.upper[:k], grid.cells[:k], grid.wraps[:k])
 
 
-def project(config, k: int) -> np.ndarray:
+def project(config: npt.ArrayLike, k: int) -> np.ndarray:
     """Full-dimensional configuration(s) (rad / m, active-joint order) onto the first ``k`` joints.
 
     For the OMPL side: a start, a goal or a path of the full robot, as an ``(n,)``
@@ -198,7 +199,7 @@ def project(config, k: int) -> np.ndarray:
     if q.ndim not in (1, 2) or q.shape[-1] == 0:
         raise QuotientError(f"a configuration must be an (n,) or (m, n) array, got shape {q.shape}")
     k = _check_k(k, q.shape[-1])
-    return q[..., :k].copy()
+    return cast(np.ndarray, q[..., :k].copy())
 
 
 def reduced_scene(scene: Scene, k: int) -> Scene:
@@ -217,7 +218,7 @@ def reduced_scene(scene: Scene, k: int) -> Scene:
 
 # -- which levels can prove anything --------------------------------------------------------------
 def _revolute(model: pin.Model, joint_id: int) -> bool:
-    return model.joints[joint_id].shortname().startswith("JointModelR")
+    return bool(model.joints[joint_id].shortname().startswith("JointModelR"))
 
 
 def can_collide(robot: Robot, obstacles: Sequence[Obstacle]) -> bool:
@@ -358,7 +359,7 @@ class LevelReport:
     seeded_cells: int = 0
     result: Result | None = field(default=None, repr=False)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "k": self.k,
             "resolution": list(self.grid.shape),
@@ -386,7 +387,7 @@ class LadderResult:
         ndim: Active joints of the full robot.
     """
 
-    verdict: str
+    verdict: Verdict
     reason: str
     proved_at: int | None
     levels: list[LevelReport]
@@ -401,7 +402,7 @@ class LadderResult:
     def decided(self) -> bool:
         return self.verdict in (Verdict.INFEASIBLE, Verdict.FEASIBLE)
 
-    def summary(self, grid: Grid, start, goal, options: Options) -> Result:
+    def summary(self, grid: Grid, start: np.ndarray, goal: np.ndarray, options: Options) -> Result:
         """One :class:`~nopath.verdict.Result` for the full grid: counts summed over levels,
         with ``proved_at`` and ``levels`` set.
 
@@ -412,15 +413,16 @@ class LadderResult:
         total = {key: sum(getattr(r, key) for r in ran) for key in
                  ("collision_checks", "speedup_blocked", "iterations", "sampling_time_s", "segmentation_time_s")}
         last = ran[-1] if ran else None
-        feasible = self.verdict == Verdict.FEASIBLE and last is not None
+        feasible = self.verdict == Verdict.FEASIBLE and last is not None  # so last is a Result when feasible
         return Result(self.verdict, self.reason, tuple(grid.shape), grid.size,
                       blocked_cells=0 if last is None else last.blocked_cells, time_s=self.time_s,
                       seed=options.seed, strategy=options.strategy,
                       start_cell=tuple(grid.cell_of(start)), goal_cell=tuple(grid.cell_of(goal)),
-                      path=last.path if feasible else None, path_verified=bool(feasible and last.path_verified),
+                      path=cast(Result, last).path if feasible else None,
+                      path_verified=bool(feasible and cast(Result, last).path_verified),
                       proved_at=self.proved_at, levels=list(self.levels), **total)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict."""
         return {
             "verdict": self.verdict,
@@ -475,7 +477,7 @@ def project_cells(flat: np.ndarray, grid: Grid, k: int) -> np.ndarray:
     return np.ravel_multi_index(idx[:k], grid.shape[:k]).astype(np.int64)
 
 
-def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid, start, goal,
+def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid, start: np.ndarray, goal: np.ndarray,
                    options: LadderOptions = LadderOptions(), *,
                    states: dict[int, np.ndarray] | None = None,
                    hints: Callable[[], np.ndarray] | None = None,
@@ -576,7 +578,7 @@ class _Ladder:
         return self.finish(Verdict.UNKNOWN, f"no level up to k = {max_k} proved infeasibility"
                            + ("" if max_k == self.n else f" (levels above {max_k} were not tried)"))
 
-    def finish(self, verdict: str, reason: str, proved_at: int | None = None) -> LadderResult:
+    def finish(self, verdict: Verdict, reason: str, proved_at: int | None = None) -> LadderResult:
         res = LadderResult(verdict, reason, proved_at, self.levels, time.perf_counter() - self.t0, self.n)
         log.info("ladder: %s after %.3f s: %s", verdict, res.time_s, reason)
         return res
@@ -632,6 +634,7 @@ class _Ladder:
         """
         if self.prev_state is None or not self.options.reuse:
             return
+        assert lv.state is not None  # set by level_state(), which runs before seed()
         blocked = self.prev_state == BLOCKED
         boxes = lv.state.reshape(blocked.shape + (-1,))
         if lv.fresh:  # nothing blocked yet: no pass over the whole level to count
@@ -675,7 +678,8 @@ class _Ladder:
     def level_done(self, lv: _Level, result: Result) -> LadderResult | None:
         """Report the level's result; the ladder's result when it decides, else ``None``."""
         k, n = lv.k, self.n
-        verdict, reason = result.verdict, result.reason
+        verdict: Verdict | LevelVerdict = result.verdict
+        reason = result.reason
         if verdict == Verdict.FEASIBLE and k < n:
             verdict = NOT_PROVEN
             reason = f"joints 1..{k}: {reason}; that proves nothing about the full robot"

@@ -5,12 +5,18 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from typing import TYPE_CHECKING
 
 from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, Progress, add_grid_args, grid_from_args
 from nopath.exceptions import NopathError
 from nopath.proof.detector import STRATEGIES, Options
 from nopath.prove import uses_ladder
 from nopath.verdict import Result
+
+if TYPE_CHECKING:
+    from nopath.cspace.grid import Grid
+    from nopath.model.scene import Scene
+    from nopath.resolution.check import ResolutionCheck
 
 __all__ = ["add_arguments", "run"]
 
@@ -85,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_DECIDED if res.decided else EXIT_UNKNOWN
 
 
-def _delta_check(scene, grid):
+def _delta_check(scene: Scene, grid: Grid) -> ResolutionCheck | None:
     from nopath.resolution.check import compare
 
     check = compare(scene, grid)
@@ -94,11 +100,12 @@ def _delta_check(scene, grid):
     return check
 
 
-def _print_ladder(scene_path: str, res, grid) -> None:
+def _print_ladder(scene_path: str, res: Result, grid: Grid) -> None:
     dims = "x".join(str(c) for c in grid.shape)
     print(f"{scene_path}: {res.verdict.upper()}")
     print(f"  reason:           {res.reason}")
     print(f"  grid:             {dims} (quotient ladder over the first k joints)")
+    assert res.levels is not None  # called only for a ladder result (res.ladder)
     for lv in res.levels:
         print(f"  k = {lv.k}: {'x'.join(map(str, lv.grid.shape)):<16} {lv.verdict:<11} {lv.time_s:7.3f} s  "
               f"{lv.checks:>9,} checks")

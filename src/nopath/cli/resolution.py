@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from nopath.exceptions import ResolutionError
-from nopath.resolution import DEFAULT_SAFETY, METHODS, DeltaOptions, DeltaReport, delta_star, paper_delta
+from nopath.resolution import DEFAULT_SAFETY, METHODS, DeltaOptions, DeltaReport, ObstacleDelta, delta_star, paper_delta
 
 if TYPE_CHECKING:
     from nopath.model.scene import Scene
@@ -51,7 +51,7 @@ def _fmt_mem(n: int) -> str:
     return f"{n} B"
 
 
-def _obstacle_detail(rep: DeltaReport, o: Any) -> str:
+def _obstacle_detail(rep: DeltaReport, o: ObstacleDelta) -> str:
     """The ``detail`` column of one obstacle (:class:`nopath.resolution.ObstacleDelta`)."""
     if rep.method == "algorithm4":
         chains = ", ".join("-" if v is None else f"{math.degrees(v):.1f}" for v in o.per_chain)

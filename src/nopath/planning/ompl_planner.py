@@ -71,7 +71,7 @@ def _status(name: str) -> ob.PlannerStatus:
     return ob.PlannerStatus(getattr(ob.PlannerStatus, name))
 
 
-class InfeasibilityPlanner(ob.Planner):
+class InfeasibilityPlanner(ob.Planner):  # type: ignore[misc]  # OMPL ships no stubs: ob.Planner is Any
     """OMPL planner that proves infeasibility (or finds a grid path) with Algorithm 1.
 
     Args:

@@ -132,7 +132,7 @@ class JointSpace:
         return self.grid.densify(configs)
 
 
-class BitmapValidityChecker(ob.StateValidityChecker):
+class BitmapValidityChecker(ob.StateValidityChecker):  # type: ignore[misc]  # OMPL ships no stubs: Any
     """OMPL validity checker on the scene's collision model that reports colliding cells.
 
     Args:

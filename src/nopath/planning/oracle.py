@@ -88,7 +88,7 @@ class Oracle:
         self._checker = scene.checker()
         self._worker: DetectorWorker | None = None
         self._labels: np.ndarray | None = None
-        self._labels_key: int | None = None
+        self._labels_key: tuple[int, tuple[Cell, ...]] | None = None  # (blocked cells, blocked ends)
         self._segmenter: RunSegmenter | None = None
         self._paths: dict[tuple[bytes, bytes], np.ndarray] = {}
         # cell pairs proved separated in the current scene (either order)
@@ -192,8 +192,9 @@ class Oracle:
         if self._worker is not None:
             self._worker.halt()  # nothing may write old-obstacle cells after the reset below
             state = self._worker.state  # None for a reducing worker: it forgets its levels itself
-            for s in forget if state is not None else ():
-                state[state == s] = UNKNOWN
+            if state is not None:
+                for s in forget:
+                    state[state == s] = UNKNOWN
             self._worker.set_obstacles(obstacles)
 
     def add_obstacle(self, obstacle: Obstacle) -> None:

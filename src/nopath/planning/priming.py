@@ -15,11 +15,13 @@ OpenMP has started can hang. Nothing here is used for any answer.
 from __future__ import annotations
 
 import logging
+from typing import Sequence, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from nopath.cspace.bitmap import BLOCKED, FREE
-from nopath.proof.collision import CheckGroup
+from nopath.proof.collision import CheckGroup, LinkwiseChecker
 from nopath.proof.detector import STRATEGIES, Detector, Options
 from nopath.cspace.grid import Grid
 from nopath.proof.segmentation import RunSegmenter
@@ -38,7 +40,7 @@ class _DiscChecker:
                        CheckGroup("tool", tuple(range(n)), "obstacle", ())]
         self.checks = 0
 
-    def first_hits(self, configs: np.ndarray, groups=(0, 1)) -> np.ndarray:
+    def first_hits(self, configs: npt.ArrayLike, groups: Sequence[int] = (0, 1)) -> np.ndarray:
         q = np.atleast_2d(np.asarray(configs, dtype=float))
         self.checks += len(q)
         hits = np.full(len(q), -1, dtype=np.int64)
@@ -46,17 +48,17 @@ class _DiscChecker:
             hits[np.abs(q.sum(axis=1) - 1.0) < 0.4 if g == 1 else np.abs(q[:, 0]) < 0.6] = g
         return hits
 
-    def first_hits_cells(self, grid: Grid, cells: np.ndarray, groups=None) -> np.ndarray:
+    def first_hits_cells(self, grid: Grid, cells: np.ndarray, groups: Sequence[int] | None = None) -> np.ndarray:
         return self.first_hits(grid.centres(cells), (0, 1) if groups is None else groups)
 
-    def in_collision(self, configs: np.ndarray) -> np.ndarray:
+    def in_collision(self, configs: npt.ArrayLike) -> np.ndarray:
         return self.first_hits(configs) >= 0
 
     def describe(self, group: int) -> str:
         return self.groups[group].label
 
 
-def prime(ndims=(2, 3, 4, 5), cells: tuple[int, ...] = (6, 8)) -> None:
+def prime(ndims: Sequence[int] = (2, 3, 4, 5), cells: tuple[int, ...] = (6, 8)) -> None:
     """Run the default and paper strategies on synthetic problems of each size in ``ndims``
     (a problem of ``n`` joints also loads the kernels of its first-``k``-joints bitmaps).
 
@@ -76,8 +78,9 @@ def prime(ndims=(2, 3, 4, 5), cells: tuple[int, ...] = (6, 8)) -> None:
                 for goal in (np.full(n, 2.0), np.full(n, -2.5)):  # separated by the diagonal band; same side
                     for strategy in STRATEGIES:
                         try:
-                            Detector(_DiscChecker(n), grid, start, goal, Options(seed=0, timeout=5.0,
-                                                                                strategy=strategy)).run()
+                            # cast: the stand-in has every member of LinkwiseChecker that Detector uses
+                            checker = cast(LinkwiseChecker, _DiscChecker(n))
+                            Detector(checker, grid, start, goal, Options(seed=0, timeout=5.0, strategy=strategy)).run()
                         except Exception as exc:  # noqa: BLE001 - priming must never break the fork server
                             log.warning("kernel priming (%d joints, %d cells, %s) failed: %s", n, m, strategy, exc)
 

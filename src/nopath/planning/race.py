@@ -218,6 +218,7 @@ def race(scene: Scene, time_limit: float, *, grid: Grid | None = None, options: 
     check_ends(checker, grid, start, goal)  # bad input fails before any process starts
     if own:
         worker = DetectorWorker(scene, grid, options)
+    assert worker is not None  # given, or started just above
     try:
         return _run(scene, time_limit, grid, checker, worker, start, goal, seed, t0)
     except BaseException:

@@ -28,13 +28,14 @@ import time
 import weakref
 from multiprocessing import shared_memory
 from multiprocessing.connection import Connection
-from typing import Any, Callable, Sequence
+from multiprocessing.process import BaseProcess
+from typing import Any, Callable, Sequence, cast
 
 import numpy as np
 
 from nopath.cspace.grid import Grid
 from nopath.model.obstacles import Obstacle
-from nopath.model.scene import Scene, rebuild_scene
+from nopath.model.scene import RebuildArgs, Scene, rebuild_scene
 from nopath.planning.forkserver import context as _context
 from nopath.planning.forkserver import warm_up
 from nopath.proof.detector import Options
@@ -85,7 +86,7 @@ class HintRing:
         if head == tail:
             return np.empty(0, dtype=np.int64)
         idx = 1 + np.arange(tail, head) % self.CAPACITY
-        return self.array[idx].copy()
+        return cast(np.ndarray, self.array[idx].copy())
 
 
 class _Attached:
@@ -113,7 +114,7 @@ class _Attached:
 class _Session:
     """The worker process's side: the scene, its checker and the level bitmaps."""
 
-    def __init__(self, rebuild_args: tuple, grid: Grid, options: Options, reduce: bool):
+    def __init__(self, rebuild_args: RebuildArgs, grid: Grid, options: Options, reduce: bool):
         self.grid = grid
         self.options = options
         self.reduce = reduce
@@ -159,7 +160,7 @@ def _serve(conn: Connection, session: _Session, state: np.ndarray | None, ring: 
         conn.send((kind, qid, payload))
 
 
-def _worker_main(conn: Connection, rebuild_args: tuple, grid: Grid, options: Options, state_name: str,
+def _worker_main(conn: Connection, rebuild_args: RebuildArgs, grid: Grid, options: Options, state_name: str,
                  hints_name: str, stop: Any, reduce: bool = False) -> None:
     """Body of the worker process: build the scene, then answer queries until told to quit.
 
@@ -260,10 +261,10 @@ class DetectorWorker:
         if not self.reduce:
             self.state = np.ndarray(grid.shape, dtype=np.uint8, buffer=self._state_shm.buf)
             self.state[...] = 0 if state is None else state
-        self.hints = HintRing(self._hints_shm.buf)
+        self.hints = HintRing(cast(memoryview, self._hints_shm.buf))  # None only once closed
         self.hints.array[:] = 0
         self.hints_sent = 0
-        self._proc: Any = None
+        self._proc: BaseProcess | None = None
         self._start()
 
     def _start(self) -> None:
@@ -306,7 +307,7 @@ class DetectorWorker:
         if timeout is not None and not self._conn.poll(timeout):
             return None
         try:
-            return self._conn.recv()
+            return cast("tuple[str, int, Any]", self._conn.recv())
         except EOFError as exc:
             raise RuntimeError("the detector worker died (its process exited)") from exc
 
@@ -374,7 +375,7 @@ class DetectorWorker:
         """
         if not self.done():
             return False
-        kind, payload = self._pending
+        kind, payload = cast("tuple[str, Any]", self._pending)  # done() is true: an answer is pending
         return kind == "result" and is_decisive(payload)
 
     def result(self, timeout: float | None = None) -> Result:
@@ -391,7 +392,7 @@ class DetectorWorker:
         kind, payload = msg
         if kind == "error":
             raise payload
-        return payload
+        return cast(Result, payload)
 
     def stop(self, grace: float = 0.1) -> Result | None:
         """Ask the running query to stop; kill the process if it does not within ``grace`` s.

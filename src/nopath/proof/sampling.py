@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, cast
 
 import numpy as np
 
@@ -137,7 +137,7 @@ class CobstacleSampler:
         nb = self.grid.ravel(nb[valid])
         _, first = np.unique(nb, return_index=True)
         nb = nb[np.sort(first)]
-        return nb[self.bitmap.state.reshape(-1)[nb] == UNKNOWN]
+        return cast(np.ndarray, nb[self.bitmap.state.reshape(-1)[nb] == UNKNOWN])
 
     # -- Algorithm 2 --------------------------------------------------------------------------
     def _pending_hints(self) -> np.ndarray:
@@ -148,7 +148,7 @@ class CobstacleSampler:
             return flat
         flat = flat[(flat >= 0) & (flat < self.grid.size)]
         flat = np.unique(flat)
-        return flat[self.bitmap.state.reshape(-1)[flat] == UNKNOWN]
+        return cast(np.ndarray, flat[self.bitmap.state.reshape(-1)[flat] == UNKNOWN])
 
     def sample(self, ns: int, deadline: float, stop: Callable[[], bool] | None = None) -> SampleStats:
         """Check cells until ``ns`` of them collide, the bitmap is complete, or ``deadline``.

@@ -52,7 +52,7 @@ import logging
 import math
 import time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -132,7 +132,7 @@ def sweep_direction(kin: ChainKinematics, start: np.ndarray, centre: np.ndarray)
     d = np.cross(axis, centre - origin)
     if np.linalg.norm(d) < 1e-9:
         d = perpendicular(axis / max(np.linalg.norm(axis), 1e-12), centre - origin)
-    return d / np.linalg.norm(d)
+    return cast(np.ndarray, d / np.linalg.norm(d))
 
 
 # -- lines 2-14: one obstacle -----------------------------------------------------------------

@@ -106,7 +106,7 @@ def _key(scene: Scene, samples: int, seed: int) -> str | None:
     return cache_key(scene, format=2, samples=samples, seed=seed)
 
 
-def cached_json(kind: str, key: str | None, compute: Callable[[], dict]) -> tuple[dict, bool]:
+def cached_json(kind: str, key: str | None, compute: Callable[[], dict[str, Any]]) -> tuple[dict[str, Any], bool]:
     """``compute()``'s dict, kept as ``<cache>/<kind>/<key>.json``: ``(value, from the cache?)``.
 
     ``key=None`` (nothing to key on) always computes; an unreadable or unwritable cache

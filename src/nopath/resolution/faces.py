@@ -18,7 +18,7 @@ are not used (:func:`face_points`).
 from __future__ import annotations
 
 import math
-from typing import Callable
+from typing import Callable, cast
 
 import numpy as np
 
@@ -29,6 +29,9 @@ __all__ = ["Sampler", "face_points", "face_samplers"]
 
 #: ``draw(count)`` -> ``(count, 3)`` points (m) on one face.
 Sampler = Callable[[int], np.ndarray]
+
+# Obstacle checks on construction that its shape's parameters are set (a sphere's radius, a
+# cylinder's radius and length...): cast(float, o.radius) states that for the type checker.
 
 
 def _facing(draw: Callable[[float, int], np.ndarray]) -> tuple[Sampler, Sampler]:
@@ -47,7 +50,7 @@ def _box_faces(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple[np
     def face(centre: np.ndarray) -> Sampler:
         def draw(count: int) -> np.ndarray:
             u = rng.uniform(-1, 1, (count, 2))
-            return centre + u[:, :1] * h[0] * e[0] + u[:, 1:] * h[1] * e[1]
+            return cast(np.ndarray, centre + u[:, :1] * h[0] * e[0] + u[:, 1:] * h[1] * e[1])
         return draw
 
     near, far = c - n * size[k] / 2, c + n * size[k] / 2
@@ -56,7 +59,7 @@ def _box_faces(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple[np
 
 def _sphere_faces(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, Sampler, Sampler]:
     c = np.asarray(o.position, dtype=float)
-    r = float(o.radius)
+    r = float(cast(float, o.radius))
 
     def hemisphere(sign: float, count: int) -> np.ndarray:
         v = rng.normal(size=(count, 3))
@@ -70,14 +73,15 @@ def _sphere_faces(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple
 def _shell_faces(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, Sampler, Sampler]:
     c = np.asarray(o.position, dtype=float)
     axis = np.asarray(o.placement().rotation)[:, 2]
-    r, half = float(o.radius), float(o.length) / 2
+    r, half = float(cast(float, o.radius)), float(cast(float, o.length)) / 2
     dp = perpendicular(axis, d)
     side = np.cross(axis, dp)
 
     def half_shell(sign: float, count: int) -> np.ndarray:
         phi = rng.uniform(-math.pi / 2, math.pi / 2, count)
         z = rng.uniform(-half, half, count)
-        return c + r * (sign * np.cos(phi)[:, None] * dp + np.sin(phi)[:, None] * side) + z[:, None] * axis
+        return cast(np.ndarray,
+                    c + r * (sign * np.cos(phi)[:, None] * dp + np.sin(phi)[:, None] * side) + z[:, None] * axis)
 
     return (c - r * dp, *_facing(half_shell))
 
@@ -85,7 +89,7 @@ def _shell_faces(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple[
 def _cap_faces(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, Sampler, Sampler]:
     c = np.asarray(o.position, dtype=float)
     axis = np.asarray(o.placement().rotation)[:, 2]
-    r, half = float(o.radius), float(o.length) / 2
+    r, half = float(cast(float, o.radius)), float(cast(float, o.length)) / 2
     sign = 1.0 if axis @ d >= 0 else -1.0
     u1 = perpendicular(axis, d)
     u2 = np.cross(axis, u1)
@@ -94,7 +98,7 @@ def _cap_faces(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple[np
         def draw(count: int) -> np.ndarray:
             rr = r * np.sqrt(rng.random(count))
             th = rng.uniform(0, 2 * math.pi, count)
-            return centre + (rr * np.cos(th))[:, None] * u1 + (rr * np.sin(th))[:, None] * u2
+            return cast(np.ndarray, centre + (rr * np.cos(th))[:, None] * u1 + (rr * np.sin(th))[:, None] * u2)
         return draw
 
     near, far = c - sign * half * axis, c + sign * half * axis
@@ -109,20 +113,21 @@ def face_samplers(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple
     """
     if o.shape in ("box", "mesh"):
         return _box_faces(o, d, rng)
-    if o.shape == "sphere" or (o.shape == "capsule" and float(o.length) <= 0):
+    if o.shape == "sphere" or (o.shape == "capsule" and float(cast(float, o.length)) <= 0):
         return _sphere_faces(o, d, rng)
-    if o.shape == "capsule" or 2 * float(o.radius) <= float(o.length):
+    if o.shape == "capsule" or 2 * float(cast(float, o.radius)) <= float(cast(float, o.length)):
         return _shell_faces(o, d, rng)
     return _cap_faces(o, d, rng)
 
 
 def _inside(points: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    return np.all((points >= lo - 1e-12) & (points <= hi + 1e-12), axis=1)
+    return cast(np.ndarray, np.all((points >= lo - 1e-12) & (points <= hi + 1e-12), axis=1))
 
 
 def _accepted(draw: Sampler, want: int, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """Up to ``want`` points of ``draw`` inside ``[lo, hi]`` (m), drawing at most ``200 * want``."""
-    got, drawn = [], 0
+    got: list[np.ndarray] = []
+    drawn = 0
     while sum(len(g) for g in got) < want and drawn < 200 * want:
         batch = draw(4 * want)
         drawn += len(batch)
@@ -140,6 +145,7 @@ def face_points(o: Obstacle, d: np.ndarray, lo: np.ndarray, hi: np.ndarray, coun
     """
     near_centre, near, far = face_samplers(o, d, rng)
     samples = _accepted(far, count, lo, hi)
+    ref: np.ndarray | None
     if _inside(near_centre[None], lo, hi)[0]:
         ref = near_centre
     else:

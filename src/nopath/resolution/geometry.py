@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import coal
 import numpy as np
@@ -29,6 +30,9 @@ __all__ = [
 ]
 
 _TOUCH = 1e-9  # m: obstacles closer than this touch (no gap between them)
+
+# Obstacle checks on construction that its shape's parameters are set (a sphere's radius, a
+# cylinder's radius and length...): cast(float, o.radius) states that for the type checker.
 
 
 def box_frame(o: Obstacle) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -55,11 +59,11 @@ def obstacle_thickness(o: Obstacle) -> float:
     if o.shape in ("box", "mesh"):
         return float(np.min(box_frame(o)[2]))
     if o.shape == "sphere":
-        return 2.0 * float(o.radius)
+        return 2.0 * float(cast(float, o.radius))
     if o.shape == "cylinder":
-        return min(2.0 * float(o.radius), float(o.length))
+        return min(2.0 * float(cast(float, o.radius)), float(cast(float, o.length)))
     if o.shape == "capsule":
-        return 2.0 * float(o.radius)
+        return 2.0 * float(cast(float, o.radius))
     raise ResolutionError(f"obstacle '{o.name}': unknown shape '{o.shape}'; valid: {', '.join(SHAPES)}")
 
 
@@ -141,7 +145,7 @@ def _ball(Ac: np.ndarray, Dc: np.ndarray, r: float) -> tuple[np.ndarray, np.ndar
 def _round_chords(o: Obstacle, A: np.ndarray, D: np.ndarray, t0: np.ndarray,
                   t1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Chords of a cylinder (side and caps), or of a capsule (the union with its end spheres)."""
-    r, half = float(o.radius), float(o.length) / 2
+    r, half = float(cast(float, o.radius)), float(cast(float, o.length)) / 2
     A2, D2 = A.copy(), D.copy()
     A2[:, 2] = 0.0
     D2[:, 2] = 0.0
@@ -192,7 +196,7 @@ def chord_parameters(o: Obstacle, a: np.ndarray, b: np.ndarray) -> tuple[np.ndar
         for i in range(3):
             t0, t1 = _slab(-size[i] / 2, size[i] / 2, A[:, i], D[:, i], t0, t1)
     elif o.shape == "sphere":
-        lo, hi = _ball(A, D, float(o.radius))
+        lo, hi = _ball(A, D, float(cast(float, o.radius)))
         t0, t1 = np.maximum(t0, lo), np.minimum(t1, hi)
     elif o.shape in ("cylinder", "capsule"):
         t0, t1 = _round_chords(o, A, D, t0, t1)
@@ -210,7 +214,7 @@ def perpendicular(v: np.ndarray, d: np.ndarray) -> np.ndarray:
         p = np.cross(v, [1.0, 0.0, 0.0])
         if np.linalg.norm(p) < 1e-9:
             p = np.cross(v, [0.0, 1.0, 0.0])
-    return p / np.linalg.norm(p)
+    return cast(np.ndarray, p / np.linalg.norm(p))
 
 
 def outside_note(o: Obstacle, lo: np.ndarray, hi: np.ndarray) -> str | None:

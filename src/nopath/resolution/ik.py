@@ -30,6 +30,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 import pinocchio as pin
@@ -124,7 +125,7 @@ class LinkSegment:
 def wrapped_difference(a: np.ndarray, b: np.ndarray, wraps: np.ndarray) -> np.ndarray:
     """``|a - b|`` per joint (rad), the shorter way round on joints that wrap."""
     d = np.abs(np.asarray(a, dtype=float) - np.asarray(b, dtype=float))
-    return np.where(wraps, np.minimum(d % (2 * math.pi), 2 * math.pi - d % (2 * math.pi)), d)
+    return cast(np.ndarray, np.where(wraps, np.minimum(d % (2 * math.pi), 2 * math.pi - d % (2 * math.pi)), d))
 
 
 def _segment_point_distance(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> tuple[float, float]:
@@ -144,7 +145,7 @@ def _geometry_corners(g: pin.GeometryObject) -> np.ndarray:
     geom = g.geometry
     geom.computeLocalAABB()
     box = _box_corners(np.asarray(geom.aabb_local.min_), np.asarray(geom.aabb_local.max_))
-    return box @ g.placement.rotation.T + g.placement.translation
+    return cast(np.ndarray, box @ g.placement.rotation.T + g.placement.translation)
 
 
 def _far_end(kids: list[np.ndarray], corners: list[np.ndarray]) -> np.ndarray:
@@ -280,7 +281,7 @@ class ChainKinematics:
 
     def random_configs(self, count: int, rng: np.random.Generator) -> np.ndarray:
         """``(count, n)`` configurations uniform within the joint bounds (rad)."""
-        return self.lower + rng.random((count, self.n)) * (self.upper - self.lower)
+        return cast(np.ndarray, self.lower + rng.random((count, self.n)) * (self.upper - self.lower))
 
     # -- IK ---------------------------------------------------------------------------------
     def _attempt(self, target: np.ndarray, m: int, config: np.ndarray, options: IKOptions,

@@ -17,7 +17,7 @@ import logging
 import math
 import time
 from dataclasses import asdict, dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -219,8 +219,10 @@ def build_report(scene: Scene, method: str, per: list[ObstacleDelta], samples: i
     for o in per:
         if o.delta is None:
             log.log(log_level, "%s: obstacle '%s' is left out of delta*: %s", method, o.name, o.note)
-    lim = min(reached, key=lambda o: o.delta)
-    report = DeltaReport(method, float(lim.delta), lim.name, tuple(per), samples, time.perf_counter() - t0, options.safety)
+    # cast: every obstacle in `reached` has a delta (it is not None)
+    lim = min(reached, key=lambda o: cast(float, o.delta))
+    report = DeltaReport(method, float(cast(float, lim.delta)), lim.name, tuple(per), samples,
+                         time.perf_counter() - t0, options.safety)
     report.cells = auto_cells(scene, report, options.safety)
     report.memory_bytes = scene.grid(report.cells).memory_bytes()
     return report
