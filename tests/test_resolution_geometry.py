@@ -8,6 +8,8 @@ import dataclasses
 import numpy as np
 import pytest
 
+from nopath.exceptions import ObstacleError
+
 from nopath.exceptions import ResolutionError
 from nopath.model.obstacles import Obstacle
 from nopath.resolution import (
@@ -42,8 +44,12 @@ def test_thickness_refuses_thin_and_unknown_obstacles():
     with pytest.raises(ResolutionError, match="at least DeltaOptions.min_thickness = 0.01 m"):
         checked_thickness((BOX, dataclasses.replace(FLAT, length=0.001)), 0.01)
     assert checked_thickness((BOX, SPHERE), 1e-6) == {"b": pytest.approx(0.1), "s": pytest.approx(0.2)}
+    with pytest.raises(ObstacleError, match="shape"):  # an Obstacle refuses an unknown shape itself
+        dataclasses.replace(BOX, shape="torus")
+    torus = dataclasses.replace(BOX)
+    object.__setattr__(torus, "shape", "torus")  # a shape added to SHAPES but not handled here
     with pytest.raises(ResolutionError, match="valid: box, sphere"):
-        obstacle_thickness(dataclasses.replace(BOX, shape="torus"))
+        obstacle_thickness(torus)
 
 
 def test_gaps_skip_touching_obstacles():
