@@ -40,6 +40,7 @@ from nopath.proof.detector import STRATEGIES, DefaultTuning, Detector, Options
 from nopath.prove import LADDER_ABOVE, prove, prove_problem, uses_ladder
 from nopath.quotient import LadderOptions, LadderResult, LevelReport, LevelVerdict, QuotientError, ladder
 from nopath.verdict import Result, Verdict
+from nopath.version import __version__
 
 if TYPE_CHECKING:
     from nopath.planning.ompl_planner import InfeasibilityPlanner
@@ -49,6 +50,7 @@ if TYPE_CHECKING:
     from nopath.resolution import DeltaOptions, DeltaReport, delta_star
 
 __all__ = [
+    "__version__",
     "LADDER_ABOVE",
     "STRATEGIES",
     "ActiveJoint",
@@ -93,7 +95,6 @@ __all__ = [
     "uses_ladder",
 ]
 
-__version__ = "0.1.0"
 
 #: Names imported on first use (they load OMPL or the delta* machinery): name -> module.
 _LAZY = {

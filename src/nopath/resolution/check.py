@@ -95,7 +95,7 @@ def cache_key(scene: Scene, **extra: Any) -> str | None:
     or ``None`` for a scene built in code (no spec to key on)."""
     if scene.spec is None:
         return None
-    from nopath import __version__
+    from nopath.version import __version__
 
     blob = json.dumps({"spec": scene.spec, "base": str(scene.base), "obstacles": repr(scene.obstacles),
                        "version": __version__, **extra}, sort_keys=True, default=str)
