@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from nopath.proof.collision import BROADPHASE_MIN_PAIRS
+from nopath.model.collision import BROADPHASE_MIN_PAIRS
 from nopath.model.scene import load_scene
 
 SCENES = Path(__file__).resolve().parents[1] / "data" / "scenes"

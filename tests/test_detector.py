@@ -28,7 +28,7 @@ def _options(strategy, sweep, complete, seed):
 
 
 def _assert_matches_truth(robot, obstacles, grid, free, rng, trials=3):
-    from nopath.proof.collision import LinkwiseChecker
+    from nopath.model.collision import LinkwiseChecker
 
     assert free.sum() >= 2
     checker = LinkwiseChecker(robot, obstacles)
@@ -98,7 +98,7 @@ def test_planar_body_rotation_axis_rule_matches_brute_force(seed):
 def test_same_seed_same_result():
     rng = np.random.default_rng(5)
     robot, obstacles = _random_chain_problem(rng, 3)
-    from nopath.proof.collision import LinkwiseChecker
+    from nopath.model.collision import LinkwiseChecker
 
     grid = _grid(robot, [20, 20, 20])
     free = brute_force_free(robot, obstacles, grid)
@@ -112,7 +112,7 @@ def test_same_seed_same_result():
 @pytest.mark.parametrize("seed", range(6))
 def test_off_centre_start_and_goal_stand_for_their_cells(seed):
     """Start and goal anywhere in their cells: those cells count as free, even if their centres collide."""
-    from nopath.proof.collision import LinkwiseChecker
+    from nopath.model.collision import LinkwiseChecker
 
     rng = np.random.default_rng(300 + seed)
     robot, obstacles = _random_chain_problem(rng, 2)

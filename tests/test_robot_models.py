@@ -6,7 +6,7 @@ import pytest
 from ground_truth import brute_force_free
 from nopath import Detector, Grid, Obstacle, Options
 from nopath.cspace.bitmap import BLOCKED
-from nopath.proof.collision import LinkwiseChecker
+from nopath.model.collision import LinkwiseChecker
 from nopath.exceptions import RobotError
 from nopath.model.robot_models import example_robot, example_robot_data_dir, planar_chain, LinkSpec
 

@@ -12,7 +12,7 @@ import pytest
 from ground_truth import neighbours as reference_neighbours
 from nopath import Grid
 from nopath.cspace.bitmap import BLOCKED, FREE, UNKNOWN, Bitmap
-from nopath.proof.collision import CheckGroup
+from nopath.model.collision import CheckGroup
 from nopath.proof.sampling import CobstacleSampler
 
 

@@ -12,7 +12,7 @@ import pytest
 from ground_truth import bfs_labels, brute_force_free, chain_grid, connected, nondegenerate, pick_ends, random_chain_problem
 from nopath import Detector, OptionsError, Options
 from nopath.cspace.bitmap import BLOCKED, FREE
-from nopath.proof.collision import LinkwiseChecker
+from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import STRATEGIES, DefaultTuning
 from nopath.proof.strategies import DefaultStrategy, PaperStrategy, Strategy, strategy_class
 

@@ -12,7 +12,7 @@ import pytest
 from ground_truth import brute_force_free, connected
 from nopath import Detector, Options
 from nopath.cspace.bitmap import BLOCKED, FREE
-from nopath.proof.collision import LinkwiseChecker
+from nopath.model.collision import LinkwiseChecker
 from nopath.model.scene import load_scene
 from nopath.proof.surface import SheetTracer, SurfaceTracer
 from test_detector import _grid, _pick_ends, _random_chain_problem

@@ -35,7 +35,7 @@ from nopath.model.obstacles import Obstacle
 from nopath.model.robot import ActiveJoint, Robot
 from nopath.model.scene import Resolution, Scene, load_scene, scene_from_dict
 from nopath.model.scenes import scenes_dir
-from nopath.proof.collision import LinkwiseChecker
+from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import STRATEGIES, DefaultTuning, Detector, Options
 from nopath.prove import LADDER_ABOVE, prove, prove_problem, uses_ladder
 from nopath.quotient import LadderOptions, LadderResult, LevelReport, LevelVerdict, QuotientError, ladder

@@ -25,7 +25,7 @@ from nopath.exceptions import OptionsError
 from nopath.model.obstacles import Obstacle
 from nopath.model.robot import Robot
 from nopath.model.scene import Scene
-from nopath.proof.collision import LinkwiseChecker
+from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import Detector, Options
 from nopath.quotient import LadderOptions, LevelReport, ladder_problem
 from nopath.verdict import Result

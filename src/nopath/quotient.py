@@ -68,7 +68,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from nopath.cspace.bitmap import BLOCKED
-from nopath.proof.collision import LinkwiseChecker
+from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import Detector, Options
 from nopath.proof.ends import check_ends
 from nopath.verdict import Result, Verdict

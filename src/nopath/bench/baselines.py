@@ -1,7 +1,7 @@
 """Baselines that ``nopath bench`` runs beside the detector, on the same machine and scenes.
 
 * :func:`brute_force`: every cell's centre is checked for collision (in batches, in
-  C++, with :meth:`~nopath.proof.collision.LinkwiseChecker.first_hits`), then the complete
+  C++, with :meth:`~nopath.model.collision.LinkwiseChecker.first_hits`), then the complete
   bitmap is labelled once. This is the exhaustive C-space construction the paper's
   Section "Preliminaries" times at 58 minutes for a 36^4 grid in MATLAB.
 * :class:`AStarDetector`: Algorithm 1 with the paper's sampling (Algorithms 2-3), but

@@ -63,7 +63,7 @@ def _parallel_row(name: str, strategy: str, one: list[dict], many: list[dict]) -
 
 def suite_parallel(plan: Plan, out: Path | None) -> SuiteResult:
     """Collision checking on one thread against all cores (paper, Fig. ``fig:np``)."""
-    from nopath.proof.collision import default_threads
+    from nopath.model.collision import default_threads
 
     runs: list[dict] = []
     rows = []

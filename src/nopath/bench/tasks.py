@@ -27,7 +27,7 @@ from nopath.bench.variants import TORUS, Cells, load_variant
 if TYPE_CHECKING:
     from nopath.cspace.grid import Grid
     from nopath.model.scene import Scene
-    from nopath.proof.collision import LinkwiseChecker
+    from nopath.model.collision import LinkwiseChecker
     from nopath.proof.detector import Detector, Options
     from nopath.verdict import Result
 

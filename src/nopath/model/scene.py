@@ -21,7 +21,7 @@ from nopath.model import robot_models
 from nopath.exceptions import ObstacleError
 from nopath.model.obstacles import SHAPES, Obstacle
 from nopath.model.robot import FloatArray, Robot
-from nopath.proof.collision import LinkwiseChecker
+from nopath.model.collision import LinkwiseChecker
 
 __all__ = ["ROBOT_TYPES", "RebuildArgs", "Resolution", "Scene", "load_scene", "rebuild_scene", "scene_from_dict"]
 

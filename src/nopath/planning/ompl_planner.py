@@ -34,7 +34,7 @@ from ompl import util as ou
 from nopath.cspace.grid import Grid
 from nopath.exceptions import ConfigurationError
 from nopath.planning.ompl_space import JointSpace
-from nopath.proof.collision import LinkwiseChecker
+from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import Options
 from nopath.prove import prove_problem, uses_ladder
 from nopath.verdict import Result, Verdict

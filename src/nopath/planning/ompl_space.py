@@ -22,7 +22,7 @@ import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 
-from nopath.proof.collision import LinkwiseChecker
+from nopath.model.collision import LinkwiseChecker
 from nopath.cspace.grid import Grid
 
 __all__ = ["BitmapValidityChecker", "JointSpace"]

@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from nopath.cspace.bitmap import BLOCKED, FREE
-from nopath.proof.collision import CheckGroup, LinkwiseChecker
+from nopath.model.collision import CheckGroup, LinkwiseChecker
 from nopath.proof.detector import STRATEGIES, Detector, Options
 from nopath.cspace.grid import Grid
 from nopath.proof.segmentation import RunSegmenter

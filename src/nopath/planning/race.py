@@ -33,7 +33,7 @@ from nopath.model.scene import Scene
 from nopath.planning.ompl_planner import quiet_ompl
 from nopath.planning.ompl_space import JointSpace
 from nopath.planning.worker import DetectorWorker, is_decisive
-from nopath.proof.collision import LinkwiseChecker
+from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import Options
 from nopath.proof.ends import check_ends
 from nopath.verdict import Result, Verdict

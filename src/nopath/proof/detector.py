@@ -34,7 +34,7 @@ import numpy as np
 from nopath.cspace.bitmap import BLOCKED, Bitmap
 from nopath.cspace.grid import Grid
 from nopath.exceptions import GridTooLargeError, OptionsError
-from nopath.proof.collision import LinkwiseChecker
+from nopath.model.collision import LinkwiseChecker
 from nopath.proof.ends import check_ends
 from nopath.proof.sampling import CobstacleSampler, SampleStats
 from nopath.proof.segmentation import grid_path

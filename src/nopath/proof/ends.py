@@ -6,7 +6,7 @@ import numpy as np
 
 from nopath.cspace.grid import Grid
 from nopath.exceptions import ConfigurationError
-from nopath.proof.collision import LinkwiseChecker
+from nopath.model.collision import LinkwiseChecker
 
 __all__ = ["check_ends"]
 

@@ -19,7 +19,7 @@ from typing import Callable, cast
 import numpy as np
 
 from nopath.cspace.bitmap import UNKNOWN, Bitmap
-from nopath.proof.collision import LinkwiseChecker
+from nopath.model.collision import LinkwiseChecker
 
 __all__ = ["CobstacleSampler", "SampleStats"]
 
@@ -51,7 +51,7 @@ class CobstacleSampler:
         hints: Optional source of cells (flat indices) to check ahead of random
             samples, e.g. the cells of configurations RRT-Connect found in collision.
         remember: Let the checker remember each group's answers per cell prefix
-            (:meth:`~nopath.proof.collision.LinkwiseChecker.first_hits_cells`); the paper
+            (:meth:`~nopath.model.collision.LinkwiseChecker.first_hits_cells`); the paper
             strategy checks every cell afresh.
     """
 
