@@ -15,7 +15,6 @@ RRT-Connect, the fourth baseline, is :func:`nopath.planning.race.rrt_connect`.
 
 from __future__ import annotations
 
-import itertools
 import logging
 import time
 from dataclasses import dataclass
@@ -25,6 +24,7 @@ import numpy as np
 
 from nopath.proof.detector import Detector
 from nopath.cspace.grid import Grid
+from nopath.cspace.kernels import Neighbourhood, chebyshev, neighbour, neighbour_offsets, unravel_into
 from nopath.proof.segmentation import RunSegmenter
 
 __all__ = ["AStarDetector", "BruteForceResult", "SurfaceCount", "astar_connected", "brute_force", "separating_surface"]
@@ -75,44 +75,24 @@ def _heap_pop(keys, nodes, size):
 
 
 @numba.njit(cache=True)
-def _chebyshev(idx, goal_idx, shape, wraps):
-    h = 0
-    for d in range(shape.shape[0]):
-        a = abs(idx[d] - goal_idx[d])
-        if wraps[d] and shape[d] - a < a:
-            a = shape[d] - a
-        if a > h:
-            h = a
-    return h
-
-
-@numba.njit(cache=True)
 def _astar(free_flat, shape, wraps, offsets, start, goal):
     """A* with unit step cost over the full 3^n neighbourhood; Chebyshev distance (with
     wrap-around) is an admissible, consistent heuristic for it. Returns (found, expanded)."""
     n = shape.shape[0]
     size = free_flat.shape[0]
-    strides = np.ones(n, dtype=np.int64)
-    for d in range(n - 2, -1, -1):
-        strides[d] = strides[d + 1] * shape[d + 1]
+    nbh = Neighbourhood(shape, wraps, offsets)
     g = np.full(size, -1, dtype=np.int32)
     closed = np.zeros(size, dtype=np.bool_)
     goal_idx = np.zeros(n, dtype=np.int64)
-    rem = goal
-    for d in range(n):
-        goal_idx[d] = rem // strides[d]
-        rem -= goal_idx[d] * strides[d]
+    unravel_into(goal, shape, goal_idx)
     idx = np.zeros(n, dtype=np.int64)
     nb = np.zeros(n, dtype=np.int64)
     keys = np.empty(1024, dtype=np.int64)
     nodes = np.empty(1024, dtype=np.int64)
     heap = 0
     g[start] = 0
-    rem = start
-    for d in range(n):
-        idx[d] = rem // strides[d]
-        rem -= idx[d] * strides[d]
-    keys, nodes, heap = _heap_push(keys, nodes, heap, _chebyshev(idx, goal_idx, shape, wraps), start)
+    unravel_into(start, shape, idx)
+    keys, nodes, heap = _heap_push(keys, nodes, heap, chebyshev(idx, goal_idx, shape, wraps), start)
     expanded = 0
     while heap > 0:
         _, cur, heap = _heap_pop(keys, nodes, heap)
@@ -122,35 +102,17 @@ def _astar(free_flat, shape, wraps, offsets, start, goal):
         expanded += 1
         if cur == goal:
             return True, expanded
-        rem = cur
-        for d in range(n):
-            idx[d] = rem // strides[d]
-            rem -= idx[d] * strides[d]
+        unravel_into(cur, shape, idx)
         gc = g[cur] + 1
         for o in range(offsets.shape[0]):
-            flat = 0
-            ok = True
-            for d in range(n):
-                v = idx[d] + offsets[o, d]
-                if v < 0 or v >= shape[d]:
-                    if wraps[d]:
-                        v = v % shape[d]
-                    else:
-                        ok = False
-                        break
-                nb[d] = v
-                flat += v * strides[d]
-            if not ok or not free_flat[flat] or closed[flat]:
+            flat = neighbour(nbh, idx, o)
+            if flat < 0 or not free_flat[flat] or closed[flat]:
                 continue
             if g[flat] < 0 or gc < g[flat]:
                 g[flat] = gc
-                keys, nodes, heap = _heap_push(keys, nodes, heap, gc + _chebyshev(nb, goal_idx, shape, wraps), flat)
+                unravel_into(flat, shape, nb)
+                keys, nodes, heap = _heap_push(keys, nodes, heap, gc + chebyshev(nb, goal_idx, shape, wraps), flat)
     return False, expanded
-
-
-def _full_offsets(ndim: int) -> np.ndarray:
-    offs = [o for o in itertools.product((-1, 0, 1), repeat=ndim) if any(o)]
-    return np.array(offs, dtype=np.int64).reshape(len(offs), ndim)
 
 
 def astar_connected(free: np.ndarray, wraps: tuple[bool, ...], start: tuple[int, ...],
@@ -167,7 +129,7 @@ def astar_connected(free: np.ndarray, wraps: tuple[bool, ...], start: tuple[int,
     if not (free[start] and free[goal]):
         return False, 0
     found, expanded = _astar(np.ascontiguousarray(free).reshape(-1), np.array(free.shape, dtype=np.int64),
-                             np.array(wraps, dtype=np.bool_), _full_offsets(free.ndim),
+                             np.array(wraps, dtype=np.bool_), neighbour_offsets(free.ndim),
                              int(np.ravel_multi_index(start, free.shape)),
                              int(np.ravel_multi_index(goal, free.shape)))
     return bool(found), int(expanded)

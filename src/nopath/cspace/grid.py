@@ -8,12 +8,12 @@ span ``[-pi, pi)`` and wrap around: cell ``N_i - 1`` touches cell ``0``.
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from nopath.cspace.kernels import neighbour_offsets
 from nopath.exceptions import ConfigurationError, GridTooLargeError
 
 __all__ = ["Grid", "available_memory_bytes"]
@@ -177,9 +177,9 @@ class Grid:
         return np.vstack(out)
 
     def neighbour_offsets(self) -> np.ndarray:
-        """All ``3^n - 1`` offsets of the full neighbourhood, as an ``(3^n - 1, n)`` array."""
-        offs = np.array(list(itertools.product((-1, 0, 1), repeat=self.ndim)), dtype=np.int64)
-        return offs[np.any(offs != 0, axis=1)]
+        """All ``3^n - 1`` offsets of the full neighbourhood, as an ``(3^n - 1, n)`` array (cells;
+        :func:`nopath.cspace.kernels.neighbour_offsets`)."""
+        return neighbour_offsets(self.ndim)
 
     def shift(self, index: np.ndarray, offset: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Add ``offset`` to ``(m, n)`` multi-indices with wrap-around.

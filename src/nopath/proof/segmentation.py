@@ -23,8 +23,6 @@ Two implementations:
 
 from __future__ import annotations
 
-import itertools
-
 import numba
 import numpy as np
 from scipy import ndimage, sparse
@@ -32,6 +30,8 @@ from scipy.sparse import csgraph
 
 from nopath.cspace.bitmap import lazy_zeros
 from nopath.cspace.grid import BLOCKED
+from nopath.cspace.kernels import (Neighbourhood, advance, box_offsets, neighbour, neighbour_offsets, strides,
+                                   unravel_into)
 
 __all__ = ["RunSegmenter", "scipy_connected", "component_labels", "grid_path"]
 
@@ -142,22 +142,6 @@ def _scan_line(a2d, line, block, s_cell, g_cell, rs, re, r, write):
     return cells if r == -1 else count
 
 
-@numba.njit(cache=True)
-def _step(idx, offsets, o, shape, wraps, keep):
-    """Flat (row-major) index of ``idx + offsets[o]``, wrapping on ``wraps`` axes; -1 when
-    it leaves a bounded axis. Component ``keep`` (if ``>= 0``) stays at ``idx``'s value."""
-    flat = 0
-    for d in range(shape.shape[0]):
-        v = idx[d] + (offsets[o, d] if d != keep else 0)
-        if v < 0 or v >= shape[d]:
-            if wraps[d]:
-                v = v % shape[d]
-            else:
-                return -1
-        flat = flat * shape[d] + v
-    return flat
-
-
 @numba.njit(cache=True, inline="always")
 def _find(parent, x):
     while parent[x] != x:
@@ -191,17 +175,13 @@ def _join_runs(ptr, rs, re, kind, line_shape, line_wraps, offsets, first_nz, del
     nruns = rs.shape[0]
     parent = np.arange(nruns, dtype=np.int32)
     nd = line_shape.shape[0]
+    nbh = Neighbourhood(line_shape, line_wraps, offsets)
     lines = ptr.shape[0] - 1
     idx = np.zeros(nd, dtype=np.int64)
     for a in range(lines):
         a0, a1 = ptr[a], ptr[a + 1]
         if a0 == a1:
-            # advance the multi-index and move on
-            for d in range(nd - 1, -1, -1):
-                idx[d] += 1
-                if idx[d] < line_shape[d]:
-                    break
-                idx[d] = 0
+            advance(idx, line_shape)  # the multi-index of line a + 1
             continue
         # the same line: join across the seam of a wrapping last axis
         if last_wraps and a1 - a0 > 1 and rs[a0] == 0 and re[a1 - 1] == n_last - 1:
@@ -217,10 +197,10 @@ def _join_runs(ptr, rs, re, kind, line_shape, line_wraps, offsets, first_nz, del
                 flat = a + delta[o]
                 mid = a + dmid[o]
             else:
-                flat = _step(idx, offsets, o, line_shape, line_wraps, -1)
+                flat = neighbour(nbh, idx, o)
                 if flat < 0:
                     continue
-                mid = _step(idx, offsets, o, line_shape, line_wraps, f)
+                mid = neighbour(nbh, idx, o, f)
             kb = kind[flat]
             if kb == 0:
                 continue
@@ -243,11 +223,7 @@ def _join_runs(ptr, rs, re, kind, line_shape, line_wraps, offsets, first_nz, del
                     _union(parent, a1 - 1, b0)
                 if rs[a0] == 0 and re[b1 - 1] == n_last - 1:
                     _union(parent, a0, b1 - 1)
-        for d in range(nd - 1, -1, -1):
-            idx[d] += 1
-            if idx[d] < line_shape[d]:
-                break
-            idx[d] = 0
+        advance(idx, line_shape)
     for r in range(nruns):
         parent[r] = _find(parent, r)
     return parent
@@ -326,6 +302,7 @@ def _bidirectional(flat, block, line_shape, line_wraps, offsets, n_last, last_wr
     or -1 (``budget`` cell reads spent without an answer).
     """
     nd = line_shape.shape[0]
+    nbh = Neighbourhood(line_shape, line_wraps, offsets)
     qs_s = np.empty(1024, dtype=np.int64)
     ql_s = np.empty(1024, dtype=np.int32)
     qs_g = np.empty(1024, dtype=np.int64)
@@ -360,11 +337,7 @@ def _bidirectional(flat, block, line_shape, line_wraps, offsets, n_last, last_wr
             head_g += 1
             vis, other = vis_g, vis_s
         k = start % n_last
-        line = start // n_last
-        rem = line
-        for d in range(nd - 1, -1, -1):
-            idx[d] = rem % line_shape[d]
-            rem //= line_shape[d]
+        unravel_into(start // n_last, line_shape, idx)
         # the window of the last axis this run touches on a neighbouring line
         if last_wraps:
             if length + 2 >= n_last:
@@ -378,7 +351,7 @@ def _bidirectional(flat, block, line_shape, line_wraps, offsets, n_last, last_wr
         met = False
         # the run's own line holds nothing more: runs are maximal (across the seam too)
         for o in range(offsets.shape[0]):
-            flat_line = _step(idx, offsets, o, line_shape, line_wraps, -1)
+            flat_line = neighbour(nbh, idx, o)
             if flat_line < 0:
                 continue
             base = flat_line * n_last
@@ -432,11 +405,9 @@ def _paint(ptr, rs, re, roots, n_last):
 def _bfs(free_flat, shape, wraps, offsets, start, goal):
     n = shape.shape[0]
     size = free_flat.shape[0]
+    nbh = Neighbourhood(shape, wraps, offsets)
     parent = np.full(size, -1, dtype=np.int64)
     queue = np.empty(size, dtype=np.int64)
-    strides = np.ones(n, dtype=np.int64)
-    for d in range(n - 2, -1, -1):
-        strides[d] = strides[d + 1] * shape[d + 1]
     parent[start] = start
     queue[0] = start
     head, tail = 0, 1
@@ -446,12 +417,9 @@ def _bfs(free_flat, shape, wraps, offsets, start, goal):
         head += 1
         if cur == goal:
             break
-        rem = cur
-        for d in range(n):
-            idx[d] = rem // strides[d]
-            rem -= idx[d] * strides[d]
+        unravel_into(cur, shape, idx)
         for o in range(offsets.shape[0]):
-            flat = _step(idx, offsets, o, shape, wraps, -1)
+            flat = neighbour(nbh, idx, o)
             if flat >= 0 and free_flat[flat] and parent[flat] < 0:
                 parent[flat] = cur
                 queue[tail] = flat
@@ -477,13 +445,6 @@ def _as_uint8(values: np.ndarray) -> np.ndarray:
     return values.view(np.uint8) if values.dtype == np.bool_ else values
 
 
-def _offsets(ndim: int, *, half: bool) -> np.ndarray:
-    offs = [o for o in itertools.product((-1, 0, 1), repeat=ndim) if any(o)]
-    if half:
-        offs = [o for o in offs if next(v for v in o if v) > 0]
-    return np.array(offs, dtype=np.int64).reshape(len(offs), ndim)
-
-
 class RunSegmenter:
     """Start/goal connectivity on a bitmap by run-length union-find.
 
@@ -504,17 +465,17 @@ class RunSegmenter:
         self.wraps = tuple(bool(w) for w in wraps)
         self._line_shape = np.array(self.shape[:-1], dtype=np.int64)
         self._line_wraps = np.array(self.wraps[:-1], dtype=np.bool_)
-        self._offsets = _offsets(len(self.shape) - 1, half=True)
-        self._full_offsets = _offsets(len(self.shape) - 1, half=False)
+        self._offsets = neighbour_offsets(len(self.shape) - 1, half=True)
+        self._full_offsets = neighbour_offsets(len(self.shape) - 1)
         # per half offset: its first non-zero component where it has two or more, else -1
         nz = self._offsets != 0
         self._first_nz = (np.where(nz.sum(axis=1) >= 2, np.argmax(nz, axis=1), -1).astype(np.int64)
                           if nz.size else np.full(len(self._offsets), -1, dtype=np.int64))
-        strides = np.array([int(np.prod(self.shape[d + 1:-1])) for d in range(len(self.shape) - 1)], dtype=np.int64)
+        line_strides = strides(self.shape[:-1])
         mid_offsets = self._offsets.copy()
         mid_offsets[self._first_nz >= 0, self._first_nz[self._first_nz >= 0]] = 0
-        self._delta = (self._offsets @ strides).astype(np.int64)
-        self._dmid = (mid_offsets @ strides).astype(np.int64)
+        self._delta = (self._offsets @ line_strides).astype(np.int64)
+        self._dmid = (mid_offsets @ line_strides).astype(np.int64)
         #: Which method answered the last :meth:`connected` call: ``"search"`` or ``"union_find"``.
         self.last_method: str | None = None
 
@@ -611,7 +572,7 @@ def scipy_connected(free: np.ndarray, wraps: tuple[bool, ...], start: tuple[int,
         lo = np.take(lab, 0, axis=axis)
         hi = np.take(lab, free.shape[axis] - 1, axis=axis)
         others = [d for d in range(n) if d != axis]
-        for off in itertools.product((-1, 0, 1), repeat=n - 1):
+        for off in box_offsets(n - 1):
             shifted = hi
             sl_lo = [slice(None)] * (n - 1)
             for k, (d, o) in enumerate(zip(others, off)):
@@ -648,7 +609,7 @@ def grid_path(free: np.ndarray, wraps: tuple[bool, ...], start: tuple[int, ...],
         np.ascontiguousarray(free).reshape(-1),
         shape,
         np.array(wraps, dtype=np.bool_),
-        _offsets(free.ndim, half=False),
+        neighbour_offsets(free.ndim),
         int(np.ravel_multi_index(start, free.shape)),
         int(np.ravel_multi_index(goal, free.shape)),
     )
