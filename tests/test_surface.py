@@ -14,7 +14,8 @@ from nopath import Detector, Options
 from nopath.cspace.bitmap import BLOCKED, FREE
 from nopath.proof.collision import LinkwiseChecker
 from nopath.model.scene import load_scene
-from nopath.proof.surface import SheetTracer, SurfaceTracer
+from nopath.proof.sheet import SheetTracer
+from nopath.proof.surface import SurfaceTracer
 from test_detector import _grid, _pick_ends, _random_chain_problem
 
 

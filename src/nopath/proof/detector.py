@@ -37,7 +37,8 @@ from nopath.cspace.grid import Grid
 from nopath.proof.ends import check_ends
 from nopath.proof.sampling import CobstacleSampler
 from nopath.proof.segmentation import RunSegmenter, grid_path, scipy_connected
-from nopath.proof.surface import SheetTracer, SurfaceTracer
+from nopath.proof.sheet import SheetTracer
+from nopath.proof.surface import SurfaceTracer
 from nopath.verdict import Result, Verdict
 
 __all__ = ["Detector", "Options", "STRATEGIES"]

@@ -25,7 +25,7 @@ import numpy as np
 
 from nopath.cspace.bitmap import FREE, Bitmap, lazy_zeros
 from nopath.cspace.grid import Grid
-from nopath.proof.surface import collect_neighbours, neighbour_kernel_args
+from nopath.cspace.kernels import chebyshev_to, collect_neighbours, neighbourhood
 
 __all__ = ["LazyFlood", "FloodPair"]
 
@@ -49,6 +49,7 @@ class LazyFlood:
     def __init__(self, grid: Grid, owner: np.ndarray, mark: int, seed: int, ends: tuple[int, int] = (),
                  target: int | None = None):
         self.grid = grid
+        self._nbh = neighbourhood(grid.shape, grid.wraps)
         self.target = target
         self._target_cell = None if target is None else grid.unravel(np.array([target]))[0]
         self.ends = np.asarray(ends, dtype=np.int64)  # start and goal cells: always passable
@@ -61,17 +62,12 @@ class LazyFlood:
         self.filled = 1
         self.met = owner[seed] not in (0, mark)
         owner[seed] = mark if owner[seed] == 0 else owner[seed]
-        self._args = neighbour_kernel_args(grid)
-        self._offsets = self._args[2]
-        self._ratio = float(len(self._offsets)) / 2  # unknown neighbours per expanded cell
+        self._ratio = float(len(self._nbh.offsets)) / 2  # unknown neighbours per expanded cell
         self._seen: np.ndarray | None = None
 
     def _distance(self, flat: np.ndarray) -> np.ndarray:
         """Chebyshev distance in cells (wrap-around taken the short way) to the target seed."""
-        d = np.abs(self.grid.unravel(flat) - self._target_cell)
-        shape = np.asarray(self.grid.shape)
-        d = np.where(self.grid.wraps, np.minimum(d, shape - d), d)
-        return d.max(axis=1)
+        return chebyshev_to(flat, self._target_cell, self._nbh.shape, self._nbh.wraps)
 
     def _push(self, flat: np.ndarray) -> None:
         if flat.size == 0:
@@ -147,7 +143,7 @@ class LazyFlood:
             batch = self._pop(take)
             if self._seen is None:
                 self._seen = lazy_zeros(self.grid.size, np.uint8)  # lazily mapped pages
-            nb = collect_neighbours(batch, state, self._seen, np.uint8(1), False, *self._args)
+            nb = collect_neighbours(batch, state, self._seen, np.uint8(1), False, self._nbh)
             unknown = nb[state[nb] == 0]
             self._ratio = 0.5 * self._ratio + 0.5 * unknown.size / batch.size
             if unknown.size:
