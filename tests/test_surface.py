@@ -19,13 +19,21 @@ from nopath.proof.surface import SurfaceTracer
 from test_detector import _grid, _pick_ends, _random_chain_problem
 
 
+def _draw(rng, n, cells, ok):
+    """A random chain problem (seeded by ``rng``) whose brute-force free mask passes ``ok``:
+    degenerate draws are drawn again, so that every case tests something."""
+    for _ in range(50):
+        robot, obstacles = _random_chain_problem(rng, n)
+        grid = _grid(robot, cells)
+        free = brute_force_free(robot, obstacles, grid)
+        if ok(free):
+            return robot, obstacles, grid, free
+    raise AssertionError("no non-degenerate problem in 50 draws")
+
+
 def _problem(seed, n, cells):
     rng = np.random.default_rng(seed)
-    robot, obstacles = _random_chain_problem(rng, n)
-    grid = _grid(robot, cells)
-    free = brute_force_free(robot, obstacles, grid)
-    if free.sum() < 2 or free.all():
-        pytest.skip("degenerate random problem")
+    robot, obstacles, grid, free = _draw(rng, n, cells, lambda f: 2 <= f.sum() < f.size)
     start, goal, sc, gc = _pick_ends(rng, grid, free)
     det = Detector(LinkwiseChecker(robot, obstacles), grid, start, goal, Options(seed=seed, ns=5, d=2))
     return det, free, sc, gc
@@ -150,11 +158,7 @@ def test_big_grid_schedule_matches_brute_force(seed, monkeypatch):
     """The big-grid path (deferred boxes, full segmentation only on schedule) on small grids."""
     monkeypatch.setattr(Detector, "FULL_SEGMENT_CELLS", 0)
     rng = np.random.default_rng(400 + seed)
-    robot, obstacles = _random_chain_problem(rng, 3)
-    grid = _grid(robot, [8, 7, 9])
-    free = brute_force_free(robot, obstacles, grid)
-    if free.sum() < 2:
-        pytest.skip("degenerate random problem")
+    robot, obstacles, grid, free = _draw(rng, 3, [8, 7, 9], lambda f: 2 <= f.sum() < f.size)
     checker = LinkwiseChecker(robot, obstacles)
     for _ in range(2):
         start, goal, sc, gc = _pick_ends(rng, grid, free)

@@ -1,1 +1,4 @@
-"""The C-space bitmap: the grid of active joints and the per-cell states."""
+"""The C-space bitmap: the grid of active joints (grid), the per-cell states (bitmap) and the
+index and neighbourhood arithmetic every grid walk shares (kernels)."""
+
+__all__: list[str] = []
