@@ -13,11 +13,13 @@ bitmap.
 One round of the tracer (:func:`_sheet_plan`) visits the active lines and, for each
 neighbouring line (full ``3^(n-1)`` neighbourhood of the line grid, wrap-around):
 
-* **retry**: a line whose probe missed tries its next shift (:func:`_retry_probe`);
-* **propose**: an anchored line proposes a probe to an unprobed neighbour (:func:`_propose`);
+* **retry**: a line whose probe missed tries its next shift (:func:`_probe`) and,
+  once it has given up, wakes its anchored neighbours (:func:`_wake`);
+* **propose**: an anchored line sets a probe for an unprobed neighbour (:func:`_propose`);
 * **reach a face**: next to a line that gave up, the run must reach a face of the
-  grid (:func:`_reach_face`);
-* **meet**: two anchored lines extend their runs until they overlap (:func:`_meet`).
+  grid (:func:`_face_span`);
+* **meet**: two anchored lines extend their runs until they overlap (:func:`_meet_targets`,
+  :func:`_span_to`, :func:`_extend`).
 
 Positions, offsets and runs count cells along the last axis.
 """
