@@ -161,6 +161,35 @@ def _union(parent, a, b):
             parent[ra] = rb
 
 
+@numba.njit(cache=True, inline="always")
+def _interior(idx, shape):
+    """Whether multi-index ``idx`` lies a cell or more away from every face of ``shape``."""
+    for d in range(shape.shape[0]):
+        if idx[d] < 1 or idx[d] > shape[d] - 2:
+            return False
+    return True
+
+
+@numba.njit(cache=True, inline="always")
+def _join_lines(parent, rs, re, a0, a1, b0, b1, n_last, last_wraps):
+    """Join the overlapping or touching runs ``a0..a1 - 1`` and ``b0..b1 - 1`` of two
+    neighbouring lines (both sorted along the last axis), and, on a wrapping last axis,
+    the runs that meet across its seam."""
+    i, j = a0, b0
+    while i < a1 and j < b1:
+        if rs[i] <= re[j] + 1 and rs[j] <= re[i] + 1:
+            _union(parent, i, j)
+        if re[i] < re[j]:
+            i += 1
+        else:
+            j += 1
+    if last_wraps:
+        if re[a1 - 1] == n_last - 1 and rs[b0] == 0:
+            _union(parent, a1 - 1, b0)
+        if rs[a0] == 0 and re[b1 - 1] == n_last - 1:
+            _union(parent, a0, b1 - 1)
+
+
 @numba.njit(cache=True)
 def _join_runs(ptr, rs, re, kind, line_shape, line_wraps, offsets, first_nz, delta, dmid, n_last, last_wraps):
     """Union-find over runs: join runs of neighbouring lines (and across the last axis' seam).
@@ -187,10 +216,7 @@ def _join_runs(ptr, rs, re, kind, line_shape, line_wraps, offsets, first_nz, del
         if last_wraps and a1 - a0 > 1 and rs[a0] == 0 and re[a1 - 1] == n_last - 1:
             _union(parent, a0, a1 - 1)
         full = kind[a] == 1
-        interior = True
-        for d in range(nd):
-            if idx[d] < 1 or idx[d] > line_shape[d] - 2:
-                interior = False
+        interior = _interior(idx, line_shape)
         for o in range(offsets.shape[0]):
             f = first_nz[o]
             if interior:
@@ -209,20 +235,7 @@ def _join_runs(ptr, rs, re, kind, line_shape, line_wraps, offsets, first_nz, del
                     continue
                 _union(parent, a0, ptr[flat])
                 continue
-            b0, b1 = ptr[flat], ptr[flat + 1]
-            i, j = a0, b0
-            while i < a1 and j < b1:
-                if rs[i] <= re[j] + 1 and rs[j] <= re[i] + 1:
-                    _union(parent, i, j)
-                if re[i] < re[j]:
-                    i += 1
-                else:
-                    j += 1
-            if last_wraps:
-                if re[a1 - 1] == n_last - 1 and rs[b0] == 0:
-                    _union(parent, a1 - 1, b0)
-                if rs[a0] == 0 and re[b1 - 1] == n_last - 1:
-                    _union(parent, a0, b1 - 1)
+            _join_lines(parent, rs, re, a0, a1, ptr[flat], ptr[flat + 1], n_last, last_wraps)
         advance(idx, line_shape)
     for r in range(nruns):
         parent[r] = _find(parent, r)
@@ -293,6 +306,53 @@ def _claim(flat, block, s_cell, g_cell, n_last, last_wraps, vis, other, base, k)
 
 
 @numba.njit(cache=True)
+def _window(k, length, n_last, last_wraps):
+    """``(w0, wn)``: the cells ``w0 .. w0 + wn - 1`` of the last axis (``w0`` may be -1 on a
+    wrapping axis) that a run starting at ``k`` of ``length`` cells touches on a
+    neighbouring line."""
+    if last_wraps:
+        if length + 2 >= n_last:
+            return 0, n_last
+        return k - 1, length + 2
+    w0 = max(k - 1, 0)
+    return w0, min(k + length, n_last - 1) - w0 + 1
+
+
+@numba.njit(cache=True, inline="always")
+def _expand(flat, block, s_cell, g_cell, n_last, last_wraps, vis, other, nbh, idx, k, length, qs, ql, tail):
+    """One step of :func:`_bidirectional`: claim the runs of the neighbouring lines (of line
+    multi-index ``idx``) that the run at ``k`` of ``length`` cells touches, and queue them
+    in ``qs``/``ql`` from ``tail``. Returns ``(qs, ql, tail, work, met)``: ``work`` cells
+    read, and whether a run seen by ``other`` was reached. The run's own line holds
+    nothing more: runs are maximal (across the seam too)."""
+    w0, wn = _window(k, length, n_last, last_wraps)
+    work = 0
+    for o in range(nbh.offsets.shape[0]):
+        flat_line = neighbour(nbh, idx, o)
+        if flat_line < 0:
+            continue
+        base = flat_line * n_last
+        work += wn
+        for i in range(wn):
+            j = w0 + i
+            if j < 0:
+                j += n_last
+            elif j >= n_last:
+                j -= n_last
+            c = base + j
+            if _seen(vis, c) != 0 or not _open(flat, block, s_cell, g_cell, c):
+                continue
+            lo, ln, m = _claim(flat, block, s_cell, g_cell, n_last, last_wraps, vis, other, base, j)
+            if m:
+                return qs, ql, tail, work, True
+            qs, ql = _grow(qs, ql, tail)
+            qs[tail] = base + lo
+            ql[tail] = ln
+            tail += 1
+    return qs, ql, tail, work, False
+
+
+@numba.njit(cache=True)
 def _bidirectional(flat, block, line_shape, line_wraps, offsets, n_last, last_wraps, s_cell, g_cell,
                    vis_s, vis_g, budget):
     """Breadth-first search over runs from the start's run and the goal's run at once.
@@ -336,57 +396,17 @@ def _bidirectional(flat, block, line_shape, line_wraps, offsets, n_last, last_wr
             length = ql_g[head_g]
             head_g += 1
             vis, other = vis_g, vis_s
-        k = start % n_last
         unravel_into(start // n_last, line_shape, idx)
-        # the window of the last axis this run touches on a neighbouring line
-        if last_wraps:
-            if length + 2 >= n_last:
-                w0, wn = 0, n_last
-            else:
-                w0, wn = k - 1, length + 2
-        else:
-            w0 = max(k - 1, 0)
-            wn = min(k + length, n_last - 1) - w0 + 1
-        work = 0
-        met = False
-        # the run's own line holds nothing more: runs are maximal (across the seam too)
-        for o in range(offsets.shape[0]):
-            flat_line = neighbour(nbh, idx, o)
-            if flat_line < 0:
-                continue
-            base = flat_line * n_last
-            work += wn
-            for i in range(wn):
-                j = w0 + i
-                if j < 0:
-                    j += n_last
-                elif j >= n_last:
-                    j -= n_last
-                c = base + j
-                if _seen(vis, c) != 0 or not _open(flat, block, s_cell, g_cell, c):
-                    continue
-                lo, ln, m = _claim(flat, block, s_cell, g_cell, n_last, last_wraps, vis, other, base, j)
-                if m:
-                    met = True
-                    break
-                if side_s:
-                    qs_s, ql_s = _grow(qs_s, ql_s, tail_s)
-                    qs_s[tail_s] = base + lo
-                    ql_s[tail_s] = ln
-                    tail_s += 1
-                else:
-                    qs_g, ql_g = _grow(qs_g, ql_g, tail_g)
-                    qs_g[tail_g] = base + lo
-                    ql_g[tail_g] = ln
-                    tail_g += 1
-            if met:
-                break
-        if met:
-            return 1
         if side_s:
+            qs_s, ql_s, tail_s, work, met = _expand(flat, block, s_cell, g_cell, n_last, last_wraps, vis, other, nbh,
+                                                    idx, start % n_last, length, qs_s, ql_s, tail_s)
             work_s += work + 1
         else:
+            qs_g, ql_g, tail_g, work, met = _expand(flat, block, s_cell, g_cell, n_last, last_wraps, vis, other, nbh,
+                                                    idx, start % n_last, length, qs_g, ql_g, tail_g)
             work_g += work + 1
+        if met:
+            return 1
 
 
 @numba.njit(cache=True)
