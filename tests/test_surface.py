@@ -10,21 +10,30 @@ import numpy as np
 import pytest
 
 from ground_truth import brute_force_free, connected
-from nopath import Detector, Options
+from nopath import DefaultTuning, Detector, Options
 from nopath.cspace.bitmap import BLOCKED, FREE
 from nopath.model.collision import LinkwiseChecker
 from nopath.model.scene import load_scene
-from nopath.proof.surface import SheetTracer, SurfaceTracer
+from nopath.proof.sheet import SheetTracer
+from nopath.proof.surface import SurfaceTracer
 from test_detector import _grid, _pick_ends, _random_chain_problem
+
+
+def _draw(rng, n, cells, ok):
+    """A random chain problem (seeded by ``rng``) whose brute-force free mask passes ``ok``:
+    degenerate draws are drawn again, so that every case tests something."""
+    for _ in range(50):
+        robot, obstacles = _random_chain_problem(rng, n)
+        grid = _grid(robot, cells)
+        free = brute_force_free(robot, obstacles, grid)
+        if ok(free):
+            return robot, obstacles, grid, free
+    raise AssertionError("no non-degenerate problem in 50 draws")
 
 
 def _problem(seed, n, cells):
     rng = np.random.default_rng(seed)
-    robot, obstacles = _random_chain_problem(rng, n)
-    grid = _grid(robot, cells)
-    free = brute_force_free(robot, obstacles, grid)
-    if free.sum() < 2 or free.all():
-        pytest.skip("degenerate random problem")
+    robot, obstacles, grid, free = _draw(rng, n, cells, lambda f: 2 <= f.sum() < f.size)
     start, goal, sc, gc = _pick_ends(rng, grid, free)
     det = Detector(LinkwiseChecker(robot, obstacles), grid, start, goal, Options(seed=seed, ns=5, d=2))
     return det, free, sc, gc
@@ -81,7 +90,7 @@ def test_sheet_tracer_alone_is_sound(seed, n, cells):
 @pytest.mark.parametrize("seed,n,cells", CASES[:6])
 def test_floods_alone_are_sound(seed, n, cells):
     det, free, sc, gc = _problem(seed, n, cells)
-    floods = det.floods
+    floods = det.strategy.floods
     while not (floods.met or floods.separated):
         floods.step(det.bitmap, det.sampler.check_cells, 30)
     truth = connected(free, det.grid.wraps, sc, gc)
@@ -117,13 +126,13 @@ def test_sheet_tracer_alone_separates_wall4_at_the_cost_of_its_surface(cells):
     surface = int((ndimage.binary_dilation(side, structure=np.ones((3,) * grid.ndim)) & ~free).sum())
     det = Detector(scene.checker(), grid, scene.start, scene.goal, Options(seed=0))
     det.sampler.sample(100, np.inf)
-    det.sheet.seed(np.flatnonzero(det.bitmap.state.reshape(-1) == BLOCKED), limit=1)
+    det.strategy.sheet.seed(np.flatnonzero(det.bitmap.state.reshape(-1) == BLOCKED), limit=1)
     quiet = lambda flat: det.sampler.check_cells(flat, notify=False)  # noqa: E731
-    while det.sheet.front_size:
-        det.sheet.step(quiet, 1000)
-    assert det.sheet.waves == 1
+    while det.strategy.sheet.front_size:
+        det.strategy.sheet.step(quiet, 1000)
+    assert det.strategy.sheet.waves == 1
     assert not det.connected()
-    assert det.sheet.checks <= 2 * surface
+    assert det.strategy.sheet.checks <= 2 * surface
     assert not np.any((det.bitmap.state == BLOCKED) & free)
 
 
@@ -145,20 +154,16 @@ def test_deferred_boxes_are_written_by_materialise():
 
 
 @pytest.mark.parametrize("seed", range(6))
-def test_big_grid_schedule_matches_brute_force(seed, monkeypatch):
+def test_big_grid_schedule_matches_brute_force(seed):
     """The big-grid path (deferred boxes, full segmentation only on schedule) on small grids."""
-    monkeypatch.setattr(Detector, "FULL_SEGMENT_CELLS", 0)
     rng = np.random.default_rng(400 + seed)
-    robot, obstacles = _random_chain_problem(rng, 3)
-    grid = _grid(robot, [8, 7, 9])
-    free = brute_force_free(robot, obstacles, grid)
-    if free.sum() < 2:
-        pytest.skip("degenerate random problem")
+    robot, obstacles, grid, free = _draw(rng, 3, [8, 7, 9], lambda f: 2 <= f.sum() < f.size)
     checker = LinkwiseChecker(robot, obstacles)
     for _ in range(2):
         start, goal, sc, gc = _pick_ends(rng, grid, free)
         truth = connected(free, grid.wraps, sc, gc)
-        det = Detector(checker, grid, start, goal, Options(seed=seed, ns=5, d=2))
+        det = Detector(checker, grid, start, goal, Options(seed=seed, ns=5, d=2,
+                                                           tuning=DefaultTuning(full_segment_cells=0, complete_cells=0)))
         res = det.run()
         assert res.verdict == ("feasible" if truth else "infeasible")
         assert not np.any((det.bitmap.state == BLOCKED) & free)

@@ -23,8 +23,6 @@ Two implementations:
 
 from __future__ import annotations
 
-import itertools
-
 import numba
 import numpy as np
 from scipy import ndimage, sparse
@@ -32,6 +30,8 @@ from scipy.sparse import csgraph
 
 from nopath.cspace.bitmap import lazy_zeros
 from nopath.cspace.grid import BLOCKED
+from nopath.cspace.kernels import (Neighbourhood, advance, box_offsets, neighbour, neighbour_offsets, strides,
+                                   unravel_into)
 
 __all__ = ["RunSegmenter", "scipy_connected", "component_labels", "grid_path"]
 
@@ -142,22 +142,6 @@ def _scan_line(a2d, line, block, s_cell, g_cell, rs, re, r, write):
     return cells if r == -1 else count
 
 
-@numba.njit(cache=True)
-def _step(idx, offsets, o, shape, wraps, keep):
-    """Flat (row-major) index of ``idx + offsets[o]``, wrapping on ``wraps`` axes; -1 when
-    it leaves a bounded axis. Component ``keep`` (if ``>= 0``) stays at ``idx``'s value."""
-    flat = 0
-    for d in range(shape.shape[0]):
-        v = idx[d] + (offsets[o, d] if d != keep else 0)
-        if v < 0 or v >= shape[d]:
-            if wraps[d]:
-                v = v % shape[d]
-            else:
-                return -1
-        flat = flat * shape[d] + v
-    return flat
-
-
 @numba.njit(cache=True, inline="always")
 def _find(parent, x):
     while parent[x] != x:
@@ -177,6 +161,35 @@ def _union(parent, a, b):
             parent[ra] = rb
 
 
+@numba.njit(cache=True, inline="always")
+def _interior(idx, shape):
+    """Whether multi-index ``idx`` lies a cell or more away from every face of ``shape``."""
+    for d in range(shape.shape[0]):
+        if idx[d] < 1 or idx[d] > shape[d] - 2:
+            return False
+    return True
+
+
+@numba.njit(cache=True, inline="always")
+def _join_lines(parent, rs, re, a0, a1, b0, b1, n_last, last_wraps):
+    """Join the overlapping or touching runs ``a0..a1 - 1`` and ``b0..b1 - 1`` of two
+    neighbouring lines (both sorted along the last axis), and, on a wrapping last axis,
+    the runs that meet across its seam."""
+    i, j = a0, b0
+    while i < a1 and j < b1:
+        if rs[i] <= re[j] + 1 and rs[j] <= re[i] + 1:
+            _union(parent, i, j)
+        if re[i] < re[j]:
+            i += 1
+        else:
+            j += 1
+    if last_wraps:
+        if re[a1 - 1] == n_last - 1 and rs[b0] == 0:
+            _union(parent, a1 - 1, b0)
+        if rs[a0] == 0 and re[b1 - 1] == n_last - 1:
+            _union(parent, a0, b1 - 1)
+
+
 @numba.njit(cache=True)
 def _join_runs(ptr, rs, re, kind, line_shape, line_wraps, offsets, first_nz, delta, dmid, n_last, last_wraps):
     """Union-find over runs: join runs of neighbouring lines (and across the last axis' seam).
@@ -191,36 +204,29 @@ def _join_runs(ptr, rs, re, kind, line_shape, line_wraps, offsets, first_nz, del
     nruns = rs.shape[0]
     parent = np.arange(nruns, dtype=np.int32)
     nd = line_shape.shape[0]
+    nbh = Neighbourhood(line_shape, line_wraps, offsets)
     lines = ptr.shape[0] - 1
     idx = np.zeros(nd, dtype=np.int64)
     for a in range(lines):
         a0, a1 = ptr[a], ptr[a + 1]
         if a0 == a1:
-            # advance the multi-index and move on
-            for d in range(nd - 1, -1, -1):
-                idx[d] += 1
-                if idx[d] < line_shape[d]:
-                    break
-                idx[d] = 0
+            advance(idx, line_shape)  # the multi-index of line a + 1
             continue
         # the same line: join across the seam of a wrapping last axis
         if last_wraps and a1 - a0 > 1 and rs[a0] == 0 and re[a1 - 1] == n_last - 1:
             _union(parent, a0, a1 - 1)
         full = kind[a] == 1
-        interior = True
-        for d in range(nd):
-            if idx[d] < 1 or idx[d] > line_shape[d] - 2:
-                interior = False
+        interior = _interior(idx, line_shape)
         for o in range(offsets.shape[0]):
             f = first_nz[o]
             if interior:
                 flat = a + delta[o]
                 mid = a + dmid[o]
             else:
-                flat = _step(idx, offsets, o, line_shape, line_wraps, -1)
+                flat = neighbour(nbh, idx, o)
                 if flat < 0:
                     continue
-                mid = _step(idx, offsets, o, line_shape, line_wraps, f)
+                mid = neighbour(nbh, idx, o, f)
             kb = kind[flat]
             if kb == 0:
                 continue
@@ -229,25 +235,8 @@ def _join_runs(ptr, rs, re, kind, line_shape, line_wraps, offsets, first_nz, del
                     continue
                 _union(parent, a0, ptr[flat])
                 continue
-            b0, b1 = ptr[flat], ptr[flat + 1]
-            i, j = a0, b0
-            while i < a1 and j < b1:
-                if rs[i] <= re[j] + 1 and rs[j] <= re[i] + 1:
-                    _union(parent, i, j)
-                if re[i] < re[j]:
-                    i += 1
-                else:
-                    j += 1
-            if last_wraps:
-                if re[a1 - 1] == n_last - 1 and rs[b0] == 0:
-                    _union(parent, a1 - 1, b0)
-                if rs[a0] == 0 and re[b1 - 1] == n_last - 1:
-                    _union(parent, a0, b1 - 1)
-        for d in range(nd - 1, -1, -1):
-            idx[d] += 1
-            if idx[d] < line_shape[d]:
-                break
-            idx[d] = 0
+            _join_lines(parent, rs, re, a0, a1, ptr[flat], ptr[flat + 1], n_last, last_wraps)
+        advance(idx, line_shape)
     for r in range(nruns):
         parent[r] = _find(parent, r)
     return parent
@@ -317,6 +306,53 @@ def _claim(flat, block, s_cell, g_cell, n_last, last_wraps, vis, other, base, k)
 
 
 @numba.njit(cache=True)
+def _window(k, length, n_last, last_wraps):
+    """``(w0, wn)``: the cells ``w0 .. w0 + wn - 1`` of the last axis (``w0`` may be -1 on a
+    wrapping axis) that a run starting at ``k`` of ``length`` cells touches on a
+    neighbouring line."""
+    if last_wraps:
+        if length + 2 >= n_last:
+            return 0, n_last
+        return k - 1, length + 2
+    w0 = max(k - 1, 0)
+    return w0, min(k + length, n_last - 1) - w0 + 1
+
+
+@numba.njit(cache=True, inline="always")
+def _expand(flat, block, s_cell, g_cell, n_last, last_wraps, vis, other, nbh, idx, k, length, qs, ql, tail):
+    """One step of :func:`_bidirectional`: claim the runs of the neighbouring lines (of line
+    multi-index ``idx``) that the run at ``k`` of ``length`` cells touches, and queue them
+    in ``qs``/``ql`` from ``tail``. Returns ``(qs, ql, tail, work, met)``: ``work`` cells
+    read, and whether a run seen by ``other`` was reached. The run's own line holds
+    nothing more: runs are maximal (across the seam too)."""
+    w0, wn = _window(k, length, n_last, last_wraps)
+    work = 0
+    for o in range(nbh.offsets.shape[0]):
+        flat_line = neighbour(nbh, idx, o)
+        if flat_line < 0:
+            continue
+        base = flat_line * n_last
+        work += wn
+        for i in range(wn):
+            j = w0 + i
+            if j < 0:
+                j += n_last
+            elif j >= n_last:
+                j -= n_last
+            c = base + j
+            if _seen(vis, c) != 0 or not _open(flat, block, s_cell, g_cell, c):
+                continue
+            lo, ln, m = _claim(flat, block, s_cell, g_cell, n_last, last_wraps, vis, other, base, j)
+            if m:
+                return qs, ql, tail, work, True
+            qs, ql = _grow(qs, ql, tail)
+            qs[tail] = base + lo
+            ql[tail] = ln
+            tail += 1
+    return qs, ql, tail, work, False
+
+
+@numba.njit(cache=True)
 def _bidirectional(flat, block, line_shape, line_wraps, offsets, n_last, last_wraps, s_cell, g_cell,
                    vis_s, vis_g, budget):
     """Breadth-first search over runs from the start's run and the goal's run at once.
@@ -326,6 +362,7 @@ def _bidirectional(flat, block, line_shape, line_wraps, offsets, n_last, last_wr
     or -1 (``budget`` cell reads spent without an answer).
     """
     nd = line_shape.shape[0]
+    nbh = Neighbourhood(line_shape, line_wraps, offsets)
     qs_s = np.empty(1024, dtype=np.int64)
     ql_s = np.empty(1024, dtype=np.int32)
     qs_g = np.empty(1024, dtype=np.int64)
@@ -359,61 +396,17 @@ def _bidirectional(flat, block, line_shape, line_wraps, offsets, n_last, last_wr
             length = ql_g[head_g]
             head_g += 1
             vis, other = vis_g, vis_s
-        k = start % n_last
-        line = start // n_last
-        rem = line
-        for d in range(nd - 1, -1, -1):
-            idx[d] = rem % line_shape[d]
-            rem //= line_shape[d]
-        # the window of the last axis this run touches on a neighbouring line
-        if last_wraps:
-            if length + 2 >= n_last:
-                w0, wn = 0, n_last
-            else:
-                w0, wn = k - 1, length + 2
-        else:
-            w0 = max(k - 1, 0)
-            wn = min(k + length, n_last - 1) - w0 + 1
-        work = 0
-        met = False
-        # the run's own line holds nothing more: runs are maximal (across the seam too)
-        for o in range(offsets.shape[0]):
-            flat_line = _step(idx, offsets, o, line_shape, line_wraps, -1)
-            if flat_line < 0:
-                continue
-            base = flat_line * n_last
-            work += wn
-            for i in range(wn):
-                j = w0 + i
-                if j < 0:
-                    j += n_last
-                elif j >= n_last:
-                    j -= n_last
-                c = base + j
-                if _seen(vis, c) != 0 or not _open(flat, block, s_cell, g_cell, c):
-                    continue
-                lo, ln, m = _claim(flat, block, s_cell, g_cell, n_last, last_wraps, vis, other, base, j)
-                if m:
-                    met = True
-                    break
-                if side_s:
-                    qs_s, ql_s = _grow(qs_s, ql_s, tail_s)
-                    qs_s[tail_s] = base + lo
-                    ql_s[tail_s] = ln
-                    tail_s += 1
-                else:
-                    qs_g, ql_g = _grow(qs_g, ql_g, tail_g)
-                    qs_g[tail_g] = base + lo
-                    ql_g[tail_g] = ln
-                    tail_g += 1
-            if met:
-                break
-        if met:
-            return 1
+        unravel_into(start // n_last, line_shape, idx)
         if side_s:
+            qs_s, ql_s, tail_s, work, met = _expand(flat, block, s_cell, g_cell, n_last, last_wraps, vis, other, nbh,
+                                                    idx, start % n_last, length, qs_s, ql_s, tail_s)
             work_s += work + 1
         else:
+            qs_g, ql_g, tail_g, work, met = _expand(flat, block, s_cell, g_cell, n_last, last_wraps, vis, other, nbh,
+                                                    idx, start % n_last, length, qs_g, ql_g, tail_g)
             work_g += work + 1
+        if met:
+            return 1
 
 
 @numba.njit(cache=True)
@@ -432,11 +425,9 @@ def _paint(ptr, rs, re, roots, n_last):
 def _bfs(free_flat, shape, wraps, offsets, start, goal):
     n = shape.shape[0]
     size = free_flat.shape[0]
+    nbh = Neighbourhood(shape, wraps, offsets)
     parent = np.full(size, -1, dtype=np.int64)
     queue = np.empty(size, dtype=np.int64)
-    strides = np.ones(n, dtype=np.int64)
-    for d in range(n - 2, -1, -1):
-        strides[d] = strides[d + 1] * shape[d + 1]
     parent[start] = start
     queue[0] = start
     head, tail = 0, 1
@@ -446,12 +437,9 @@ def _bfs(free_flat, shape, wraps, offsets, start, goal):
         head += 1
         if cur == goal:
             break
-        rem = cur
-        for d in range(n):
-            idx[d] = rem // strides[d]
-            rem -= idx[d] * strides[d]
+        unravel_into(cur, shape, idx)
         for o in range(offsets.shape[0]):
-            flat = _step(idx, offsets, o, shape, wraps, -1)
+            flat = neighbour(nbh, idx, o)
             if flat >= 0 and free_flat[flat] and parent[flat] < 0:
                 parent[flat] = cur
                 queue[tail] = flat
@@ -477,13 +465,6 @@ def _as_uint8(values: np.ndarray) -> np.ndarray:
     return values.view(np.uint8) if values.dtype == np.bool_ else values
 
 
-def _offsets(ndim: int, *, half: bool) -> np.ndarray:
-    offs = [o for o in itertools.product((-1, 0, 1), repeat=ndim) if any(o)]
-    if half:
-        offs = [o for o in offs if next(v for v in o if v) > 0]
-    return np.array(offs, dtype=np.int64).reshape(len(offs), ndim)
-
-
 class RunSegmenter:
     """Start/goal connectivity on a bitmap by run-length union-find.
 
@@ -504,17 +485,17 @@ class RunSegmenter:
         self.wraps = tuple(bool(w) for w in wraps)
         self._line_shape = np.array(self.shape[:-1], dtype=np.int64)
         self._line_wraps = np.array(self.wraps[:-1], dtype=np.bool_)
-        self._offsets = _offsets(len(self.shape) - 1, half=True)
-        self._full_offsets = _offsets(len(self.shape) - 1, half=False)
+        self._offsets = neighbour_offsets(len(self.shape) - 1, half=True)
+        self._full_offsets = neighbour_offsets(len(self.shape) - 1)
         # per half offset: its first non-zero component where it has two or more, else -1
         nz = self._offsets != 0
         self._first_nz = (np.where(nz.sum(axis=1) >= 2, np.argmax(nz, axis=1), -1).astype(np.int64)
                           if nz.size else np.full(len(self._offsets), -1, dtype=np.int64))
-        strides = np.array([int(np.prod(self.shape[d + 1:-1])) for d in range(len(self.shape) - 1)], dtype=np.int64)
+        line_strides = strides(self.shape[:-1])
         mid_offsets = self._offsets.copy()
         mid_offsets[self._first_nz >= 0, self._first_nz[self._first_nz >= 0]] = 0
-        self._delta = (self._offsets @ strides).astype(np.int64)
-        self._dmid = (mid_offsets @ strides).astype(np.int64)
+        self._delta = (self._offsets @ line_strides).astype(np.int64)
+        self._dmid = (mid_offsets @ line_strides).astype(np.int64)
         #: Which method answered the last :meth:`connected` call: ``"search"`` or ``"union_find"``.
         self.last_method: str | None = None
 
@@ -611,7 +592,7 @@ def scipy_connected(free: np.ndarray, wraps: tuple[bool, ...], start: tuple[int,
         lo = np.take(lab, 0, axis=axis)
         hi = np.take(lab, free.shape[axis] - 1, axis=axis)
         others = [d for d in range(n) if d != axis]
-        for off in itertools.product((-1, 0, 1), repeat=n - 1):
+        for off in box_offsets(n - 1):
             shifted = hi
             sl_lo = [slice(None)] * (n - 1)
             for k, (d, o) in enumerate(zip(others, off)):
@@ -648,7 +629,7 @@ def grid_path(free: np.ndarray, wraps: tuple[bool, ...], start: tuple[int, ...],
         np.ascontiguousarray(free).reshape(-1),
         shape,
         np.array(wraps, dtype=np.bool_),
-        _offsets(free.ndim, half=False),
+        neighbour_offsets(free.ndim),
         int(np.ravel_multi_index(start, free.shape)),
         int(np.ravel_multi_index(goal, free.shape)),
     )

@@ -26,7 +26,8 @@ from nopath.proof.flood import FloodPair
 from nopath.proof.sampling import SampleStats
 from nopath.proof.segmentation import RunSegmenter
 from nopath.proof.strategies.base import RunState, Strategy
-from nopath.proof.surface import SheetTracer, SurfaceTracer
+from nopath.proof.sheet import SheetTracer
+from nopath.proof.surface import SurfaceTracer
 from nopath.verdict import Result, Verdict
 
 if TYPE_CHECKING:  # pragma: no cover - type hints only
