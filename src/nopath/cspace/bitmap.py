@@ -10,15 +10,17 @@ collides, so a separation in this bitmap is a separation in the fully-known one.
 from __future__ import annotations
 
 import mmap
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from nopath.cspace.grid import BLOCKED, FREE, UNKNOWN, Grid
 
 __all__ = ["Bitmap", "UNKNOWN", "FREE", "BLOCKED", "lazy_zeros"]
 
 
-def lazy_zeros(shape, dtype=np.uint8) -> np.ndarray:
+def lazy_zeros(shape: int | tuple[int, ...], dtype: npt.DTypeLike = np.uint8) -> np.ndarray:
     """A zero array whose memory is only used where it is written.
 
     Anonymous memory is mapped lazily, page by page, but transparent huge pages would
@@ -33,7 +35,8 @@ def lazy_zeros(shape, dtype=np.uint8) -> np.ndarray:
         return np.zeros(shape, dtype=dtype)
     mm = mmap.mmap(-1, n, flags=mmap.MAP_PRIVATE | mmap.MAP_ANONYMOUS)
     mm.madvise(mmap.MADV_NOHUGEPAGE)
-    return np.frombuffer(mm, dtype=dtype).reshape(shape)
+    array: np.ndarray = np.frombuffer(mm, dtype=dtype).reshape(shape)
+    return array
 
 
 class Bitmap:
@@ -65,14 +68,14 @@ class Bitmap:
         # a fresh array is all UNKNOWN; counting it would touch every (lazily mapped) page
         self.unknown = grid.size if fresh else self.count(UNKNOWN)
         self.speedup_blocked = 0
-        self._boxes: set[tuple] = set()
+        self._boxes: set[tuple[Any, ...]] = set()
         #: SpeedUp boxes that are not link-prefix boxes and span more than this many
         #: cells are kept aside instead of written (``None``: always written). Such a box
         #: (a self-collision group on the last joints, say) is strided across the state
         #: array: a few of them make every page of a 72^5 bitmap resident. Leaving
         #: cells UNKNOWN is always sound; :meth:`materialise` writes them.
         self.defer_cells: int | None = None
-        self._deferred: list[tuple] = []
+        self._deferred: list[tuple[Any, ...]] = []
         # prefix[k - 1][q_1..q_k] is True when every cell (q_1..q_k, *) is known blocked
         self.prefix = [np.zeros(grid.shape[:k], dtype=bool) for k in range(1, grid.ndim)]
         if grid.ndim > 1 and not fresh and self.unknown < grid.size:
@@ -87,11 +90,13 @@ class Bitmap:
 
     @property
     def blocked_mask(self) -> np.ndarray:
-        return self.state == BLOCKED
+        mask: np.ndarray = self.state == BLOCKED
+        return mask
 
     def passable(self) -> np.ndarray:
         """Cells segmentation treats as free: FREE or UNKNOWN."""
-        return self.state != BLOCKED
+        mask: np.ndarray = self.state != BLOCKED
+        return mask
 
     def set_free(self, flat: np.ndarray) -> None:
         """Mark cells (flat indices) whose centres were checked collision-free."""
@@ -137,7 +142,7 @@ class Bitmap:
             return 0
         return self._write_box(index, axes, cell)
 
-    def _write_box(self, index: tuple, axes: tuple[int, ...], cell) -> int:
+    def _write_box(self, index: tuple[Any, ...], axes: tuple[int, ...], cell: np.ndarray | None) -> int:
         box = self.state[index]
         unknown = box == UNKNOWN
         new = int(np.count_nonzero(unknown))

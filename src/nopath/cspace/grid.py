@@ -85,7 +85,8 @@ class Grid:
     @property
     def step(self) -> np.ndarray:
         """Cell width ``h_i`` per joint (rad or m)."""
-        return (np.asarray(self.upper) - np.asarray(self.lower)) / np.asarray(self.cells)
+        step: np.ndarray = (np.asarray(self.upper) - np.asarray(self.lower)) / np.asarray(self.cells)
+        return step
 
     def memory_bytes(self, bytes_per_cell: float = 1.0) -> int:
         """Bytes the bitmap takes at ``bytes_per_cell`` (1 for the state array)."""
@@ -111,8 +112,8 @@ class Grid:
     # -- conversions -------------------------------------------------------------------------
     def centres(self, index: np.ndarray) -> np.ndarray:
         """Centre configurations (rad / m) of cells given as an ``(m, n)`` integer array."""
-        index = np.asarray(index)
-        return np.asarray(self.lower) + (index + 0.5) * self.step
+        centres: np.ndarray = np.asarray(self.lower) + (np.asarray(index) + 0.5) * self.step
+        return centres
 
     def centre_axes(self) -> list[np.ndarray]:
         """The centre values of every cell along each joint."""
@@ -125,7 +126,8 @@ class Grid:
     def ravel(self, index: np.ndarray) -> np.ndarray:
         """``(m, n)`` multi-indices to ``(m,)`` flat indices."""
         index = np.asarray(index, dtype=np.int64)
-        return np.ravel_multi_index(tuple(index.T), self.shape)
+        flat: np.ndarray = np.ravel_multi_index(tuple(index.T), self.shape)
+        return flat
 
     def cell_of(self, q: np.ndarray, *, label: str = "configuration") -> tuple[int, ...]:
         """The cell that contains configuration ``q`` (rad / m, active-joint order).

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
+import numpy.typing as npt
 
 from nopath.cspace.bitmap import BLOCKED, Bitmap
 from nopath.cspace.grid import Grid
@@ -122,8 +123,9 @@ class Detector:
         GridTooLargeError: The bitmap and the strategy's structures would not fit in memory.
     """
 
-    def __init__(self, checker: LinkwiseChecker, grid: Grid, start, goal, options: Options = Options(), *,
-                 state: np.ndarray | None = None, hints: Callable[[], np.ndarray] | None = None):
+    def __init__(self, checker: LinkwiseChecker, grid: Grid, start: npt.ArrayLike, goal: npt.ArrayLike,
+                 options: Options = Options(), *, state: np.ndarray | None = None,
+                 hints: Callable[[], np.ndarray] | None = None) -> None:
         self.checker = checker
         self.grid = grid
         self.options = options
