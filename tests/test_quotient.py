@@ -7,13 +7,12 @@ import numpy as np
 import pytest
 
 from ground_truth import bfs_labels, brute_force_free, connected
-from nopath import ConfigurationError, Grid, LinkwiseChecker, Obstacle, Options, load_scene
+from nopath import ConfigurationError, Grid, LinkwiseChecker, Obstacle, Options, QuotientError, load_scene
 from nopath.quotient import (
     NOT_PROVEN,
     SKIPPED,
     TOO_LARGE,
     LadderOptions,
-    QuotientError,
     can_collide,
     ladder,
     project,

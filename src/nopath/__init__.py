@@ -27,6 +27,7 @@ from nopath.exceptions import (
     NopathError,
     ObstacleError,
     OptionsError,
+    QuotientError,
     ResolutionError,
     RobotError,
     SceneError,
@@ -38,7 +39,7 @@ from nopath.model.scenes import scenes_dir
 from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import STRATEGIES, DefaultTuning, Detector, Options
 from nopath.prove import LADDER_ABOVE, prove, prove_problem, uses_ladder
-from nopath.quotient import LadderOptions, LadderResult, LevelReport, LevelVerdict, QuotientError, ladder
+from nopath.quotient import LadderOptions, LadderResult, LevelReport, LevelVerdict, ladder
 from nopath.verdict import Result, Verdict
 from nopath.version import __version__
 

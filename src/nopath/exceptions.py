@@ -14,6 +14,7 @@ __all__ = [
     "NopathError",
     "ObstacleError",
     "OptionsError",
+    "QuotientError",
     "ResolutionError",
     "RobotError",
     "SceneError",
@@ -99,6 +100,10 @@ class OptionsError(NopathError, ValueError):
         self.field = field
         self.value = value
         super().__init__(message)
+
+
+class QuotientError(NopathError, ValueError):
+    """A quotient reduction or ladder request is invalid (``k`` or ``max_k`` out of range, bad options)."""
 
 
 class ResolutionError(NopathError, ValueError):

@@ -72,7 +72,7 @@ from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import Detector, Options
 from nopath.proof.ends import check_ends
 from nopath.verdict import Result, Verdict
-from nopath.exceptions import GridTooLargeError, NopathError
+from nopath.exceptions import GridTooLargeError, QuotientError
 from nopath.cspace.grid import Grid
 from nopath.model.obstacles import Obstacle
 from nopath.model.robot import Robot
@@ -84,7 +84,6 @@ __all__ = [
     "LadderResult",
     "LevelReport",
     "NOT_PROVEN",
-    "QuotientError",
     "SKIPPED",
     "TOO_LARGE",
     "can_collide",
@@ -126,10 +125,6 @@ NOT_PROVEN, SKIPPED, TOO_LARGE = LevelVerdict.NOT_PROVEN, LevelVerdict.SKIPPED, 
 #: Working memory per cell of one level (bytes): the state array, the passable mask,
 #: the segmenter's scratch and the detector's flood marks.
 LEVEL_BYTES_PER_CELL = 4
-
-
-class QuotientError(NopathError, ValueError):
-    """A reduction or ladder request is invalid (``k`` or ``max_k`` out of range, bad options)."""
 
 
 # -- the reduction ------------------------------------------------------------------------------
