@@ -154,3 +154,13 @@ def test_prefix_sweep_proofs_match_brute_force(name, cells):
     assert isinstance(det.strategy, DefaultStrategy)
     assert res.iterations == 0 and det.strategy.separated_at is not None  # decided by the sweep
     assert not np.any((det.bitmap.state == BLOCKED) & free)
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, True, 2**63])
+def test_options_refuse_a_seed_numpy_cannot_take(seed):
+    """Issue 13: ``Options(seed=-1)`` used to fail later, inside numpy."""
+    from nopath import OptionsError
+
+    with pytest.raises(OptionsError, match="seed must be a whole number") as info:
+        Options(seed=seed)
+    assert info.value.field == "seed" and info.value.value is seed

@@ -153,3 +153,45 @@ def test_priming_runs_every_synthetic_problem_without_error(caplog):
     with caplog.at_level(logging.WARNING, logger="nopath.planning.priming"):
         prime(ndims=(2, 3, 4))
     assert not [r for r in caplog.records if r.name == "nopath.planning.priming"]
+
+
+class _SilentWorker:
+    """A detector worker that never answers in time (a cold fork server under load)."""
+
+    def __init__(self) -> None:
+        self.hints_sent = 0
+        self.stopped = False
+
+    def submit(self, start, goal, timeout: float) -> None:
+        pass
+
+    def decided(self) -> bool:
+        return False
+
+    def push_hint(self, cell: int) -> None:
+        self.hints_sent += 1
+
+    def result(self, timeout: float | None = None):
+        raise TimeoutError("detector worker did not answer")
+
+    def stop(self, grace: float = 0.1):
+        self.stopped = True
+        return None
+
+
+def test_an_undecided_race_answers_unknown_when_the_detector_is_late():
+    """Issue 13: a detector that has not answered by the time limit makes the race
+    undecided (``unknown``), never a TimeoutError, and the late query is stopped."""
+    scene = load_scene(TORUS)  # infeasible: RRT-Connect cannot finish either
+    worker = _SilentWorker()
+    res = race(scene, 0.3, worker=worker)
+    assert res.verdict is Verdict.UNKNOWN and res.winner is None and res.detector is None
+    assert worker.stopped
+    assert res.rrt_status != "EXACT_SOLUTION"
+
+
+def test_an_infinite_time_limit_is_accepted():
+    """``time_limit=inf`` (``nopath solve --time-limit inf``) reaches OMPL as a finite timer."""
+    scene = load_scene(TORUS)
+    res = race(scene, float("inf"))
+    assert res.verdict is Verdict.INFEASIBLE and res.winner == "nopath"

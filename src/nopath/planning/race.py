@@ -42,6 +42,9 @@ __all__ = ["NOPATH", "RRT", "RaceResult", "race", "rrt_connect"]
 
 log = logging.getLogger(__name__)
 
+#: Longest time limit handed to OMPL's timer (s); longer ones (``inf`` too) are clamped.
+OMPL_MAX_TIME = 1e9
+
 #: Winners of a race.
 RRT, NOPATH = "rrt_connect", "nopath"
 
@@ -115,8 +118,12 @@ def _verified(joint_space: JointSpace, checker: LinkwiseChecker, configs: np.nda
 
 
 def _termination(time_limit: float, stop: Callable[[], bool] | None) -> ob.PlannerTerminationCondition:
-    """``time_limit`` (s), or ``stop`` returning true, whichever comes first."""
-    ptc = ob.timedPlannerTerminationCondition(float(time_limit))
+    """``time_limit`` (s), or ``stop`` returning true, whichever comes first.
+
+    OMPL's timer takes a finite duration: a limit above :data:`OMPL_MAX_TIME` (or
+    ``inf``) is clamped to it, about 31 years.
+    """
+    ptc = ob.timedPlannerTerminationCondition(min(float(time_limit), OMPL_MAX_TIME))
     if stop is not None:
         ptc = ob.plannerOrTerminationCondition(ptc, ob.PlannerTerminationCondition(stop))
     return ptc
@@ -179,10 +186,16 @@ def _run(scene: Scene, time_limit: float, grid: Grid, checker: LinkwiseChecker, 
         latency = time.perf_counter() - t_answer
         return RaceResult(Verdict.FEASIBLE, RRT, t_answer - t0, path, stopped, status, rrt_time,
                           worker.hints_sent, latency)
-    remaining = max(0.0, time_limit - (time.perf_counter() - t0)) + ANSWER_SLACK
-    res = worker.result(timeout=remaining)
+    remaining = min(max(0.0, time_limit - (time.perf_counter() - t0)) + ANSWER_SLACK, OMPL_MAX_TIME)
+    try:
+        res: Result | None = worker.result(timeout=remaining)
+    except TimeoutError:
+        # the detector is still starting or working past the budget: the race is undecided
+        log.info("the detector did not answer within the %.3g s time limit: unknown", time_limit)
+        worker.stop(grace=STOP_GRACE)
+        res = None
     t_end = time.perf_counter()
-    if is_decisive(res):
+    if res is not None and is_decisive(res):
         return RaceResult(res.verdict, NOPATH, t_end - t0, res.path, res, status, rrt_time,
                           worker.hints_sent, max(0.0, t_end - t_answer))
     return RaceResult(Verdict.UNKNOWN, None, t_end - t0, None, res, status, rrt_time, worker.hints_sent, 0.0)

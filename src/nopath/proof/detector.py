@@ -77,6 +77,9 @@ class Options:
             raise OptionsError(f"ns must be a positive integer, got {self.ns!r}", field="ns", value=self.ns)
         if int(self.d) != self.d or self.d < 0:
             raise OptionsError(f"d must be a non-negative integer, got {self.d!r}", field="d", value=self.d)
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or not 0 <= self.seed < 2**63:
+            raise OptionsError(f"seed must be a whole number from 0 to 2^63 - 1, got {self.seed!r}", field="seed",
+                               value=self.seed)
         _check_timeout(self.timeout)
         if self.strategy not in STRATEGIES:
             raise OptionsError(f"unknown strategy '{self.strategy}'; choose one of: {', '.join(STRATEGIES)}",
