@@ -82,7 +82,7 @@ def test_load_scene_errors_name_the_file(tmp_path):
     ("obstacles[1].name", "post", "obstacles", ["unique", "'post'"]),
     ("start", [1.0], "start", ["list of 2 numbers", "[1.0]"]),
     ("goal", [0.0, "a"], "goal[1]", ["finite number", "'a'"]),
-    ("resolution", 0, "resolution", ["positive integers", "0"]),
+    ("resolution", 0, "resolution", ["whole numbers from 1", "got 0"]),
     ("resolution", [10, 10, 10], "resolution", ["1 or 2 values", "[10, 10, 10]"]),
     ("robot.type", "arm", "robot.type", ["'arm'", "valid: planar_chain, planar_body"]),
     ("robot.links[1].width", -0.1, "robot.links[1].width", ["positive", "-0.1"]),
@@ -193,3 +193,57 @@ def test_relative_paths_start_from_the_base(tmp_path):
     assert scene.obstacles[1].scale == (0.5, 0.5, 0.5)
     with pytest.raises(SceneError, match=r"field 'obstacles\[1\].file': file 'meshes/cube.obj' does not exist"):
         scene_from_dict(d, base=Path(tmp_path / "elsewhere"))
+
+
+# -- issue 13: bad input that used to crash or pass silently --------------------------------------
+S2 = bundled_scene("s2").read_text(encoding="utf-8")
+
+
+def _load_text(tmp_path, text: str):
+    path = tmp_path / "scene.yaml"
+    path.write_text(text, encoding="utf-8")
+    return load_scene(path), path
+
+
+@pytest.mark.parametrize("edit,field,words", [
+    (("    - {length: 1.0, width: 0.1}", "    - {lenght: 1.0, width: 0.1}"), "robot.links[0]", "['lenght']; valid: length"),
+    (("  type: planar_chain", "  type: planar_chain\n  self_colision: true"), "robot", "['self_colision']"),
+    (("  type: planar_chain", '  type: planar_chain\n  self_collision: "false"'), "robot.self_collision",
+     "must be true or false, got 'false'"),
+    (("resolution: 36", "resolution: 1e300"), "resolution", "from 1 to 2,147,483,647, got 1e+300"),
+    (("resolution: 36", "resolution: .inf"), "resolution", "got inf"),
+    (("resolution: 36", "resolution: .nan"), "resolution", "got nan"),
+    (("resolution: 36", "resolution: {cells: .inf}"), "resolution.cells", "got inf"),
+])
+def test_bad_fields_are_refused_with_the_field_and_the_value(tmp_path, edit, field, words):
+    old, new = edit
+    assert old in S2
+    with pytest.raises(SceneError) as info:
+        _load_text(tmp_path, S2.replace(old, new, 1))
+    assert info.value.field == field and words in str(info.value) and "scene.yaml" in str(info.value)
+
+
+def test_exponent_numbers_without_a_dot_are_numbers(tmp_path):
+    """YAML 1.1 reads ``1e300`` as a string; scene files read it as the number (YAML 1.2)."""
+    scene, _ = _load_text(tmp_path, S2.replace("resolution: 36", "resolution: 3.6e1", 1).replace(
+        "resolution: 3.6e1", "resolution: 36e0", 1))
+    assert scene.grid().cells == (36,) * 4
+
+
+def test_a_key_given_twice_is_an_error(tmp_path):
+    with pytest.raises(SceneError, match="key 'start' is given twice"):
+        _load_text(tmp_path, S2 + "start: [0, 0, 0, 0]\n")
+
+
+def test_a_directory_is_not_a_scene(tmp_path):
+    with pytest.raises(SceneError, match="is a directory"):
+        load_scene(tmp_path)
+
+
+def test_package_dirs_must_be_a_list_of_paths(tmp_path):
+    urdf = {"type": "urdf", "urdf": "robot.urdf", "package_dirs": 5}
+    (tmp_path / "robot.urdf").write_text("<robot name='r'/>", encoding="utf-8")
+    spec = {"robot": urdf, "start": [0.0], "goal": [0.0], "resolution": 8}
+    with pytest.raises(SceneError) as info:
+        scene_from_dict(spec, source="x.yaml", base=tmp_path)
+    assert info.value.field == "robot.package_dirs" and "got 5" in str(info.value)

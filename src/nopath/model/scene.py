@@ -8,6 +8,7 @@ value, and what would be valid.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Iterable
@@ -189,6 +190,10 @@ def _xyz(v: tuple[float, ...], z: float) -> tuple[float, float, float]:
     return (v[0], v[1], v[2] if len(v) == 3 else z)
 
 
+#: Most cells per joint a scene may ask for (any grid near it is refused for memory anyway).
+MAX_CELLS_PER_JOINT = 2**31 - 1
+
+
 def _cells_tuple(v: Any, n: int, source: str, field: str) -> tuple[int, ...]:
     """Cells per joint: one positive integer, or a list of 1 or ``n`` of them."""
     vals = list(v) if isinstance(v, (list, tuple)) else [v]
@@ -196,8 +201,10 @@ def _cells_tuple(v: Any, n: int, source: str, field: str) -> tuple[int, ...]:
         raise SceneError(f"needs 1 or {n} values (one per active joint), got {v!r}", source=source, field=field)
     out = []
     for x in vals:
-        if isinstance(x, bool) or not isinstance(x, (int, float)) or int(x) != x or x < 1:
-            raise SceneError(f"cells per joint must be positive integers, got {v!r}", source=source, field=field)
+        if (isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or int(x) != x
+                or not 1 <= x <= MAX_CELLS_PER_JOINT):
+            raise SceneError(f"cells per joint must be whole numbers from 1 to {MAX_CELLS_PER_JOINT:,}, got {v!r}",
+                             source=source, field=field)
         out.append(int(x))
     return tuple(out)
 
@@ -322,6 +329,7 @@ def _parse_links(d: dict[str, Any], source: str) -> list[robot_models.LinkSpec]:
     for i, raw in enumerate(links_raw):
         f = f"robot.links[{i}]"
         link = _mapping(raw, source, f)
+        _check_keys(link, ("length", "width", "shape"), source, f)
         shape = link.get("shape", "box")
         if shape not in ("box", "capsule"):
             raise SceneError(f"unknown link shape {shape!r}; valid: box, capsule", source=source, field=f"{f}.shape")
@@ -343,15 +351,40 @@ def _parse_planar_chain(d: dict[str, Any], joints: _JointSpec, source: str) -> R
         base=(bx, by),
         base_angle=_number(d.get("base_angle", 0.0), source, "robot.base_angle"),
         height=_positive(d.get("height", 0.1), source, "robot.height"),
-        self_collision=bool(d.get("self_collision", False)),
+        self_collision=_boolean(d.get("self_collision", False), source, "robot.self_collision"),
         bounds=bounds, locked=locked, active=active,
     )
+
+
+#: The keys each robot type takes (``type`` besides).
+_ROBOT_KEYS = {
+    "planar_chain": ("links", "base", "base_angle", "height", "self_collision"),
+    "planar_body": ("length", "width", "height"),
+    "example_robot_data": ("name",),
+    "urdf": ("urdf", "srdf", "package_dirs"),
+}
+
+
+def _check_keys(d: dict[str, Any], valid: tuple[str, ...], source: str, field: str) -> None:
+    """Refuse a key of ``d`` outside ``valid`` (a misspelt one, say), naming the valid ones."""
+    extra = sorted(str(k) for k in set(d) - set(valid))
+    if extra:
+        raise SceneError(f"unknown key(s) {extra}; valid: {', '.join(valid)}", source=source, field=field)
+
+
+def _boolean(v: Any, source: str, field: str) -> bool:
+    """``v``, which must be ``true`` or ``false`` (not a string such as ``"false"``)."""
+    if not isinstance(v, bool):
+        raise SceneError(f"must be true or false, got {v!r}", source=source, field=field)
+    return v
 
 
 def _parse_robot(d: Any, joints: _JointSpec, base: Path, source: str) -> Robot:
     """The ``robot`` section, one of :data:`ROBOT_TYPES`."""
     d = _mapping(d, source, "robot")
     kind = _require(d, "type", source, "robot.")
+    if kind in _ROBOT_KEYS:
+        _check_keys(d, ("type",) + _ROBOT_KEYS[kind], source, "robot")
     active, locked, bounds = joints
     if kind == "planar_chain":
         return _parse_planar_chain(d, joints, source)
@@ -368,7 +401,11 @@ def _parse_robot(d: Any, joints: _JointSpec, base: Path, source: str) -> Robot:
     if kind == "urdf":
         urdf = _resolve_path(_require(d, "urdf", source, "robot."), base, source, "robot.urdf")
         srdf = _resolve_path(d["srdf"], base, source, "robot.srdf") if d.get("srdf") else None
-        dirs = [base / p for p in d.get("package_dirs", [])]
+        raw_dirs = d.get("package_dirs", [])
+        if not isinstance(raw_dirs, list) or not all(isinstance(x, str) for x in raw_dirs):
+            raise SceneError(f"must be a list of folder paths, got {raw_dirs!r}", source=source,
+                             field="robot.package_dirs")
+        dirs = [base / p for p in raw_dirs]
         return robot_models.urdf_robot(urdf, srdf=srdf, package_dirs=dirs, active=active, locked=locked, bounds=bounds)
     raise SceneError(f"unknown robot type {kind!r}; valid: {', '.join(ROBOT_TYPES)}", source=source, field="robot.type")
 
@@ -445,6 +482,33 @@ def rebuild_scene(spec: dict[str, Any], base: Path | None, source: str, obstacle
     return scene_from_dict(spec, source=source, base=base).with_obstacles(obstacles)
 
 
+class _SceneLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, with two differences for scene files:
+
+    * ``1e300`` and ``-2E-3`` (no dot) are numbers, as in YAML 1.2 (YAML 1.1 reads them as strings);
+    * a key given twice in one mapping (two ``start:`` lines) is an error, not "the last one wins".
+    """
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: set[Any] = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                mark = key_node.start_mark
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"key '{key}' is given twice (line {mark.line + 1})", mark)
+            seen.add(key)
+        mapping: dict[Any, Any] = super().construct_mapping(node, deep=deep)
+        return mapping
+
+
+_SceneLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
 def load_scene(path: str | Path) -> Scene:
     """Load a scene from a YAML file.
 
@@ -453,10 +517,13 @@ def load_scene(path: str | Path) -> Scene:
     """
     path = Path(path)
     source = str(path)
+    if path.is_dir():
+        raise SceneError("is a directory; give a scene YAML file (the bundled ones: nopath.scenes_dir())",
+                         source=source)
     if not path.is_file():
         raise SceneError("file does not exist", source=source)
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        data = yaml.load(path.read_text(encoding="utf-8"), Loader=_SceneLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
