@@ -90,7 +90,6 @@ def random_chain_problem(rng, n_links, wraps=None, obstacles=(2, 6)):
             limits (``False``); default: a coin flip per joint.
         obstacles: The number of obstacles is drawn from ``range(*obstacles)``.
     """
-    from nopath import Obstacle
     from nopath.model.robot_models import LinkSpec, planar_chain
 
     links = [LinkSpec(float(rng.uniform(0.5, 1.0)), float(rng.uniform(0.05, 0.15))) for _ in range(n_links)]
@@ -103,17 +102,20 @@ def random_chain_problem(rng, n_links, wraps=None, obstacles=(2, 6)):
     robot = planar_chain(links, bounds=bounds, self_collision=bool(rng.random() < 0.5))
     reach = sum(link.length for link in links)
     count = int(rng.integers(*obstacles))
-    obstacles = []
-    for k in range(count):
-        r, a = rng.uniform(0.3, reach), rng.uniform(-np.pi, np.pi)
-        pos = (float(r * np.cos(a)), float(r * np.sin(a)), 0.0)
-        if rng.random() < 0.5:
-            obstacles.append(Obstacle(f"b{k}", "box", position=pos, rpy=(0, 0, float(rng.uniform(0, 3))),
-                                      size=(float(rng.uniform(0.1, 0.5)), float(rng.uniform(0.1, 0.5)), 1.0)))
-        else:
-            obstacles.append(Obstacle(f"c{k}", "cylinder", position=pos, radius=float(rng.uniform(0.05, 0.3)),
-                                      length=1.0))
+    obstacles = [random_obstacle(rng, k, rng.uniform(0.3, reach)) for k in range(count)]
     return robot, obstacles
+
+
+def random_obstacle(rng, k, r):
+    """Obstacle ``k``: a random box or cylinder at distance ``r`` (m) from the origin, at a random angle."""
+    from nopath import Obstacle
+
+    a = rng.uniform(-np.pi, np.pi)
+    pos = (float(r * np.cos(a)), float(r * np.sin(a)), 0.0)
+    if rng.random() < 0.5:
+        return Obstacle(f"b{k}", "box", position=pos, rpy=(0, 0, float(rng.uniform(0, 3))),
+                        size=(float(rng.uniform(0.1, 0.5)), float(rng.uniform(0.1, 0.5)), 1.0))
+    return Obstacle(f"c{k}", "cylinder", position=pos, radius=float(rng.uniform(0.05, 0.3)), length=1.0)
 
 
 def chain_grid(robot, cells):

@@ -1,6 +1,5 @@
 """The feasibility oracle: cached answers equal fresh ones, before and after obstacles change."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,16 +8,10 @@ from ground_truth import brute_force_free, connected
 from nopath import Obstacle, Verdict, load_scene
 from nopath.exceptions import ConfigurationError, NopathError
 from nopath.planning.oracle import Oracle
-from nopath.planning.worker import warm_up
 
-ROOT = Path(__file__).resolve().parents[1]
-TORUS = ROOT / "data" / "scenes" / "two_link_torus.yaml"
-SAME_COMPONENT_GOAL = [1.2, -0.5]
+from bundled import SAME_COMPONENT_GOAL, TORUS
 
-
-@pytest.fixture(scope="module", autouse=True)
-def _forkserver():
-    warm_up()
+pytestmark = pytest.mark.usefixtures("forkserver")
 
 
 def _queries(scene, grid, rng, k):

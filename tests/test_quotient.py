@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ground_truth import bfs_labels, brute_force_free, connected
-from nopath import ConfigurationError, Grid, LinkwiseChecker, Obstacle, Options, QuotientError, load_scene
+from ground_truth import bfs_labels, brute_force_free, chain_grid, connected, random_obstacle
+from nopath import ConfigurationError, LinkwiseChecker, Obstacle, Options, QuotientError, load_scene
 from nopath.quotient import (
     NOT_PROVEN,
     SKIPPED,
@@ -38,24 +38,9 @@ def _random_chain_problem(rng, n_links):
     reach = sum(link.length for link in links)
     # in half of the problems link 1 cannot reach any obstacle, so only later links can prove anything
     inner = 0.3 if rng.random() < 0.5 else links[0].length + 0.5
-    obstacles = []
-    for k in range(int(rng.integers(2, 7))):
-        r = rng.uniform(inner, max(reach, inner + 0.2))
-        a = rng.uniform(-np.pi, np.pi)
-        pos = (float(r * np.cos(a)), float(r * np.sin(a)), 0.0)
-        if rng.random() < 0.5:
-            obstacles.append(Obstacle(f"b{k}", "box", position=pos, rpy=(0, 0, float(rng.uniform(0, 3))),
-                                      size=(float(rng.uniform(0.1, 0.5)), float(rng.uniform(0.1, 0.5)), 1.0)))
-        else:
-            obstacles.append(Obstacle(f"c{k}", "cylinder", position=pos, radius=float(rng.uniform(0.05, 0.3)),
-                                      length=1.0))
+    obstacles = [random_obstacle(rng, k, rng.uniform(inner, max(reach, inner + 0.2)))
+                 for k in range(int(rng.integers(2, 7)))]
     return robot, obstacles
-
-
-def _grid(robot, cells):
-    j = robot.joints
-    return Grid(tuple(x.name for x in j), tuple(x.lower for x in j), tuple(x.upper for x in j),
-                tuple(cells), tuple(x.wraps for x in j))
 
 
 def _scene(robot, obstacles, start, goal):
@@ -83,7 +68,7 @@ def _random_problem(seed):
     n = 3 + seed % 2
     for _ in range(100):
         robot, obstacles = _random_chain_problem(rng, n)
-        grid = _grid(robot, [9, 8, 7] if n == 3 else [7, 6, 5, 6])
+        grid = chain_grid(robot, [9, 8, 7] if n == 3 else [7, 6, 5, 6])
         free = brute_force_free(robot, obstacles, grid)
         cells = np.argwhere(free)
         if len(cells) >= 2:
@@ -317,7 +302,7 @@ def test_level_that_does_not_fit_in_memory_ends_the_ladder():
     robot = planar_chain([LinkSpec(1.0, 0.1), LinkSpec(0.8, 0.1), LinkSpec(0.6, 0.1)])
     post = [Obstacle("post", "box", position=(0.0, 0.7, 0.0), size=(0.2, 0.2, 1.0))]
     scene = _scene(robot, post, [0.0, 0.3, -0.6], [-0.5, -0.4, 0.8])
-    res = ladder(scene, grid=_grid(robot, [8, 8, 10**12]))
+    res = ladder(scene, grid=chain_grid(robot, [8, 8, 10**12]))
     assert [lv.verdict for lv in res.levels] == [NOT_PROVEN, NOT_PROVEN, TOO_LARGE]
     assert res.verdict == "unknown" and "does not fit in memory" in res.reason
     assert "fewer cells per joint" in res.levels[2].reason

@@ -2,7 +2,6 @@
 
 import os
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,16 +10,11 @@ from nopath import Verdict, load_scene
 from nopath.exceptions import ConfigurationError
 from nopath.planning import race as race_module
 from nopath.planning.race import race
-from nopath.planning.worker import DetectorWorker, warm_up
+from nopath.planning.worker import DetectorWorker
 
-ROOT = Path(__file__).resolve().parents[1]
-TORUS = ROOT / "data" / "scenes" / "two_link_torus.yaml"
-SAME_COMPONENT_GOAL = [1.2, -0.5]
+from bundled import ROOT, SAME_COMPONENT_GOAL, TORUS
 
-
-@pytest.fixture(scope="module", autouse=True)
-def _forkserver():
-    warm_up()
+pytestmark = pytest.mark.usefixtures("forkserver")
 
 
 def _gone(pid: int, timeout: float = 3.0) -> bool:

@@ -1,7 +1,6 @@
 """The detector worker process (nopath.planning.worker): queries, stop, the shared bitmap, clean-up, the hint ring."""
 
 import os
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,16 +8,11 @@ import pytest
 import nopath
 from nopath import Verdict, load_scene
 from nopath.exceptions import ConfigurationError
-from nopath.planning.worker import DetectorWorker, HintRing, is_decisive, wait_until, warm_up
+from nopath.planning.worker import DetectorWorker, HintRing, is_decisive, wait_until
 
-ROOT = Path(__file__).resolve().parents[1]
-TORUS = ROOT / "data" / "scenes" / "two_link_torus.yaml"
-SAME_COMPONENT_GOAL = [1.2, -0.5]
+from bundled import SAME_COMPONENT_GOAL, TORUS
 
-
-@pytest.fixture(scope="module", autouse=True)
-def _forkserver():
-    warm_up()
+pytestmark = pytest.mark.usefixtures("forkserver")
 
 
 def _shm_exists(name: str) -> bool:
