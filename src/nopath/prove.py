@@ -75,7 +75,8 @@ def prove_problem(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, start
         options: Algorithm 1 parameters; ``options.timeout`` (s) is the budget of the whole proof.
         ladder: Force the quotient ladder on (``True``) or off (``False``); default: :func:`uses_ladder`.
         max_k: Highest ladder level (default: every joint).
-        checker: A link-wise checker of ``robot`` and ``obstacles`` to reuse (full grid only).
+        checker: A link-wise checker of ``robot`` and ``obstacles`` to reuse (with the ladder: for
+            the start/goal check; each level builds its sub-chain's own).
         state: A bitmap state to continue from (full grid only; see :class:`~nopath.cspace.bitmap.Bitmap`).
         states: Level bitmaps kept between ladder queries (see :func:`~nopath.quotient.ladder_problem`).
         hints: Flat cells of ``grid`` to check first (RRT-Connect's collisions).
@@ -100,7 +101,8 @@ def prove_problem(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, start
         return det.run(progress, stop)
     result = ladder_problem(robot, obstacles, grid, start, goal,
                             LadderOptions(max_k=max_k, timeout=options.timeout, detector=options),
-                            states=states, hints=hints, progress=level_progress, iteration=progress, stop=stop)
+                            states=states, hints=hints, progress=level_progress, iteration=progress, stop=stop,
+                            checker=checker)
     return result.summary(grid, start, goal, options)
 
 

@@ -478,10 +478,13 @@ def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid,
                    hints: Callable[[], np.ndarray] | None = None,
                    progress: Callable[[LevelReport], None] | None = None,
                    iteration: Callable[[Result], None] | None = None,
-                   stop: Callable[[], bool] | None = None) -> LadderResult:
+                   stop: Callable[[], bool] | None = None,
+                   checker: LinkwiseChecker | None = None) -> LadderResult:
     """:func:`ladder` on a robot, obstacles and full grid (the OMPL planner and the race use it).
 
     Args:
+        checker: A link-wise checker of the full robot and ``obstacles`` for the
+            start/goal check (default: a new one); each level builds its sub-chain's own.
         states: Level bitmaps kept between calls with the same robot, obstacles and
             grid (``k -> uint8 array``), filled in and reused: what a level learned
             about its cells (blocked or free for links ``1..k``) holds for every
@@ -494,7 +497,9 @@ def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid,
     max_k = _checked_levels(robot, full_grid, options)
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
-    check_ends(LinkwiseChecker(robot, obstacles, options.detector.threads), full_grid, start, goal)
+    if checker is None:
+        checker = LinkwiseChecker(robot, obstacles, options.detector.threads)
+    check_ends(checker, full_grid, start, goal)
     run = _Ladder(robot, obstacles, full_grid, start, goal, options, {} if states is None else states, hints,
                   progress, iteration, stop, t0)
     return run.climb(max_k)

@@ -151,7 +151,7 @@ class AStarDetector(Detector):
 
     def connected(self, full: bool = True) -> bool:
         """A* from the start cell to the goal cell (``full`` is ignored: A* always searches the full bitmap)."""
-        found, expanded = astar_connected(self._passable(), self.grid.wraps, self.start_cell, self.goal_cell)
+        found, expanded = astar_connected(self.passable(), self.grid.wraps, self.start_cell, self.goal_cell)
         self.expanded += expanded
         return found
 

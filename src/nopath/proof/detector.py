@@ -157,8 +157,6 @@ class Detector:
         free[self.goal_cell] = True
         return free
 
-    _passable = passable  # the name nopath.bench.baselines.AStarDetector uses
-
     def connected(self, full: bool = True) -> bool:
         """SegmentCB + SegmentCheck: are start and goal in one component of the passable cells?
 
