@@ -38,8 +38,8 @@ from nopath.exceptions import GridTooLargeError, OptionsError
 from nopath.model.collision import LinkwiseChecker
 from nopath.proof.ends import check_ends
 from nopath.proof.sampling import CobstacleSampler, SampleStats
-from nopath.proof.segmentation import grid_path
 from nopath.proof.strategies import STRATEGIES, DefaultTuning, RunState, Strategy, strategy_class
+from nopath.proof.witness import RepairLimits, witness_path
 from nopath.verdict import Result, Verdict
 
 __all__ = ["DefaultTuning", "Detector", "Options", "STRATEGIES"]
@@ -120,6 +120,8 @@ class Detector:
     Attributes:
         strategy: The :class:`~nopath.proof.strategies.Strategy` that chooses the
             checks and checks connectivity.
+        witness_limits: Bounds of the repair of a ``feasible`` verdict's witness path
+            (:class:`~nopath.proof.witness.RepairLimits`).
 
     Raises:
         ConfigurationError: Start or goal is out of limits or in collision.
@@ -143,6 +145,7 @@ class Detector:
         self.sampler = CobstacleSampler(self.bitmap, checker, self.rng, options.d, options.speedup, hints,
                                         remember=cls.remember)
         self.strategy: Strategy = cls(self)
+        self.witness_limits = RepairLimits()
 
     def __setattr__(self, name: str, value: object) -> None:
         if name in _MOVED_TO_TUNING:
@@ -246,7 +249,7 @@ class Detector:
         if not full:
             return None
         if self.bitmap.unknown == 0:
-            self.witness(run.res)
+            self.witness(run.res, should_stop=run.should_stop)
             return self.finish(run, Verdict.FEASIBLE, "every cell is known and a path of free cells joins start and goal")
         if stats.stopped:
             return self.finish(run, Verdict.UNKNOWN, "stopped before a verdict")
@@ -266,9 +269,17 @@ class Detector:
         log.info("%s after %d iterations, %.3f s: %s", verdict, res.iterations, res.time_s, reason)
         return res
 
-    def witness(self, res: Result, free: np.ndarray | None = None) -> None:
-        """Set ``res.path`` to a grid path of free cells from start to goal (``free``: the
-        cells that may carry it, default :meth:`passable`) and ``res.path_verified``."""
+    def witness(self, res: Result, free: np.ndarray | None = None, *,
+                should_stop: Callable[[], bool] | None = None) -> None:
+        """Set ``res.path`` to a witness path from start to goal and ``res.path_verified``.
+
+        The path is a grid path of free cells (``free``: the cells that may carry it,
+        default :meth:`passable`), repaired until it is collision-free every half cell
+        (:func:`~nopath.proof.witness.witness_path`: detours on a finer lattice around
+        failing segments, re-plans without the steps that have none), within
+        :attr:`witness_limits` and until ``should_stop()`` is true. The verdict does not
+        depend on it: an unverified witness still stands for a path of free cells.
+        """
         try:
             self.grid.check_fits(Bitmap.BYTES_PER_CELL + 17, what="witness path search")
         except GridTooLargeError as exc:
@@ -278,6 +289,12 @@ class Detector:
             free = self.passable()
         else:
             free[self.start_cell] = free[self.goal_cell] = True
-        cells = grid_path(free, self.grid.wraps, self.start_cell, self.goal_cell)
-        res.path = np.vstack([self.start, self.grid.centres(cells[1:-1]), self.goal])
-        res.path_verified = not bool(self.checker.in_collision(self.grid.densify(res.path)).any())
+        found = witness_path(self.checker, self.grid, free, self.start_cell, self.goal_cell, self.start, self.goal,
+                             limits=self.witness_limits, should_stop=should_stop)
+        if found is None:  # pragma: no cover - a feasible verdict always has a path of free cells
+            log.warning("feasible, but no path of free cells was found for the witness")
+            return
+        res.path, res.path_verified = found.path, found.verified
+        log.info("witness path: %d configurations, %s (%d checks, %d detours, %d re-plans)", len(found.path),
+                 "collision-free every half cell" if found.verified else "NOT verified between cell centres",
+                 found.checks, found.detours, found.replans)

@@ -422,8 +422,11 @@ def _paint(ptr, rs, re, roots, n_last):
 
 
 @numba.njit(cache=True)
-def _bfs(free_flat, shape, wraps, offsets, start, goal):
+def _bfs(free_flat, shape, wraps, offsets, start, goal, forbidden):
+    # forbidden: sorted keys cell * len(offsets) + o of the steps (cell, offsets[o]) not to take
     n = shape.shape[0]
+    k_off = offsets.shape[0]
+    n_forbidden = forbidden.shape[0]
     size = free_flat.shape[0]
     nbh = Neighbourhood(shape, wraps, offsets)
     parent = np.full(size, -1, dtype=np.int64)
@@ -441,6 +444,11 @@ def _bfs(free_flat, shape, wraps, offsets, start, goal):
         for o in range(offsets.shape[0]):
             flat = neighbour(nbh, idx, o)
             if flat >= 0 and free_flat[flat] and parent[flat] < 0:
+                if n_forbidden:
+                    key = cur * k_off + o
+                    at = np.searchsorted(forbidden, key)
+                    if at < n_forbidden and forbidden[at] == key:
+                        continue
                 parent[flat] = cur
                 queue[tail] = flat
                 tail += 1
@@ -617,23 +625,53 @@ def scipy_connected(free: np.ndarray, wraps: tuple[bool, ...], start: tuple[int,
     return bool(comp[lab[start]] == comp[lab[goal]])
 
 
-def grid_path(free: np.ndarray, wraps: tuple[bool, ...], start: tuple[int, ...], goal: tuple[int, ...]) -> np.ndarray:
+def grid_path(free: np.ndarray, wraps: tuple[bool, ...], start: tuple[int, ...], goal: tuple[int, ...],
+              forbidden: np.ndarray | None = None) -> np.ndarray:
     """A shortest path of cells (``(k, n)`` multi-indices) from ``start`` to ``goal``, by BFS.
+
+    Args:
+        free: Boolean array of the cells the path may use.
+        wraps: Whether each axis wraps around.
+        start: Start cell.
+        goal: Goal cell.
+        forbidden: ``(m, 2)`` flat cell indices ``(a, b)`` of neighbour steps the path
+            must not take (in that direction; give both to forbid both); pairs that are
+            not neighbours are ignored.
 
     Returns an empty ``(0, n)`` array when none exists. Costs 16 bytes per cell.
     """
     if not (free[start] and free[goal]):
         return np.empty((0, free.ndim), dtype=np.int64)
     shape = np.array(free.shape, dtype=np.int64)
+    offsets = neighbour_offsets(free.ndim)
     flat = _bfs(
         np.ascontiguousarray(free).reshape(-1),
         shape,
         np.array(wraps, dtype=np.bool_),
-        neighbour_offsets(free.ndim),
+        offsets,
         int(np.ravel_multi_index(start, free.shape)),
         int(np.ravel_multi_index(goal, free.shape)),
+        _step_keys(forbidden, free.shape, wraps, offsets),
     )
     if flat.size == 0:
         return np.empty((0, free.ndim), dtype=np.int64)
     return np.stack(np.unravel_index(flat, free.shape), axis=-1)
 
+
+def _step_keys(steps: np.ndarray | None, shape: tuple[int, ...], wraps: tuple[bool, ...],
+               offsets: np.ndarray) -> np.ndarray:
+    """Sorted keys ``a * len(offsets) + o`` of the neighbour steps ``(a, b)`` (flat cells) for :func:`_bfs`."""
+    if steps is None or len(steps) == 0:
+        return np.empty(0, dtype=np.int64)
+    steps = np.asarray(steps, dtype=np.int64).reshape(-1, 2)
+    a = np.stack(np.unravel_index(steps[:, 0], shape), axis=-1)
+    b = np.stack(np.unravel_index(steps[:, 1], shape), axis=-1)
+    delta = b - a
+    n_cells = np.asarray(shape)
+    # a step across a wrapping axis' ends is +-1, the short way round
+    delta = np.where(np.asarray(wraps) & (np.abs(delta) > 1), delta - np.sign(delta) * n_cells, delta)
+    ok = np.all(np.abs(delta) <= 1, axis=1) & np.any(delta != 0, axis=1)
+    # offsets are {-1, 0, 1}^n without zero in product order: base-3 digits, zero skipped
+    code = (delta[ok] + 1) @ (3 ** np.arange(len(shape) - 1, -1, -1))
+    o = np.where(code > (3 ** len(shape)) // 2, code - 1, code)
+    return np.unique(steps[ok, 0] * len(offsets) + o)

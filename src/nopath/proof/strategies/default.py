@@ -242,7 +242,7 @@ class DefaultStrategy(Strategy):
         if not connected:
             return det.finish(run, Verdict.INFEASIBLE,
                               "every cell checked: start and goal lie in different free components")
-        det.witness(res, state.reshape(det.grid.shape) == FREE)
+        det.witness(res, state.reshape(det.grid.shape) == FREE, should_stop=run.should_stop)
         return det.finish(run, Verdict.FEASIBLE, "every cell is known and a path of free cells joins start and goal")
 
     def _check_all_unknown(self, run: RunState) -> str | None:
@@ -319,7 +319,7 @@ class DefaultStrategy(Strategy):
         det, floods = self.det, self.floods
         if floods.met:
             run.res.collision_checks = det.checker.checks - run.checks0
-            det.witness(run.res, det.bitmap.state == FREE)
+            det.witness(run.res, det.bitmap.state == FREE, should_stop=run.should_stop)
             return det.finish(run, Verdict.FEASIBLE,
                               "the floods from start and goal met: a path of cells checked free joins them")
         if floods.separated:
