@@ -55,7 +55,14 @@ def connected(free: np.ndarray, wraps, start, goal) -> bool:
 
 
 def brute_force_free(robot, obstacles, grid) -> np.ndarray:
-    """Check every cell centre with a plain serial Pinocchio check of all pairs.
+    """Check every cell centre with a plain serial Pinocchio check of all pairs
+    (:func:`brute_force_collides`)."""
+    cells = np.indices(grid.shape).reshape(grid.ndim, -1).T
+    return ~brute_force_collides(robot, obstacles, grid.centres(cells)).reshape(grid.shape)
+
+
+def brute_force_collides(robot, obstacles, configs) -> np.ndarray:
+    """Whether each configuration (rows, rad / m) collides, by a plain serial Pinocchio check.
 
     Independent of nopath's link-wise grouping: one geometry model holds the robot,
     the obstacles, every robot/obstacle pair and the robot's self-collision pairs.
@@ -73,12 +80,12 @@ def brute_force_free(robot, obstacles, grid) -> np.ndarray:
     for a, b in robot.self_pairs:
         gm.addCollisionPair(pin.CollisionPair(robot_ids[a], robot_ids[b]))
     data, gdata = robot.model.createData(), pin.GeometryData(gm)
-    cells = np.indices(grid.shape).reshape(grid.ndim, -1).T
-    q = robot.to_q(grid.centres(cells))
-    free = np.empty(len(cells), dtype=bool)
-    for k in range(len(cells)):
-        free[k] = not pin.computeCollisions(robot.model, data, gm, gdata, q[:, k], True)
-    return free.reshape(grid.shape)
+    configs = np.atleast_2d(np.asarray(configs, dtype=float))
+    q = robot.to_q(configs)
+    hit = np.empty(len(configs), dtype=bool)
+    for k in range(len(configs)):
+        hit[k] = pin.computeCollisions(robot.model, data, gm, gdata, q[:, k], True)
+    return hit
 
 
 # -- random problems ------------------------------------------------------------------------------

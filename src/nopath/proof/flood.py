@@ -58,6 +58,7 @@ class LazyFlood:
         # frontier: a bucket queue by distance to the target (one bucket when there is none)
         self._buckets: list[list[np.ndarray]] = [[] for _ in range(max(grid.shape) + 1)]
         self._size = 0
+        self._guide: tuple[np.ndarray, int] | None = None
         self._push(np.array([seed], dtype=np.int64))
         self.filled = 1
         self.met = owner[seed] not in (0, mark)
@@ -66,8 +67,42 @@ class LazyFlood:
         self._seen: np.ndarray | None = None
 
     def _distance(self, flat: np.ndarray) -> np.ndarray:
-        """Chebyshev distance in cells (wrap-around taken the short way) to the target seed."""
-        return chebyshev_to(flat, self._target_cell, self._nbh.shape, self._nbh.wraps)
+        """Distance in cells to the target seed: the Chebyshev distance (wrap-around taken
+        the short way), or with a :meth:`guide`, the larger of the guide's distance of
+        the cell's first ``k`` joints and the Chebyshev distance on the other joints."""
+        if self._guide is None:
+            return chebyshev_to(flat, self._target_cell, self._nbh.shape, self._nbh.wraps)
+        table, k = self._guide
+        tail = int(np.prod(self._nbh.shape[k:]))
+        rest = chebyshev_to(flat % tail, self._target_cell[k:], self._nbh.shape[k:], self._nbh.wraps[k:])
+        return np.maximum(table[flat // tail], rest)
+
+    def guide(self, distances: np.ndarray) -> None:
+        """Order the frontier by shortest-path distances on a first-``k``-joints bitmap.
+
+        Args:
+            distances: ``int`` array of the first ``k`` joints' grid shape: steps of a
+                shortest path of passable cells of that bitmap from the target's cell
+                (``-1``: none). A path of ``L`` steps in the full grid projects to a path
+                of at most ``L`` steps there, so the guided distance is still a lower bound
+                of the steps to the target, but one that goes round the blocked parts of
+                the bitmap instead of straight at the target: on a wrapping joint blocked
+                the short way (``longway4``), the flood heads the long way at once.
+        """
+        k = distances.ndim
+        if not 1 <= k < self.grid.ndim or distances.shape != self.grid.shape[:k]:
+            raise ValueError(f"distances must be a first-k-joints grid of shape {self.grid.shape[:-1]} or "
+                             f"shorter, got {distances.shape}")
+        if self._target_cell is None:
+            raise ValueError("a flood without a target has no distance to guide")
+        table = np.asarray(distances, dtype=np.int64).reshape(-1)
+        far = int(table.max(initial=0)) + max(self.grid.shape) + 1
+        table = np.where(table < 0, far, table)  # unreachable: blocked, the flood never goes there
+        frontier = self.frontier
+        self._guide = (table, k)
+        self._buckets = [[] for _ in range(far + 1)]
+        self._size = 0
+        self._push(frontier)
 
     def _push(self, flat: np.ndarray) -> None:
         if flat.size == 0:

@@ -33,7 +33,7 @@ from nopath.cspace.grid import BLOCKED
 from nopath.cspace.kernels import (Neighbourhood, advance, box_offsets, neighbour, neighbour_offsets, strides,
                                    unravel_into)
 
-__all__ = ["RunSegmenter", "scipy_connected", "component_labels", "grid_path"]
+__all__ = ["RunSegmenter", "scipy_connected", "component_labels", "grid_distances", "grid_path"]
 
 
 # -- numba kernels --------------------------------------------------------------------------
@@ -467,6 +467,30 @@ def _bfs(free_flat, shape, wraps, offsets, start, goal, forbidden):
     return path
 
 
+@numba.njit(cache=True)
+def _bfs_distances(free_flat, shape, wraps, offsets, source):
+    n = shape.shape[0]
+    size = free_flat.shape[0]
+    nbh = Neighbourhood(shape, wraps, offsets)
+    dist = np.full(size, -1, dtype=np.int32)
+    queue = np.empty(size, dtype=np.int64)
+    dist[source] = 0
+    queue[0] = source
+    head, tail = 0, 1
+    idx = np.zeros(n, dtype=np.int64)
+    while head < tail:
+        cur = queue[head]
+        head += 1
+        unravel_into(cur, shape, idx)
+        for o in range(offsets.shape[0]):
+            flat = neighbour(nbh, idx, o)
+            if flat >= 0 and free_flat[flat] and dist[flat] < 0:
+                dist[flat] = dist[cur] + 1
+                queue[tail] = flat
+                tail += 1
+    return dist
+
+
 # -- public API -----------------------------------------------------------------------------
 def _as_uint8(values: np.ndarray) -> np.ndarray:
     values = np.ascontiguousarray(values)
@@ -675,3 +699,17 @@ def _step_keys(steps: np.ndarray | None, shape: tuple[int, ...], wraps: tuple[bo
     code = (delta[ok] + 1) @ (3 ** np.arange(len(shape) - 1, -1, -1))
     o = np.where(code > (3 ** len(shape)) // 2, code - 1, code)
     return np.unique(steps[ok, 0] * len(offsets) + o)
+
+
+def grid_distances(free: np.ndarray, wraps: tuple[bool, ...], source: tuple[int, ...]) -> np.ndarray:
+    """Steps of a shortest path of ``free`` cells from ``source`` to every cell (full
+    ``3^n`` neighbourhood, wrap-around; cells), ``-1`` where none leads; by BFS.
+
+    ``source`` counts as free. Costs 12 bytes per cell.
+    """
+    flat_free = np.ascontiguousarray(free).reshape(-1).copy()
+    src = int(np.ravel_multi_index(source, free.shape))
+    flat_free[src] = True
+    dist = _bfs_distances(flat_free, np.array(free.shape, dtype=np.int64), np.array(wraps, dtype=np.bool_),
+                          neighbour_offsets(free.ndim), src)
+    return dist.reshape(free.shape)

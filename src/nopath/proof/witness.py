@@ -56,15 +56,18 @@ class RepairLimits:
             cell apart).
         margin: How far the detour's box reaches beyond the segment's two cells (cells).
         segment_checks: Most collision checks of one detour at one refinement.
-        total_checks: Most collision checks of the whole repair.
+        total_checks: Most collision checks of the whole repair. A narrow passage that the
+            grid path crosses where no verified path of nearby cells does (``s3_feasible``
+            at 36 cells per joint) is a planning problem at a finer resolution; the
+            repair gives up on it at this bound.
         replans: Most re-plans of the grid path.
     """
 
     refinements: tuple[int, ...] = (2, 4)
     margin: float = 1.0
-    segment_checks: int = 2000
-    total_checks: int = 100_000
-    replans: int = 200
+    segment_checks: int = 1000
+    total_checks: int = 5000
+    replans: int = 100
 
     def __post_init__(self) -> None:
         if not self.refinements or any(int(r) != r or r < 2 for r in self.refinements):

@@ -24,7 +24,7 @@ from nopath.cspace.bitmap import FREE, UNKNOWN
 from nopath.exceptions import OptionsError
 from nopath.proof.flood import FloodPair
 from nopath.proof.sampling import SampleStats
-from nopath.proof.segmentation import RunSegmenter
+from nopath.proof.segmentation import RunSegmenter, grid_distances
 from nopath.proof.strategies.base import RunState, Strategy
 from nopath.proof.sheet import SheetTracer
 from nopath.proof.surface import SurfaceTracer
@@ -71,6 +71,9 @@ class DefaultTuning:
             prefix sweep; ``0`` sends every grid through the loop.
         share_exponent: A flood's or tracer's share of an iteration's checks is
             ``front^-share_exponent`` (normalised); see :meth:`DefaultStrategy.grow`.
+        guide_cells: The floods are ordered by distances on the deepest
+            first-``k``-joints bitmap of at most this many cells
+            (:meth:`DefaultStrategy.guide_floods`); ``0`` keeps the Chebyshev distance.
     """
 
     steady_iterations: int = 5
@@ -83,6 +86,7 @@ class DefaultTuning:
     random_share: float = 0.25
     complete_cells: int = 1 << 15
     share_exponent: float = 2.0
+    guide_cells: int = 1 << 20
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -185,7 +189,33 @@ class DefaultStrategy(Strategy):
         self.det.check_end_cells(run)
         if self.det.grid.size <= self.tuning.complete_cells:
             return self.complete(run)
+        self.guide_floods()
         return None
+
+    def guide_floods(self) -> None:
+        """Order the floods by shortest-path distances on a first-``k``-joints bitmap
+        (:meth:`~nopath.proof.flood.LazyFlood.guide`), the deepest one of at most
+        :attr:`DefaultTuning.guide_cells` cells, when some cell of it is known blocked
+        (else its distances are the Chebyshev distances the floods use anyway).
+
+        After the prefix sweep those bitmaps hold every collision of the first links:
+        a post beside the base that blocks joint 1's short way round (``longway4``)
+        sends both floods the long way from the start, instead of filling the dead end
+        next to the post first.
+        """
+        det, grid = self.det, self.det.grid
+        levels = [k for k in range(1, grid.ndim) if int(np.prod(grid.shape[:k])) <= self.tuning.guide_cells]
+        if not levels:
+            return
+        k = levels[-1]
+        free = det.bitmap.prefix_passable(k)
+        if free.all():
+            return
+        s, g = det.start_cell[:k], det.goal_cell[:k]
+        free[s] = free[g] = True
+        self.floods.start.guide(grid_distances(free, grid.wraps[:k], g))
+        self.floods.goal.guide(grid_distances(free, grid.wraps[:k], s))
+        log.debug("floods guided by the first-%d-joints bitmap's distances", k)
 
     def sweep_prefixes(self) -> None:
         """SpeedUp on every cell of the small first-``k``-joints grids.
