@@ -12,9 +12,11 @@ from nopath.proof.strategies import DefaultStrategy
 
 STRATEGIES = ["default", "paper"]
 #: (strategy, prefix sweep, small grids checked in full): the default strategy also runs
-#: with each shortcut alone and without both, so that the full check of small grids and
+#: with each shortcut alone and without both (the sweep without the full check: the floods
+#: guided by the swept first-k-joints bitmaps), so that the full check of small grids and
 #: the main loop (floods, tracers, segmentation) each meet the ground truth on their own.
-VARIANTS = [("default", True, True), ("default", False, True), ("default", False, False), ("paper", False, False)]
+VARIANTS = [("default", True, True), ("default", False, True), ("default", True, False), ("default", False, False),
+            ("paper", False, False)]
 
 # the helpers' old names (tests/test_surface.py imports them from here)
 _random_chain_problem, _grid, _pick_ends = random_chain_problem, chain_grid, pick_ends

@@ -1,7 +1,7 @@
 """Suites of ``nopath bench`` that check the issues' targets: ``speed``, ``strategies`` and ``oracle``.
 
 * ``speed`` (issue 7): the default strategy at 72 cells per joint on S2-S6 and the
-  stress scene ``wall4``, medians over 5 seeds in full mode (1 in quick mode), with
+  stress scene ``wall4``, and at 90 on the feasible long-way scenes (issue 13), medians over 5 seeds in full mode (1 in quick mode), with
   peak memory and checks as a share of the cells, beside each target; the time of one
   start/goal connectivity check on a 72^5 bitmap; and ``--strategy paper`` on S3 at
   72^4 for the 50x ratio (its budget makes that time a lower bound when it runs out).
@@ -44,6 +44,8 @@ SPEED_TARGETS: dict[tuple[str, int], tuple[float, float | None, float | None]] =
     ("s5", 72): (3.0, 1500.0, None),
     ("s6", 72): (3.0, 1500.0, None),
     ("wall4", 72): (5.0, None, None),
+    # issue 13: the only passage goes the long way round joint 1 (feasible)
+    ("longway4", 90): (20.0, None, None),
 }
 #: Issue 7: one start/goal connectivity check of a 72^5 bitmap (s).
 SEGMENTATION_TARGET = 5.0
@@ -54,7 +56,8 @@ PAPER_RATIO_TARGET = 50.0
 #: Issue 3: a repeated oracle query at least this many times faster than the first.
 ORACLE_TARGET = 10.0
 
-_ROWS = [("s2", 72), ("s3", 72), ("s4", 72), ("s5", 72), ("s6", 72), ("wall4", 72)]
+_ROWS = [("s2", 72), ("s3", 72), ("s4", 72), ("s5", 72), ("s6", 72), ("wall4", 72),
+         ("longway3", 90), ("longway4", 90)]
 #: mode -> (speed rows, seeds, paper-strategy budget (s), segmentation scene or None,
 #: row whose checks are compared with its separating surface)
 _SPEED = {
@@ -156,7 +159,7 @@ def suite_speed(plan: Plan, out: Path | None) -> SuiteResult:
         medians[name] = tb.median(tb.values(rs, "time_s"))
         checks[name] = tb.median(tb.values(rs, "collision_checks"))
         rows.append(_speed_row(name, cells, rs))
-    md = "**Default strategy at 72 cells per joint**\n\n" + tb.table(
+    md = "**Default strategy at 72 cells per joint (the long-way scenes of issue 13 at 90)**\n\n" + tb.table(
         ["scene", "grid", "seeds", "verdicts", "median (s)", "target (s)", "met", "peak MB", "target MB", "met",
          "checks (median)", "checks / cells", "target", "met"], rows)
     extra = [_segmentation_row(seg_scene, runs) if seg_scene is not None else None]
