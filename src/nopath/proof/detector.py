@@ -290,7 +290,8 @@ class Detector:
         else:
             free[self.start_cell] = free[self.goal_cell] = True
         found = witness_path(self.checker, self.grid, free, self.start_cell, self.goal_cell, self.start, self.goal,
-                             limits=self.witness_limits, should_stop=should_stop)
+                             limits=self.witness_limits, should_stop=should_stop,
+                             proof_checks=res.collision_checks)
         if found is None:  # pragma: no cover - a feasible verdict always has a path of free cells
             log.warning("feasible, but no path of free cells was found for the witness")
             return

@@ -61,6 +61,8 @@ class RepairLimits:
             at 36 cells per joint) is a planning problem at a finer resolution; the
             repair gives up on it at this bound.
         replans: Most re-plans of the grid path.
+        share: The repair's checks are also at most this share of the proof's own
+            checks (at least :attr:`segment_checks`): a witness costs a fraction of its verdict.
     """
 
     refinements: tuple[int, ...] = (2, 4)
@@ -68,12 +70,15 @@ class RepairLimits:
     segment_checks: int = 1000
     total_checks: int = 5000
     replans: int = 100
+    share: float = 0.5
 
     def __post_init__(self) -> None:
         if not self.refinements or any(int(r) != r or r < 2 for r in self.refinements):
             raise ValueError(f"refinements must be whole numbers of at least 2, got {self.refinements!r}")
         if not self.margin >= 0:
             raise ValueError(f"margin must not be negative (cells), got {self.margin!r}")
+        if not self.share >= 0:
+            raise ValueError(f"share must not be negative, got {self.share!r}")
         for name in ("segment_checks", "total_checks", "replans"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name} must not be negative, got {getattr(self, name)!r}")
@@ -108,8 +113,10 @@ class _Repair:
     """State of one :func:`witness_path` call."""
 
     def __init__(self, checker: LinkwiseChecker, grid: Grid, limits: RepairLimits,
-                 should_stop: Callable[[], bool] | None):
+                 should_stop: Callable[[], bool] | None, proof_checks: int | None):
         self.checker, self.grid, self.limits = checker, grid, limits
+        self.budget = limits.total_checks if proof_checks is None else min(
+            limits.total_checks, max(limits.segment_checks, int(limits.share * proof_checks)))
         self.should_stop = should_stop
         self.wraps = np.asarray(grid.wraps)
         self.checks0 = checker.checks
@@ -120,7 +127,7 @@ class _Repair:
         return self.checker.checks - self.checks0
 
     def out_of_budget(self) -> bool:
-        return self.checks >= self.limits.total_checks or (self.should_stop is not None and self.should_stop())
+        return self.checks >= self.budget or (self.should_stop is not None and self.should_stop())
 
     def segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether the densified segment ``a -> b`` is collision-free past ``a`` (``a`` is checked)."""
@@ -201,7 +208,7 @@ class _Repair:
 def witness_path(checker: LinkwiseChecker, grid: Grid, free: np.ndarray, start_cell: tuple[int, ...],
                  goal_cell: tuple[int, ...], start: np.ndarray, goal: np.ndarray, *,
                  limits: RepairLimits = RepairLimits(),
-                 should_stop: Callable[[], bool] | None = None) -> Witness | None:
+                 should_stop: Callable[[], bool] | None = None, proof_checks: int | None = None) -> Witness | None:
     """A witness path from ``start`` to ``goal`` through the ``free`` cells, repaired until
     it is collision-free every half cell (see the module docstring) or a bound is reached.
 
@@ -216,11 +223,13 @@ def witness_path(checker: LinkwiseChecker, grid: Grid, free: np.ndarray, start_c
         goal: Goal configuration (rad / m); the path's last point.
         limits: Bounds of the repair.
         should_stop: Polled between checks; a true answer ends the repair (unverified).
+        proof_checks: The checks the verdict took, for :attr:`RepairLimits.share`
+            (``None``: only :attr:`RepairLimits.total_checks` bounds the repair).
 
     Returns:
         The :class:`Witness`, or ``None`` when no path of ``free`` cells joins the ends.
     """
-    rep = _Repair(checker, grid, limits, should_stop)
+    rep = _Repair(checker, grid, limits, should_stop, proof_checks)
     s_flat = int(np.ravel_multi_index(start_cell, grid.shape))
     g_flat = int(np.ravel_multi_index(goal_cell, grid.shape))
     forbidden: set[tuple[int, int]] = set()

@@ -272,6 +272,7 @@ class DefaultStrategy(Strategy):
         if not connected:
             return det.finish(run, Verdict.INFEASIBLE,
                               "every cell checked: start and goal lie in different free components")
+        res.collision_checks = det.checker.checks - run.checks0
         det.witness(res, state.reshape(det.grid.shape) == FREE, should_stop=run.should_stop)
         return det.finish(run, Verdict.FEASIBLE, "every cell is known and a path of free cells joins start and goal")
 
