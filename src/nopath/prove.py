@@ -11,11 +11,16 @@ once:
   (:class:`~nopath.proof.detector.Detector`); :func:`uses_ladder` decides;
 * **the start/goal checks**: both within limits and collision-free
   (:func:`~nopath.proof.ends.check_ends`), before any bitmap is allocated;
-* **the budget**: ``options.timeout`` (s) bounds the whole proof, every ladder level included.
+* **the budget**: ``options.timeout`` (s) bounds the whole proof from the call on:
+  the detector's set-up (the start/goal checks, the bitmap, the strategy's structures)
+  is taken out of what :meth:`~nopath.proof.detector.Detector.run` gets, and every
+  ladder level is included. A collision checker passed in was built before the
+  budget started (``nopath check`` builds it during start-up).
 """
 
 from __future__ import annotations
 
+import time
 from typing import Callable, Sequence
 
 import numpy as np
@@ -28,7 +33,7 @@ from nopath.model.scene import Scene
 from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import Detector, Options
 from nopath.quotient import LadderOptions, LevelReport, ladder_problem
-from nopath.verdict import Result
+from nopath.verdict import Result, Verdict
 
 __all__ = ["LADDER_ABOVE", "prove", "prove_problem", "uses_ladder"]
 
@@ -93,12 +98,13 @@ def prove_problem(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, start
         GridTooLargeError: The full grid does not fit in memory (full grid only; a ladder
             level that does not fit ends the ladder with ``unknown``).
     """
+    t0 = time.perf_counter()
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
     if not uses_ladder(grid.ndim, ladder, max_k):
         checker = checker if checker is not None else LinkwiseChecker(robot, obstacles, options.threads)
         det = Detector(checker, grid, start, goal, options, state=state, hints=hints)
-        return det.run(progress, stop)
+        return _run_within(det, options.timeout, t0, progress, stop)
     result = ladder_problem(robot, obstacles, grid, start, goal,
                             LadderOptions(max_k=max_k, timeout=options.timeout, detector=options),
                             states=states, hints=hints, progress=level_progress, iteration=progress, stop=stop,
@@ -106,10 +112,33 @@ def prove_problem(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, start
     return result.summary(grid, start, goal, options)
 
 
+def _run_within(det: Detector, timeout: float, t0: float, progress: Callable[[Result], None] | None,
+                stop: Callable[[], bool] | None) -> Result:
+    """``det.run`` on what is left of ``timeout`` (s) since ``t0`` (``time.perf_counter()``).
+
+    The set-up since ``t0`` counts against the budget. When it used all of it, the
+    answer is ``unknown`` without a single iteration; otherwise an ``unknown`` for lack
+    of time names the whole budget (not the part the run got) and the set-up's share.
+    """
+    setup = time.perf_counter() - t0
+    left = timeout - setup
+    if not left > 0:
+        res = Result(Verdict.UNKNOWN, f"time budget of {timeout:g} s ran out while setting up the bitmap "
+                     f"({setup:.2f} s)", det.grid.shape, det.grid.size, seed=det.options.seed,
+                     strategy=det.options.strategy, start_cell=det.start_cell, goal_cell=det.goal_cell,
+                     time_s=setup)
+        return res
+    res = det.run(progress, stop, timeout=left)
+    if res.verdict == Verdict.UNKNOWN and res.reason == f"time budget of {left:g} s ran out before a verdict":
+        res.reason = (f"time budget of {timeout:g} s ran out before a verdict"
+                      + (f" ({setup:.2f} s of it setting up the bitmap)" if setup >= 0.005 else ""))
+    return res
+
+
 def prove(scene: Scene, *, grid: Grid | None = None, options: Options = Options(), ladder: bool | None = None,
           max_k: int | None = None, progress: Callable[[Result], None] | None = None,
           level_progress: Callable[[LevelReport], None] | None = None,
-          stop: Callable[[], bool] | None = None) -> Result:
+          stop: Callable[[], bool] | None = None, checker: LinkwiseChecker | None = None) -> Result:
     """Prove that the scene's query has no path, or find one (the library's entry point).
 
     Example::
@@ -123,8 +152,11 @@ def prove(scene: Scene, *, grid: Grid | None = None, options: Options = Options(
         scene: The scene (robot, obstacles, start, goal, resolution).
         grid: The grid (default: the scene's resolution, ``scene.grid()``).
         options: Algorithm 1 parameters; ``options.timeout`` (s) bounds the whole proof.
+        checker: ``scene.checker(options.threads)`` built beforehand, to reuse (its
+            construction, about 0.5-1 s for the Kinova's meshes, then stays out of the budget).
         Others: as :func:`prove_problem`.
     """
     grid = scene.grid() if grid is None else grid
     return prove_problem(scene.robot, scene.obstacles, grid, scene.start, scene.goal, options, ladder=ladder,
-                         max_k=max_k, progress=progress, level_progress=level_progress, stop=stop)
+                         max_k=max_k, progress=progress, level_progress=level_progress, stop=stop,
+                         checker=checker)

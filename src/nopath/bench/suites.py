@@ -11,7 +11,8 @@ prints; :mod:`nopath.bench.harness` renders.
 * the paper's figures: :mod:`nopath.bench.scaling` (``scaling``) and
   :mod:`nopath.bench.paper_figures` (``thin_thick``, ``parallel``);
 * other methods: :mod:`nopath.bench.comparisons` (``baselines``, ``ompl``);
-* the issues' targets: :mod:`nopath.bench.targets` (``speed``, ``strategies``, ``oracle``).
+* the issues' targets: :mod:`nopath.bench.targets` (``speed``, ``strategies``, ``oracle``) and
+  :mod:`nopath.bench.budgets` (``budgets``: ``--timeout`` kept, cold).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable
 
+from nopath.bench.budgets import suite_budgets
 from nopath.bench.comparisons import suite_baselines, suite_ompl
 from nopath.bench.paper_figures import suite_parallel, suite_thin_thick
 from nopath.bench.paper_tables import suite_sweeps, suite_table1, suite_table4, suite_table5
@@ -45,4 +47,5 @@ SUITES: dict[str, Suite] = {
     "speed": suite_speed,
     "strategies": suite_strategies,
     "oracle": suite_oracle,
+    "budgets": suite_budgets,
 }

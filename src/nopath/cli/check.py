@@ -1,10 +1,26 @@
-"""``nopath check``: a proof on a scene (paper, Algorithm 1, or the quotient ladder)."""
+"""``nopath check``: a proof on a scene (paper, Algorithm 1, or the quotient ladder).
+
+**The budget.** ``--timeout T`` (s) starts once the scene is loaded and its grid chosen
+(imports, scene loading, building its collision checker, loading the detector's compiled
+kernels and, with ``--resolution auto``, the delta* estimate that chooses the grid are
+start-up) and covers everything after it: the proof, and the delta*
+comparison (:func:`nopath.resolution.check.compare`). A cached delta* is read before
+the proof, so its warning comes first; a missing one is estimated after the proof
+with what is left of ``T`` and, if that runs out, not compared at all (a note on
+stderr, ``"delta_star_deg": null`` and ``delta_star_skipped`` in JSON). ``--json``
+reports ``startup_s``, the wall time (s) from the start of the process to the start
+of the budget (Linux; ``null`` elsewhere), so that the answer's wall time can be
+checked against ``startup_s + T`` (``nopath bench --suite budgets`` does).
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
+import time
 from typing import TYPE_CHECKING
 
 from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, Progress, add_grid_args, grid_from_args
@@ -50,20 +66,66 @@ def _print_text(scene_path: str, res: Result) -> None:
     print(f"  SpeedUp blocked:  {res.speedup_blocked:,} cells")
     print(f"  time:             {res.time_s:.3f} s (sampling {res.sampling_time_s:.3f} s, "
           f"segmentation {res.segmentation_time_s:.3f} s)")
-    if res.path is not None:
-        print(f"  witness path:     {len(res.path)} configurations")
+    if res.path is not None and res.path_verified:
+        print(f"  witness path:     {len(res.path)} configurations, collision-free every half cell")
+    elif res.path is not None:
+        print(f"  grid path:        {len(res.path)} configurations (cell centres), NOT verified collision-free "
+              "between cells: the half-cell check along it found a collision")
+
+
+def process_age() -> float | None:
+    """Wall time (s) since this process started, from ``/proc`` (Linux; 10 ms ticks), else ``None``."""
+    try:
+        with open("/proc/self/stat", encoding="ascii") as fh:
+            fields = fh.read().rsplit(")", 1)[1].split()
+        started = int(fields[19]) / os.sysconf("SC_CLK_TCK")  # field 22: start time after boot, in ticks
+        return max(0.0, time.clock_gettime(time.CLOCK_BOOTTIME) - started)
+    except (OSError, ValueError, IndexError, AttributeError):
+        return None
+
+
+#: Kernels for bitmaps of up to this many joints are loaded during start-up (6- and 7-D
+#: ones load on first use: priming them takes seconds, and such levels are large anyway).
+PRIME_MAX_NDIM = 5
+
+
+def _load_kernels(grid: Grid) -> None:
+    """Load the detector's compiled numba kernels for ``grid``'s rank and its prefixes
+    (:func:`nopath.planning.priming.prime`, about 1 s) before the budget starts: they are
+    code, like the imports, and would otherwise load during the first iteration."""
+    from nopath.planning.priming import prime
+
+    n = min(grid.ndim, PRIME_MAX_NDIM)
+    prime(ndims=(n,), cells=(8 if grid.cells[-1] % 8 == 0 else 6,))
+
+
+def _threads(requested: int | None) -> int | None:
+    """``--threads``, capped at the cores this process may use (with a warning).
+
+    The verdict does not depend on the thread count, but every thread holds its own copy
+    of each collision pool (about 250 MB per thread on the Kinova scenes), and threads
+    beyond the cores only add memory: a count tuned on a larger machine should still run.
+    """
+    from nopath.model.collision import default_threads
+
+    cores = default_threads()
+    if requested is not None and requested > cores:
+        print(f"nopath: warning: --threads {requested} is more than the {cores} cores this process may use; "
+              f"using {cores}", file=sys.stderr)
+        return cores
+    return requested
 
 
 def run(args: argparse.Namespace) -> int:
     from nopath.model.scene import load_scene
 
-    try:
-        options = Options(ns=args.ns, d=args.d, seed=args.seed, timeout=args.timeout,
-                          strategy=args.strategy, threads=args.threads)
-    except ValueError as exc:
-        raise NopathError(str(exc)) from exc
     if args.threads is not None and args.threads < 1:
         raise NopathError(f"--threads must be at least 1, got {args.threads}")
+    try:
+        options = Options(ns=args.ns, d=args.d, seed=args.seed, timeout=args.timeout,
+                          strategy=args.strategy, threads=_threads(args.threads))
+    except ValueError as exc:
+        raise NopathError(str(exc)) from exc
     if args.max_k is not None and args.no_ladder:
         raise NopathError("--max-k runs the quotient ladder; it cannot be combined with --no-ladder")
     scene = load_scene(args.scene)
@@ -73,28 +135,40 @@ def run(args: argparse.Namespace) -> int:
     from nopath.prove import prove
 
     use_ladder = uses_ladder(n, False if args.no_ladder else None, args.max_k)
-    grid = grid_from_args(scene, args, check_memory=not use_ladder)
-    delta = None if args.no_delta_check or args.resolution == "auto" else _delta_check(scene, grid)
+    grid = grid_from_args(scene, args, check_memory=not use_ladder)  # a grid too large is refused here
+    checker = scene.checker(options.threads)  # the scene's collision model: start-up, like its meshes
+    _load_kernels(grid)
+    t_budget, startup = time.perf_counter(), process_age()  # the budget starts here
+    compare_delta = not (args.no_delta_check or args.resolution == "auto")
+    # a deadline already past reads the cache only: a cached warning comes before the proof
+    delta = _delta_check(scene, grid, deadline=time.perf_counter()) if compare_delta else None
     progress = Progress(enabled=not args.json)
     try:
-        res = prove(scene, grid=grid, options=options, ladder=use_ladder, max_k=args.max_k, progress=progress,
-                    level_progress=progress.level)
+        res = prove(scene, grid=grid, options=options, ladder=use_ladder,
+                    max_k=args.max_k, progress=progress, level_progress=progress.level, checker=checker)
     finally:
         progress.close()
+    if delta is not None and delta.skipped:  # not cached: estimate it with what is left of the budget
+        delta = _delta_check(scene, grid, deadline=t_budget + args.timeout)
+        if delta is not None and delta.skipped:
+            print(f"nopath: note: grid not compared with delta*: {delta.skipped}", file=sys.stderr)
     extra = {} if delta is None else delta.to_dict()
     if args.json:
-        print(json.dumps({"scene": args.scene, **res.to_dict(), **extra}))
+        startup_s = None if startup is None or not math.isfinite(startup) else round(startup, 3)
+        print(json.dumps({"scene": args.scene, **res.to_dict(), **extra, "startup_s": startup_s}))
     elif res.ladder:
         _print_ladder(args.scene, res, grid)
     else:
         _print_text(args.scene, res)
+    sys.stdout.flush()  # the answer is out now, before the interpreter's shut-down
     return EXIT_DECIDED if res.decided else EXIT_UNKNOWN
 
 
-def _delta_check(scene: Scene, grid: Grid) -> ResolutionCheck | None:
+def _delta_check(scene: Scene, grid: Grid, *, deadline: float) -> ResolutionCheck | None:
+    """:func:`~nopath.resolution.check.compare` by ``deadline`` (``time.perf_counter()``, s); warns on stderr."""
     from nopath.resolution.check import compare
 
-    check = compare(scene, grid)
+    check = compare(scene, grid, deadline=deadline)
     if check is not None and check.too_coarse:
         print(f"nopath: warning: {check.message()}", file=sys.stderr)
     return check

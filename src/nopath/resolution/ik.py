@@ -23,14 +23,19 @@ point of the segment at the target. The step is damped least squares on Pinocchi
 Jacobian of that point (``getFrameJacobian`` with a placement on the joint,
 ``LOCAL_WORLD_ALIGNED``). Targets IK cannot bring within the tolerance are reported as
 not reached, with their residual (m); they are never dropped silently.
+
+An estimate can be bounded in time: :attr:`IKOptions.stop` is polled before every DLS
+iteration, and a true answer raises :class:`EstimateStopped` out of the estimate (IK is
+where Algorithm 4 spends nearly all of its time; ``nopath check`` uses this to keep the
+delta* comparison inside ``--timeout``).
 """
 
 from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass
-from typing import cast
+from dataclasses import dataclass, field
+from typing import Callable, cast
 
 import numpy as np
 import pinocchio as pin
@@ -38,11 +43,15 @@ import pinocchio as pin
 from nopath.exceptions import ResolutionError
 from nopath.model.robot import Robot
 
-__all__ = ["IKOptions", "IKResult", "LinkSegment", "ChainKinematics", "wrapped_difference"]
+__all__ = ["ChainKinematics", "EstimateStopped", "IKOptions", "IKResult", "LinkSegment", "wrapped_difference"]
 
 log = logging.getLogger(__name__)
 
 _EPS = 1e-12
+
+
+class EstimateStopped(Exception):
+    """Raised out of IK (and so out of a delta* estimate) when :attr:`IKOptions.stop` returns true."""
 
 
 @dataclass(frozen=True)
@@ -56,6 +65,9 @@ class IKOptions:
         max_step: Largest change of one joint per iteration (rad).
         restarts: Extra attempts from random configurations (seeded) when the first one
             does not reach the target.
+        stop: Polled before every DLS iteration (one iteration is about 0.2 ms); a true
+            answer raises :class:`EstimateStopped`. ``None``: never stop. It does not take
+            part in comparisons, so it never changes what an estimate is keyed on.
     """
 
     max_iterations: int = 100
@@ -63,6 +75,7 @@ class IKOptions:
     damping: float = 1e-3
     max_step: float = 0.3
     restarts: int = 5
+    stop: Callable[[], bool] | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         if self.max_iterations < 1:
@@ -297,7 +310,10 @@ class ChainKinematics:
         best = (math.inf, cfg.copy(), s, a)
         stall = 0
         iterations = 0
+        stop = options.stop
         for it in range(options.max_iterations):
+            if stop is not None and stop():
+                raise EstimateStopped("IK stopped: IKOptions.stop returned true")
             iterations = it + 1
             M = self.data.oMi[jid]
             local = s * seg.far_end
@@ -372,6 +388,9 @@ class ChainKinematics:
 
         Returns:
             The best attempt; ``reached`` says whether it is within ``reach_tolerance``.
+
+        Raises:
+            EstimateStopped: ``options.stop`` returned true.
         """
         if not 1 <= m <= self.n:
             raise ResolutionError(f"partial chain length m must be in 1..{self.n}, got {m}")
