@@ -46,7 +46,12 @@ cannot block a single cell, let alone prove anything; it is skipped after a
 bounding-sphere test (:func:`can_collide`).
 
 Each level is one run of :class:`~nopath.proof.detector.Detector` on the level's grid,
-with the level's own memory check. With the ``default`` strategy its floods from
+with the level's own memory check. **Memory**: when the first level that can block a
+cell does not fit, nothing can run and the request is refused up front
+(:class:`~nopath.exceptions.GridTooLargeError`, ``nopath check`` exit 2); when a later
+level does not fit, the ladder stops there at once with ``unknown`` ("level k does not
+fit in memory"; exit 3): the levels below it ran and proved nothing. A level below
+``n`` builds no witness path (its connection proves nothing). With the ``default`` strategy its floods from
 the start and goal cells (:mod:`nopath.proof.flood`) close a small pocket of free space
 around either end (the goals of S7 and S8 sit in one) after about (pocket +
 boundary) checks, where uniform sampling would have to check nearly every cell to
@@ -81,12 +86,14 @@ from nopath.model.scene import Resolution, Scene
 __all__ = [
     "LevelVerdict",
     "LadderOptions",
+    "LEVEL_SETUP_NS_PER_CELL",
     "LadderResult",
     "LevelReport",
     "NOT_PROVEN",
     "SKIPPED",
     "TOO_LARGE",
     "can_collide",
+    "first_level",
     "ladder",
     "ladder_problem",
     "project",
@@ -125,6 +132,11 @@ NOT_PROVEN, SKIPPED, TOO_LARGE = LevelVerdict.NOT_PROVEN, LevelVerdict.SKIPPED, 
 #: Working memory per cell of one level (bytes): the state array, the passable mask,
 #: the segmenter's scratch and the detector's flood marks.
 LEVEL_BYTES_PER_CELL = 4
+#: Expected set-up time of a level per cell (ns): allocating and seeding its state and
+#: building its detector, which no deadline interrupts. Measured on the 2-core
+#: development machine: 1.1-1.4 s for the 24^6 = 191M cells of S8's level 6 (6-7 ns).
+#: A level is not started with less of the budget left than its cells times this.
+LEVEL_SETUP_NS_PER_CELL = 8.0
 
 
 # -- the reduction ------------------------------------------------------------------------------
@@ -458,6 +470,10 @@ def ladder(scene: Scene, options: LadderOptions = LadderOptions(), *, grid: Grid
         QuotientError: ``max_k`` or ``min_k`` above the number of active joints, or a
             grid for other joints.
         ConfigurationError: Start or goal out of limits or in collision (full robot).
+        GridTooLargeError: The first level that can block a cell does not fit in memory
+            (:func:`first_level`), so no level can run; raised before any work. A later
+            level that does not fit ends the ladder with ``unknown`` instead (the levels
+            below it ran, and did not prove infeasibility).
     """
     return ladder_problem(scene.robot, scene.obstacles, _validated_grid(scene, options, grid), scene.start,
                           scene.goal, options, progress=progress, iteration=iteration, stop=stop)
@@ -491,10 +507,11 @@ def ladder_problem(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid,
             query. Clear it when the obstacles change.
         hints: Returns flat cells of ``full_grid`` where some check (RRT-Connect's)
             found a collision; each level checks the projected cell's centre next.
-        Others: as :func:`ladder`.
+        Others: as :func:`ladder` (which also lists what it raises).
     """
     t0 = time.perf_counter()
     max_k = _checked_levels(robot, full_grid, options)
+    first_level(robot, obstacles, full_grid, options, states)  # refuse up front when no level can run
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
     if checker is None:
@@ -517,6 +534,38 @@ def _checked_levels(robot: Robot, full_grid: Grid, options: LadderOptions) -> in
         raise QuotientError(f"the grid's joints {list(full_grid.names)} are not the robot's active joints "
                             f"{list(robot.joint_names)}")
     return max_k
+
+
+class _LevelDetector(Detector):
+    """The detector of a level ``k < n``: start and goal joined there prove nothing about
+    the full robot, so it builds no witness path (a search over the whole level bitmap,
+    seconds on a 6-D level that no deadline can interrupt)."""
+
+    def witness(self, res: Result, free: np.ndarray | None = None) -> None:
+        """No witness: see the class docstring."""
+
+
+def first_level(robot: Robot, obstacles: Sequence[Obstacle], full_grid: Grid, options: LadderOptions,
+                states: dict[int, np.ndarray] | None = None) -> int | None:
+    """The first level the ladder would run (not skipped, :func:`can_collide`), after
+    checking that its bitmap fits; ``None`` when every level up to ``max_k`` is skipped.
+
+    Raises:
+        GridTooLargeError: That level's bitmap does not fit in memory (and none is kept
+            in ``states``): no level can run at all, so the request is refused up front.
+        QuotientError: Levels or grid do not match the robot.
+    """
+    max_k = _checked_levels(robot, full_grid, options)
+    for k in range(options.min_k, max_k + 1):
+        if options.skip_untouched and not can_collide(reduce_robot(robot, k), obstacles):
+            continue
+        kept = None if states is None else states.get(k)
+        grid = sub_grid(full_grid, k)
+        if kept is None or kept.shape != grid.shape:
+            grid.check_fits(LEVEL_BYTES_PER_CELL, what=f"the first quotient level that can block a cell, "
+                            f"k = {k}: its bitmap")
+        return k
+    return None
 
 
 @dataclass
@@ -603,8 +652,14 @@ class _Ladder:
             self.report(lv.report(SKIPPED, f"links 1..{k} cannot touch any obstacle and have no "
                                   "self-collision pair, so no cell can be blocked"))
             return None
-        if not self.level_state(lv):
+        if not self.level_state(lv):  # checks the memory and allocates (lazily: no pages touched yet)
             return self.stopped(f"level {k} ({lv.dims} cells) does not fit in memory")
+        setup = lv.grid.size * LEVEL_SETUP_NS_PER_CELL * 1e-9
+        if setup > self.left():
+            self.report(lv.report(Verdict.UNKNOWN, f"not started: setting it up takes about {setup:.1f} s, "
+                                  f"more than the {max(self.left(), 0.0):.2f} s left of the budget", seeded=False))
+            return self.stopped(f"time budget of {self.options.timeout:g} s would run out while setting up "
+                                f"level {k} ({lv.dims} cells)")
         self.seed(lv)
         return self.run_level(lv)
 
@@ -654,8 +709,9 @@ class _Ladder:
         k, hints = lv.k, self.hints
         checker = LinkwiseChecker(lv.sub, self.obstacles, self.options.detector.threads)
         level_hints = None if hints is None else (lambda: project_cells(hints(), self.full_grid, k))
-        return Detector(checker, lv.grid, self.start[:k], self.goal[:k], self.options.detector, state=lv.state,
-                        hints=level_hints)
+        cls = Detector if k == self.n else _LevelDetector
+        return cls(checker, lv.grid, self.start[:k], self.goal[:k], self.options.detector, state=lv.state,
+                   hints=level_hints)
 
     def run_level(self, lv: _Level) -> LadderResult | None:
         """Build the level's detector, run it on what is left of the budget, report."""

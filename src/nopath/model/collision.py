@@ -18,12 +18,26 @@ pairs is checked through Pinocchio's broad phase (a dynamic AABB tree,
 the exact test, which makes a Kinova's forearm-and-hand group against a shelf about
 6x cheaper (``tests/test_collision.py`` checks that both give the same answers).
 Self-collision groups stay on the plain pool, where the links' boxes overlap anyway.
+
+**Threads and memory.** Every pool holds one copy of its geometry per thread (the
+meshes' BVH trees: about 240 MB per thread on the Kinova scenes, 12 MB on the UR5's
+and 4 MB on the Panda's). The thread count is therefore capped at the cores this
+process may use (:func:`default_threads`; more threads only add memory), and then at
+what fits in :data:`POOL_MEMORY_SHARE` of the available memory by
+:func:`pool_bytes_per_thread`; either cap is logged as a warning. The pools are built
+before any bitmap, so the bitmap's memory check (:meth:`~nopath.cspace.grid.Grid.check_fits`)
+sees what they took.
+
+**Remembered answers** (:meth:`LinkwiseChecker.first_hits_cells`) are kept for the
+:data:`MEMO_GRIDS` grids used last (least recently used first out): a quotient ladder
+or an oracle that goes through many grids keeps a bounded amount.
 """
 
 from __future__ import annotations
 
 import logging
 import os
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any, Iterable, Sequence
 
@@ -32,11 +46,12 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from nopath.cspace.bitmap import lazy_zeros
-from nopath.cspace.grid import Grid
+from nopath.cspace.grid import Grid, available_memory_bytes
 from nopath.model.obstacles import Obstacle
 from nopath.model.robot import FloatArray, Robot
 
-__all__ = ["BROADPHASE_MIN_PAIRS", "MEMO_MAX_ENTRIES", "CheckGroup", "LinkwiseChecker", "default_threads"]
+__all__ = ["BROADPHASE_MIN_PAIRS", "MEMO_GRIDS", "MEMO_MAX_ENTRIES", "POOL_MEMORY_SHARE", "POOL_OVERHEAD_BYTES",
+           "CheckGroup", "LinkwiseChecker", "default_threads", "pool_bytes_per_thread"]
 
 log = logging.getLogger(__name__)
 
@@ -46,6 +61,13 @@ _PARALLEL_MIN_BATCH = 256
 BROADPHASE_MIN_PAIRS = 4
 #: Largest table of remembered group answers (:meth:`LinkwiseChecker.first_hits_cells`).
 MEMO_MAX_ENTRIES = 1 << 26
+#: Grids whose tables of remembered answers are kept (least recently used first out).
+MEMO_GRIDS = 8
+#: The collision pools may take at most this share of the available memory.
+POOL_MEMORY_SHARE = 0.5
+#: Memory of one pool per thread beyond its geometry (Pinocchio's data; bytes). Measured:
+#: 0.2-0.3 MB per pool and thread on the UR5 and the Panda (RSS, 8 threads against 1).
+POOL_OVERHEAD_BYTES = 512 * 1024
 _MEMO_FREE, _MEMO_HIT = np.uint8(1), np.uint8(2)
 
 IntArray = npt.NDArray[np.int64]
@@ -60,6 +82,37 @@ def default_threads() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - non-Linux
         return max(1, os.cpu_count() or 1)
+
+
+def _geometry_bytes(geometry: Any) -> int:
+    """Memory (bytes) of one coal geometry: a mesh's ``memUsage`` (vertices, triangles and
+    BVH), a primitive's few hundred bytes."""
+    usage = getattr(geometry, "memUsage", None)
+    return int(usage(False)) if usage is not None else 512
+
+
+def pool_bytes_per_thread(robot: Robot, obstacles: Sequence[Obstacle], groups: Sequence[CheckGroup]) -> int:
+    """Estimated memory (bytes) that one more thread adds to the pools of ``groups``.
+
+    Each pool copies, per thread, the geometry of its pairs (:func:`_geometry_bytes`),
+    plus :data:`POOL_OVERHEAD_BYTES`. Measured against the resident memory of pools with
+    8 threads and 1: Kinova (S4) 257 MB per thread, estimate 243 MB; UR5 (S7) 15 MB,
+    estimate 21 MB; Panda (S8) 8 MB, estimate 13 MB; planar S2 0.3 MB, estimate 2 MB.
+    """
+    geoms = robot.geometry.geometryObjects
+    obstacle_bytes: dict[int, int] = {}  # a mesh obstacle's geometry is loaded from its file: once
+    total = 0
+    for group in groups:
+        used = {("r", a) for a, _ in group.pairs} | {("r" if group.kind == "self" else "o", b) for _, b in group.pairs}
+        for kind, i in used:
+            if kind == "r":
+                total += _geometry_bytes(geoms[i].geometry)
+            else:
+                if i not in obstacle_bytes:
+                    obstacle_bytes[i] = _geometry_bytes(obstacles[i].collision_geometry())
+                total += obstacle_bytes[i]
+        total += POOL_OVERHEAD_BYTES
+    return total
 
 
 @dataclass(frozen=True)
@@ -87,20 +140,44 @@ class LinkwiseChecker:
     Args:
         robot: The robot, with its active joints.
         obstacles: The obstacles of the scene.
-        threads: Threads for the C++ batch checks (default: all cores).
+        threads: Threads for the C++ batch checks (default: all cores). More than the
+            cores, or more than fit in memory, are capped with a logged warning (see the
+            module docstring); :attr:`threads` is the count used.
     """
 
     def __init__(self, robot: Robot, obstacles: Sequence[Obstacle], threads: int | None = None):
         self.robot = robot
         self.obstacles = tuple(obstacles)
-        self.threads = threads or default_threads()
         self.static_pairs: tuple[tuple[int, int], ...] = ()
         self.groups: list[CheckGroup] = self._make_groups()
+        #: Estimated memory of the pools per thread (bytes; :func:`pool_bytes_per_thread`).
+        self.pool_bytes_per_thread = pool_bytes_per_thread(robot, self.obstacles, self.groups)
+        self.threads = self._capped_threads(threads)
         self._pools: list[Any] = [self._make_pool(g) for g in self.groups]
         self._single: tuple[Any, Any, Any] | None = None  # is_free's geometry model, data, geometry data
         self._single_ids: dict[tuple[str, int], int] = {}
-        self._memos: dict[tuple[Any, ...], list[_Memo | None]] = {}  # per grid: remembered group answers
+        # per grid, least recently used first: remembered group answers (at most MEMO_GRIDS grids)
+        self._memos: OrderedDict[tuple[Any, ...], list[_Memo | None]] = OrderedDict()
         self.checks = 0  # configurations checked so far
+
+    def _capped_threads(self, requested: int | None) -> int:
+        """``requested`` (default: every core), capped at the cores and at what the pools' memory allows."""
+        cores = default_threads()
+        threads = cores if requested is None else int(requested)
+        if threads < 1:
+            raise ValueError(f"threads must be at least 1, got {requested!r}")
+        if threads > cores:
+            log.warning("threads=%d is more than the %d cores this process may use: using %d "
+                        "(each thread holds its own copy of the collision pools)", threads, cores, cores)
+            threads = cores
+        per_thread = max(self.pool_bytes_per_thread, 1)
+        fit = max(1, int(POOL_MEMORY_SHARE * available_memory_bytes() // per_thread))
+        if threads > fit:
+            log.warning("the collision pools of '%s' take about %.0f MB per thread: using %d thread(s), "
+                        "not %d, to stay within %.0f%% of the available memory", self.robot.name,
+                        per_thread / 1e6, fit, threads, 100 * POOL_MEMORY_SHARE)
+            threads = fit
+        return threads
 
     # -- construction -----------------------------------------------------------------------
     def _make_groups(self) -> list[CheckGroup]:
@@ -192,7 +269,8 @@ class LinkwiseChecker:
         a Kinova's first links are checked once per cell of their first joints, not once
         per cell, and only the groups that depend on every joint are checked per cell.
         Tables are kept per grid, for groups whose table has at most
-        :data:`MEMO_MAX_ENTRIES` entries (one byte each, mapped lazily).
+        :data:`MEMO_MAX_ENTRIES` entries (one byte each, mapped lazily), and for the
+        :data:`MEMO_GRIDS` grids used last (an evicted grid's answers are checked afresh).
 
         Args:
             grid: The grid the cells belong to.
@@ -258,7 +336,9 @@ class LinkwiseChecker:
         """Per group: ``(axes, strides, table)`` over the grid's cells on the group's axes,
         or ``None`` for a group that depends on every joint (or whose table is too big)."""
         key = (tuple(map(float, grid.lower)), tuple(map(float, grid.upper)), tuple(map(int, grid.cells)))
-        if key not in self._memos:
+        if key in self._memos:
+            self._memos.move_to_end(key)
+        else:
             memos: list[_Memo | None] = []
             for group in self.groups:
                 axes = np.array(group.axes, dtype=np.int64)
@@ -271,6 +351,8 @@ class LinkwiseChecker:
                     strides[i] = strides[i + 1] * grid.shape[axes[i + 1]]
                 memos.append((axes, strides, lazy_zeros(size, np.uint8)))
             self._memos[key] = memos
+            while len(self._memos) > MEMO_GRIDS:
+                self._memos.popitem(last=False)
         return self._memos[key]
 
     def is_free(self, config: npt.ArrayLike) -> bool:

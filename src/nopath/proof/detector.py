@@ -58,7 +58,9 @@ class Options:
         seed: Seed of the ``numpy.random.Generator``.
         timeout: Time budget (s); the verdict is ``unknown`` past it.
         strategy: One of :data:`STRATEGIES`.
-        threads: Threads for batch collision checks (default: all cores).
+        threads: Threads for batch collision checks (default: all cores); a whole number
+            from 1. More than the cores (or than the collision pools' memory allows) are
+            capped with a warning by :class:`~nopath.model.collision.LinkwiseChecker`.
         speedup: Apply SpeedUp (Algorithm 3).
         tuning: The default strategy's tuning constants (the paper strategy ignores them).
     """
@@ -81,6 +83,11 @@ class Options:
             raise OptionsError(f"seed must be a whole number from 0 to 2^63 - 1, got {self.seed!r}", field="seed",
                                value=self.seed)
         _check_timeout(self.timeout)
+        threads = self.threads
+        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer))
+                                    or threads < 1):
+            raise OptionsError(f"threads must be a whole number from 1 (or None: all cores), got {self.threads!r}",
+                               field="threads", value=self.threads)
         if self.strategy not in STRATEGIES:
             raise OptionsError(f"unknown strategy '{self.strategy}'; choose one of: {', '.join(STRATEGIES)}",
                                field="strategy", value=self.strategy)
