@@ -110,3 +110,64 @@ def test_prefix_boxes_refuse_bad_levels_and_heads():
     with pytest.raises(ValueError, match="0..35"):
         bitmap.block_prefix_cells(2, [36])
     assert bitmap.block_prefix_cells(2, [35]) == 36  # one (q1, q2, *, *) box of 6 x 6 cells
+
+
+# -- threads and the pools' memory (issue 13: `--threads 1000` ran to 24 GB) --------------------
+def test_threads_above_the_cores_are_capped_with_a_warning(caplog):
+    from nopath.model.collision import LinkwiseChecker, default_threads
+
+    scene = load_scene(SCENES / "s2.yaml")
+    with caplog.at_level("WARNING", logger="nopath.model.collision"):
+        checker = LinkwiseChecker(scene.robot, scene.obstacles, threads=1000)
+    assert checker.threads == default_threads()
+    assert any("more than the" in r.getMessage() and "cores" in r.getMessage() for r in caplog.records)
+    assert LinkwiseChecker(scene.robot, scene.obstacles, threads=1).threads == 1
+    with pytest.raises(ValueError, match="at least 1"):
+        LinkwiseChecker(scene.robot, scene.obstacles, threads=0)
+
+
+def test_pool_memory_per_thread_counts_the_meshes():
+    """The Kinova's mesh pools cost about 240 MB per thread (measured 257 MB), a planar chain's almost nothing."""
+    from nopath.model.collision import LinkwiseChecker
+
+    kinova = load_scene(SCENES / "s4.yaml")
+    planar = load_scene(SCENES / "s2.yaml")
+    heavy = LinkwiseChecker(kinova.robot, kinova.obstacles, threads=1).pool_bytes_per_thread
+    light = LinkwiseChecker(planar.robot, planar.obstacles, threads=1).pool_bytes_per_thread
+    assert 150e6 < heavy < 400e6 and light < 10e6
+
+
+def test_threads_are_capped_at_what_the_pools_memory_allows(monkeypatch, caplog):
+    import nopath.model.collision as collision
+
+    scene = load_scene(SCENES / "s4.yaml")
+    checker = collision.LinkwiseChecker(scene.robot, scene.obstacles, threads=1)
+    monkeypatch.setattr(collision, "default_threads", lambda: 64)
+    # room for three threads' pools within POOL_MEMORY_SHARE of the available memory
+    room = 3.5 * checker.pool_bytes_per_thread / collision.POOL_MEMORY_SHARE
+    monkeypatch.setattr(collision, "available_memory_bytes", lambda: int(room))
+    with caplog.at_level("WARNING", logger="nopath.model.collision"):
+        threads = checker._capped_threads(50)
+    assert threads == 3 and any("MB per thread" in r.getMessage() for r in caplog.records)
+
+
+# -- remembered answers: a bounded number of grids (issue 13, long oracle runs) -----------------
+def test_remembered_answers_are_kept_for_the_last_grids_only():
+    from nopath.model.collision import MEMO_GRIDS
+
+    scene = load_scene(SCENES / "s4.yaml")
+    checker = scene.checker(threads=1)
+    fresh = scene.checker(threads=1)
+    grids = [scene.grid(n) for n in range(10, 10 + MEMO_GRIDS + 3)]
+    rng = np.random.default_rng(0)
+    cells = {g.cells: rng.integers(0, np.asarray(g.shape), size=(64, g.ndim)) for g in grids}
+    for g in grids:
+        checker.first_hits_cells(g, cells[g.cells])
+        checker.first_hits_cells(grids[0], cells[grids[0].cells])  # the first grid stays in use
+    assert len(checker._memos) == MEMO_GRIDS
+    kept = {key[2] for key in checker._memos}
+    assert grids[0].cells in kept and grids[1].cells not in kept and grids[-1].cells in kept
+    for g in (grids[1], grids[0], grids[-1]):  # an evicted grid is checked afresh: same answers
+        np.testing.assert_array_equal(checker.first_hits_cells(g, cells[g.cells]),
+                                      fresh.first_hits_cells(g, cells[g.cells]))
+    assert len(checker._memos) == MEMO_GRIDS
