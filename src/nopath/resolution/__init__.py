@@ -31,7 +31,7 @@ from nopath.resolution.geometry import (
     outside_note,
     perpendicular,
 )
-from nopath.resolution.ik import ChainKinematics, IKOptions, IKResult, LinkSegment, wrapped_difference
+from nopath.resolution.ik import ChainKinematics, EstimateStopped, IKOptions, IKResult, LinkSegment, wrapped_difference
 from nopath.resolution.numerical import Chord, chord_hits, max_jacobians, numerical_delta
 from nopath.resolution.paper import PAPER_DELTA_STAR_DEG, PAPER_SPHERE, SPHERE_SCENE, paper_delta
 from nopath.resolution.report import DEFAULT_SAFETY, DeltaOptions, DeltaReport, ObstacleDelta, auto_cells, build_report
@@ -48,6 +48,7 @@ __all__ = [
     "Chord",
     "DeltaOptions",
     "DeltaReport",
+    "EstimateStopped",
     "IKOptions",
     "IKResult",
     "LinkSegment",
