@@ -7,21 +7,25 @@ has to fit in the budget or be skipped). The numba kernels' on-disk cache is lef
 is (warm after the first run on a machine); their compile time is a one-off of the
 install, not of a budget.
 
-What is measured, per row (s):
+What is measured, per row (s), from just before the process is spawned
+(``time.perf_counter()`` in the harness):
 
-* ``wall``: from just before the process is spawned to its exit (``time.perf_counter()``
-  in the harness), so it includes the output and the interpreter's shut-down;
+* ``answer``: when the JSON line arrives on the pipe (``nopath check`` flushes it as
+  soon as it is printed);
+* ``exit``: when the process has ended, the interpreter's shut-down included (0.3-0.6 s
+  on the development machine; the answer is already out by then);
 * ``start-up``: ``startup_s`` of the JSON, the process's own age when its budget started
   (read from ``/proc``: from the fork of the process, in 10 ms ticks), i.e. imports,
-  scene loading and building the scene's collision checker
-  (:mod:`nopath.cli.check` defines it);
-* ``after start-up = wall - start-up`` and ``overrun = after start-up - T``. The fork/exec
-  before the process exists counts in ``wall`` and not in ``start-up``, so the overrun
-  is, if anything, overstated.
+  scene loading, building the scene's collision checker and loading the compiled
+  kernels (:mod:`nopath.cli.check` defines it);
+* ``overrun = answer - start-up - T`` (the rule), and the same at the exit. The
+  fork/exec before the process exists counts in ``answer`` and not in ``start-up``, so
+  the overrun is, if anything, overstated.
 
 Target: no overrun above :data:`TARGET_OVERRUN_S`. A few ``nopath solve --time-limit T``
 rows (the race) follow; ``solve`` reports no start-up of its own, so they subtract the
-median start-up of the same scene's ``check`` rows (marked as such).
+median start-up of the same scene's ``check`` rows (marked as such), and its answer is
+only flushed at its exit.
 
 Modes: ``tiny`` one scene at 0.5 s; ``quick`` every bundled scene at 0.5 and 2 s and
 two ``solve`` rows (a few minutes on 2 cores); full every bundled scene at 0.5, 2 and
