@@ -163,3 +163,15 @@ def test_budgets_suite_is_registered_and_reports_a_failed_child():
     assert "budgets" in SUITES
     run = run_cold("check", SCENES / "no_such_scene.yaml", 0.5)
     assert run["exit"] == 2 and "does not exist" in run["error"] and "overrun_s" not in run
+
+
+@pytest.mark.parametrize("scene, cells", [("s2.yaml", "100000"), ("s8.yaml", "100000")])
+def test_cli_refuses_a_grid_that_cannot_be_allocated_before_any_work(capsys, monkeypatch, scene, cells):
+    """The full grid (S2) or the ladder's first level that can block a cell (S8): exit 2,
+    and not even the collision checker is built."""
+    from nopath.model.scene import Scene
+
+    monkeypatch.setattr(Scene, "checker", lambda *a, **k: pytest.fail("work started before the memory check"))
+    assert main(["check", str(SCENES / scene), "--resolution", cells, "--no-delta-check"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("nopath: error:") and "GB" in err and "Traceback" not in err

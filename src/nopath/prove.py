@@ -11,6 +11,10 @@ once:
   (:class:`~nopath.proof.detector.Detector`); :func:`uses_ladder` decides;
 * **the start/goal checks**: both within limits and collision-free
   (:func:`~nopath.proof.ends.check_ends`), before any bitmap is allocated;
+* **memory** (:func:`check_memory`): a bitmap that cannot be allocated at all (the full
+  grid, or with the ladder its first level that can block a cell) is refused with
+  :class:`~nopath.exceptions.GridTooLargeError` before any collision checker is built;
+  a later ladder level that does not fit ends the ladder with ``unknown``;
 * **the budget**: ``options.timeout`` (s) bounds the whole proof from the call on:
   the detector's set-up (the start/goal checks, the bitmap, the strategy's structures)
   is taken out of what :meth:`~nopath.proof.detector.Detector.run` gets, and every
@@ -25,6 +29,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from nopath.cspace.bitmap import Bitmap
 from nopath.cspace.grid import Grid
 from nopath.exceptions import OptionsError
 from nopath.model.obstacles import Obstacle
@@ -32,10 +37,11 @@ from nopath.model.robot import Robot
 from nopath.model.scene import Scene
 from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import Detector, Options
-from nopath.quotient import LadderOptions, LevelReport, ladder_problem
+from nopath.proof.strategies import strategy_class
+from nopath.quotient import LadderOptions, LevelReport, first_level, ladder_problem
 from nopath.verdict import Result, Verdict
 
-__all__ = ["LADDER_ABOVE", "prove", "prove_problem", "uses_ladder"]
+__all__ = ["LADDER_ABOVE", "check_memory", "prove", "prove_problem", "uses_ladder"]
 
 #: Robots with more active joints than this are proved with the quotient ladder
 #: (a 6-D bitmap at 36 cells per joint is 2 GB).
@@ -60,6 +66,25 @@ def uses_ladder(ndim: int, ladder: bool | None = None, max_k: int | None = None)
     if ladder is not None:
         return bool(ladder)
     return max_k is not None or ndim > LADDER_ABOVE
+
+
+def check_memory(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, options: Options = Options(), *,
+                 ladder: bool | None = None, max_k: int | None = None, state: np.ndarray | None = None) -> None:
+    """Refuse, before any work, a proof whose first bitmap cannot be allocated.
+
+    Without the ladder: the full grid's state (unless ``state`` is given), one passable
+    mask and the strategy's structures, as :class:`~nopath.proof.detector.Detector`
+    counts them. With the ladder: the first level that can block a cell
+    (:func:`~nopath.quotient.first_level`).
+
+    Raises:
+        GridTooLargeError: It does not fit in memory (the message names the grid and the GB).
+    """
+    if not uses_ladder(grid.ndim, ladder, max_k):
+        state_bytes = Bitmap.BYTES_PER_CELL if state is None else 0
+        grid.check_fits(state_bytes + 1 + strategy_class(options.strategy).BYTES_PER_CELL)
+        return
+    first_level(robot, obstacles, grid, LadderOptions(max_k=max_k, timeout=options.timeout, detector=options))
 
 
 def prove_problem(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, start: np.ndarray, goal: np.ndarray,
@@ -102,7 +127,9 @@ def prove_problem(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, start
     start = np.asarray(start, dtype=float)
     goal = np.asarray(goal, dtype=float)
     if not uses_ladder(grid.ndim, ladder, max_k):
-        checker = checker if checker is not None else LinkwiseChecker(robot, obstacles, options.threads)
+        if checker is None:
+            check_memory(robot, obstacles, grid, options, ladder=False, state=state)  # before the pools
+            checker = LinkwiseChecker(robot, obstacles, options.threads)
         det = Detector(checker, grid, start, goal, options, state=state, hints=hints)
         return _run_within(det, options.timeout, t0, progress, stop)
     result = ladder_problem(robot, obstacles, grid, start, goal,

@@ -132,10 +132,12 @@ def run(args: argparse.Namespace) -> int:
     n = scene.robot.ndim
     if args.max_k is not None and not 1 <= args.max_k <= n:
         raise NopathError(f"--max-k must be from 1 to {n} (the active joints of '{args.scene}'), got {args.max_k}")
-    from nopath.prove import prove
+    from nopath.prove import check_memory, prove
 
     use_ladder = uses_ladder(n, False if args.no_ladder else None, args.max_k)
-    grid = grid_from_args(scene, args, check_memory=not use_ladder)  # a grid too large is refused here
+    grid = grid_from_args(scene, args, check_memory=not use_ladder)
+    # a bitmap that cannot be allocated at all is refused (exit 2) before any work
+    check_memory(scene.robot, scene.obstacles, grid, options, ladder=use_ladder, max_k=args.max_k)
     checker = scene.checker(options.threads)  # the scene's collision model: start-up, like its meshes
     _load_kernels(grid)
     t_budget, startup = time.perf_counter(), process_age()  # the budget starts here
