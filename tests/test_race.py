@@ -10,9 +10,11 @@ from nopath import Verdict, load_scene
 from nopath.exceptions import ConfigurationError
 from nopath.planning import race as race_module
 from nopath.planning.race import race
-from nopath.planning.worker import DetectorWorker
+from nopath.planning.worker import DetectorWorker, WorkerError, wait_until
 
 from bundled import ROOT, SAME_COMPONENT_GOAL, TORUS
+
+WALL4 = ROOT / "data" / "scenes" / "wall4.yaml"
 
 pytestmark = pytest.mark.usefixtures("forkserver")
 
@@ -48,17 +50,18 @@ def test_infeasible_scene_is_won_by_the_detector():
 def test_feasible_scene_is_won_by_rrt_connect_with_a_checked_path():
     scene = load_scene(TORUS)
     checker = scene.checker()
-    res = race(scene, 20.0, goal=SAME_COMPONENT_GOAL)
+    grid = scene.grid(3000)  # 9 million cells: the detector cannot find the path first
+    res = race(scene, 20.0, goal=SAME_COMPONENT_GOAL, grid=grid)
     assert res.verdict is Verdict.FEASIBLE and res.winner == "rrt_connect"
     assert np.allclose(res.path[0], scene.start) and np.allclose(res.path[-1], SAME_COMPONENT_GOAL)
-    assert not checker.in_collision(scene.grid().densify(res.path)).any()
+    assert not checker.in_collision(grid.densify(res.path)).any()
+    assert "RRT-Connect found a path" in res.reason and res.to_dict()["reason"] == res.reason
     assert res.stop_latency_s >= 0.0  # how small it is, the harness's table5 suite records
 
 
 def test_rrt_collisions_reach_the_detector_as_hints():
-    scene = load_scene(ROOT / "data" / "scenes" / "s2.yaml")
-    res = race(scene, 20.0)
-    assert res.verdict is Verdict.INFEASIBLE
+    scene = load_scene(WALL4)
+    res = race(scene, 3.0, grid=scene.grid(72))  # undecided in 3 s: RRT-Connect runs and collides
     assert res.hints > 0
 
 
@@ -76,10 +79,28 @@ def test_cleanup_after_an_exception_inside_the_detector():
     worker = DetectorWorker(scene, scene.grid())
     pid, names = worker.pid, worker.shm_names
     worker._conn.send(("fail",))  # the worker raises and exits
-    with pytest.raises(RuntimeError, match="detector worker"):
+    assert wait_until(lambda: worker.failure() is not None, 60.0)
+    with pytest.raises(WorkerError, match="worker failure requested") as info:
         race(scene, 1.0, worker=worker)
+    assert info.value.crashed
     worker.close()
     assert _gone(pid) and _shm_gone(names)
+
+
+def test_a_detector_that_raises_ends_the_race_at_once():
+    """Issue 13: a side that fails ends the race with a one-line internal error naming what
+    failed (not a child traceback), instead of RRT-Connect running the full time limit."""
+    scene = load_scene(WALL4)
+    grid = scene.grid(72)  # undecided for much longer than the time limit
+    with DetectorWorker(scene, grid) as worker:
+        worker._conn.send(("fail",))  # raises as it reads this, while the race runs
+        t0 = time.perf_counter()
+        with pytest.raises(WorkerError) as info:
+            race(scene, 60.0, grid=grid, worker=worker)
+        assert time.perf_counter() - t0 < 30.0
+    message = str(info.value)
+    assert info.value.crashed and "\n" not in message
+    assert message.startswith("detector process failed: RuntimeError: worker failure requested (at worker.py:")
 
 
 def test_cleanup_after_an_exception_on_the_planning_side(monkeypatch):
@@ -96,9 +117,10 @@ def test_cleanup_after_an_exception_on_the_planning_side(monkeypatch):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(race_module, "DetectorWorker", spy)
-    monkeypatch.setattr(race_module, "rrt_connect", boom)
+    monkeypatch.setattr(race_module._RRTConnect, "solve", boom)
     with pytest.raises(KeyboardInterrupt):
-        race(scene, 5.0)
+        # the first detector slice cannot decide on 9 million cells: a worker starts
+        race(scene, 5.0, grid=scene.grid(3000), goal=SAME_COMPONENT_GOAL)
     (pid, names), = made
     assert _gone(pid) and _shm_gone(names)
 
@@ -152,9 +174,21 @@ def test_priming_runs_every_synthetic_problem_without_error(caplog):
 class _SilentWorker:
     """A detector worker that never answers in time (a cold fork server under load)."""
 
+    state = None  # no shared bitmap: no head start in the racing process
+    quiet = True
+
     def __init__(self) -> None:
         self.hints_sent = 0
         self.stopped = False
+
+    def ready(self) -> bool:
+        return True
+
+    def failure(self):
+        return None
+
+    def settled(self) -> bool:
+        return False
 
     def submit(self, start, goal, timeout: float) -> None:
         pass

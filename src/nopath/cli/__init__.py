@@ -4,20 +4,50 @@ One module per subcommand, each with ``add_arguments(parser)`` and ``run(args) -
 exit code``. The library logs; only this package (and the harness) prints.
 
 Exit codes: 0 a verdict was reached (infeasible or feasible), 3 unknown (time ran
-out, or the grid is too coarse), 2 bad input.
+out, or the grid is too coarse), 2 bad input, 1 an internal error (one line on
+stderr), 130 interrupted.
+
+Ctrl-C at any moment prints one line, ``nopath: interrupted``, and exits with 130:
+while the command line is still importing (run as the ``nopath`` script or
+``python -m nopath.cli``) the process just exits; afterwards the first Ctrl-C
+raises ``KeyboardInterrupt`` and later ones are ignored, so that the clean-up (child
+processes, shared memory) completes. Child processes ignore Ctrl-C
+(:mod:`nopath.planning.forkserver`).
 """
 
 from __future__ import annotations
 
-import argparse
-import importlib
-import logging
+import os
+import signal
 import sys
+from types import FrameType
 
-from nopath.cli.common import EXIT_BAD_INPUT
-from nopath.exceptions import NopathError
 
-__all__ = ["main"]
+def _interrupted_while_importing(signum: int, frame: FrameType | None) -> None:
+    """Ctrl-C before :func:`main` runs: nothing to clean up yet."""
+    sys.stderr.write("nopath: interrupted\n")
+    sys.stderr.flush()
+    os._exit(130)
+
+
+# Run as a program (``python -m nopath.cli`` sets argv[0] to "-m" while it imports the
+# package; the console script is named nopath): the imports below take a while.
+if sys.argv and (sys.argv[0] == "-m" or os.path.basename(sys.argv[0]) == "nopath") \
+        and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+    signal.signal(signal.SIGINT, _interrupted_while_importing)
+
+import argparse  # noqa: E402 - after the Ctrl-C handler
+import importlib  # noqa: E402
+import logging  # noqa: E402
+import threading  # noqa: E402
+
+from nopath.cli.common import EXIT_BAD_INPUT  # noqa: E402
+from nopath.exceptions import NopathError  # noqa: E402
+
+__all__ = ["EXIT_INTERNAL", "EXIT_INTERRUPTED", "main"]
+
+#: An internal error (a bug: one line on stderr naming what failed); Ctrl-C.
+EXIT_INTERNAL, EXIT_INTERRUPTED = 1, 130
 
 #: Subcommand -> (module with ``add_arguments`` and ``run``, help line).
 COMMANDS = {
@@ -29,26 +59,66 @@ COMMANDS = {
 }
 
 
-def _parser() -> argparse.ArgumentParser:
+def _command(argv: list[str]) -> str | None:
+    """The subcommand named on the command line (the first word that is not an option), if known."""
+    for word in argv:
+        if not word.startswith("-"):
+            return word if word in COMMANDS else None
+    return None
+
+
+def _parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The argument parser; with ``only``, just that subcommand's arguments are loaded (its
+    module imported), the others are listed by name and help line."""
     p = argparse.ArgumentParser(prog="nopath", description="Prove that a motion plan does not exist, or find one.")
     p.add_argument("-v", "--verbose", action="store_true", help="log what the library does")
     sub = p.add_subparsers(dest="command", required=True)
     for name, (module, help_line) in COMMANDS.items():
-        importlib.import_module(module).add_arguments(sub.add_parser(name, help=help_line))
+        sp = sub.add_parser(name, help=help_line)
+        if only is None or name == only:
+            importlib.import_module(module).add_arguments(sp)
     return p
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``nopath`` console script."""
-    args = _parser().parse_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
-                        format="%(levelname)s %(name)s: %(message)s")
+def _interrupt(signum: int, frame: FrameType | None) -> None:
+    """The first Ctrl-C raises ``KeyboardInterrupt``; later ones are ignored (the clean-up runs)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    raise KeyboardInterrupt
+
+
+def _run(argv: list[str]) -> int:
+    """Parse ``argv`` and run the subcommand; a nopath error is one line and exit code 2."""
+    server = None
     try:
+        command = _command(argv)
+        if command == "solve":
+            from nopath.planning import forkserver
+
+            if forkserver.server_pid() is None:
+                server = forkserver  # a server this run starts is ended with it
+        args = _parser(command).parse_args(argv)
+        logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                            format="%(levelname)s %(name)s: %(message)s")
         code: int = importlib.import_module(COMMANDS[args.command][0]).run(args)
         return code
     except NopathError as exc:
         print(f"nopath: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
+    finally:
+        if server is not None:
+            server.shutdown()  # one still importing would outlive this process by seconds
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``nopath`` console script."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, _interrupt) if main_thread else None
+    try:
+        return _run(argv)
+    except KeyboardInterrupt:  # raised once at most (see _interrupt)
         print("nopath: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from typing import TYPE_CHECKING
 
 from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, add_grid_args, grid_from_args
@@ -29,11 +30,13 @@ def add_arguments(so: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Race RRT-Connect against the detector on the scene; print the outcome; the exit code."""
+    # The detector's fork server starts only if the first detector slice in this process
+    # does not decide (nopath.planning.race): on 2 cores its start-up would slow this one.
+    from nopath.cli import EXIT_INTERNAL
     from nopath.model.scene import load_scene
     from nopath.planning.race import race
-    from nopath.planning.worker import warm_up
+    from nopath.planning.worker import WorkerError
 
-    warm_up()  # the detector's fork server imports nopath while this process loads the scene
     if not args.time_limit > 0:
         raise NopathError(f"--time-limit must be positive (s), got {args.time_limit}")
     try:
@@ -42,7 +45,11 @@ def run(args: argparse.Namespace) -> int:
         raise NopathError(str(exc)) from exc
     scene = load_scene(args.scene)
     grid = grid_from_args(scene, args)
-    res = race(scene, args.time_limit, grid=grid, options=options, seed=args.seed)
+    try:
+        res = race(scene, args.time_limit, grid=grid, options=options, seed=args.seed)
+    except WorkerError as exc:  # a bug in the detector process (a death is an unknown answer)
+        print(f"nopath: internal error: {exc}", file=sys.stderr)
+        return EXIT_INTERNAL
     if args.json:
         print(json.dumps({"scene": args.scene, **res.to_dict()}))
     else:
@@ -54,6 +61,7 @@ def render(scene: str, res: RaceResult) -> list[str]:
     """The text report of a race, one line per item."""
     who = "no one decided" if res.winner is None else res.winner + " won"
     lines = [f"{scene}: {res.verdict.value.upper()} ({who})",
+             f"  reason:        {res.reason}",
              f"  time:          {res.time_s:.3f} s (RRT-Connect ran {res.rrt_time_s:.3f} s: {res.rrt_status})"]
     if res.path is not None:
         lines.append(f"  path:          {len(res.path)} configurations")

@@ -7,15 +7,28 @@ configured here only: forking a process that has already run OpenMP code
 (Pinocchio's parallel checks) can hang the child, while the server has run none.
 The server imports :data:`PRELOAD` once, which loads the detector's numba kernels
 (:mod:`nopath.planning.worker_preload`), so every child starts warm.
+
+Ctrl-C: the server and every child it forks ignore ``SIGINT`` from their first
+instruction on (:func:`warm_up` starts the server with ``SIGINT`` ignored, and an
+ignored signal stays ignored across ``exec``), so a Ctrl-C at the terminal reaches
+only the parent, which ends them. :func:`shutdown` ends a server that is no longer
+wanted, even one still importing :data:`PRELOAD`.
 """
 
 from __future__ import annotations
 
+import logging
 import multiprocessing as mp
+import os
+import signal
+import threading
 from multiprocessing import forkserver
 from multiprocessing.context import ForkServerContext
+from typing import Any
 
-__all__ = ["PRELOAD", "context", "warm_up"]
+__all__ = ["PRELOAD", "context", "server_pid", "shutdown", "warm_up"]
+
+log = logging.getLogger(__name__)
 
 #: Modules the server imports before it forks its first child.
 PRELOAD = ("nopath.planning.worker", "nopath.model.scene", "nopath.planning.worker_preload")
@@ -34,6 +47,50 @@ def context() -> ForkServerContext:
 
 
 def warm_up() -> None:
-    """Start the fork server now (it imports :data:`PRELOAD`; children fork from it later)."""
+    """Start the fork server now (it imports :data:`PRELOAD`; children fork from it later).
+
+    Called from the main thread, the server starts with ``SIGINT`` ignored, so neither it
+    nor its children print a ``KeyboardInterrupt`` traceback on Ctrl-C. Returns at once:
+    the server imports in the background, and the first child's start waits for it.
+    """
     context()
-    forkserver.ensure_running()
+    if threading.current_thread() is not threading.main_thread():
+        forkserver.ensure_running()
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        forkserver.ensure_running()
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def server_pid() -> int | None:
+    """The process id of the fork server this process started, or ``None``."""
+    pid: int | None = getattr(forkserver._forkserver, "_forkserver_pid", None)
+    return pid
+
+
+def shutdown() -> None:
+    """End the fork server this process started (``SIGKILL``), if any, and forget it.
+
+    For a process that is about to exit (``nopath solve``): a server still importing
+    :data:`PRELOAD` would otherwise run on for seconds after its parent, holding the
+    terminal's output open. Children forked from it earlier keep running, but their
+    exit codes are lost, so end them first. A later :func:`warm_up` starts a new server.
+    """
+    server: Any = forkserver._forkserver  # its fields are private: no stubs
+    with server._lock:
+        pid = server._forkserver_pid
+        if pid is None:
+            return
+        try:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+        except (ProcessLookupError, ChildProcessError):
+            pass
+        if server._forkserver_alive_fd is not None:
+            os.close(server._forkserver_alive_fd)
+        server._forkserver_address = None
+        server._forkserver_alive_fd = None
+        server._forkserver_pid = None
+    log.debug("fork server %d ended", pid)

@@ -15,10 +15,31 @@ samples. RRT-Connect stops within about a millisecond once the detector answers
 (its termination condition polls a pipe); the detector stops between two batches of
 checks (about 40 ms) once RRT-Connect wins, and is killed if it has not stopped
 within 100 ms. Every process and shared-memory block is released on every exit path.
+
+**Head start.** A new worker process takes seconds to start (the fork server imports
+nopath and loads the numba kernels, then the worker rebuilds the scene), while many
+proofs take a fraction of a second. So a race that starts its own worker first runs
+the detector in this process for :data:`HEAD_FIRST_SLICE` s, and starts the worker
+only if that did not decide (the server's start-up would otherwise compete with this
+process for the CPU). Then, until the worker says it is ready, this process goes on
+running the detector itself on the shared bitmap, in slices of
+:data:`HEAD_DETECTOR_SLICE` s alternating with slices of RRT-Connect of
+:data:`HEAD_RRT_SLICE` s (OMPL's RRT-Connect keeps its two trees across ``solve()``
+calls, so no planning is lost). Each slice stops as soon as the worker is ready; only
+then is the query sent to it, so the bitmap never has two writers. The worker
+continues from every cell this process checked. Robots run with the quotient ladder
+(no full-grid bitmap) get no head start.
+
+**Failures.** A worker that refuses the query (a :class:`~nopath.exceptions.NopathError`)
+makes :func:`race` raise it; one whose code raised an unexpected exception makes it
+raise :class:`~nopath.planning.worker.WorkerError` with a one-line summary; one that
+died (killed, out of memory) ends the race at once with ``unknown`` and the reason.
+RRT-Connect's termination condition notices each of these within about a millisecond.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from dataclasses import dataclass, field
@@ -28,14 +49,16 @@ import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 
+from nopath.cspace.bitmap import UNKNOWN
 from nopath.cspace.grid import Grid
 from nopath.model.scene import Scene
 from nopath.planning.ompl_planner import quiet_ompl
 from nopath.planning.ompl_space import JointSpace
-from nopath.planning.worker import DetectorWorker, is_decisive
+from nopath.planning.worker import DetectorWorker, WorkerError, check_bitmap_fits, is_decisive
 from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import Options
 from nopath.proof.ends import check_ends
+from nopath.prove import prove_problem, uses_ladder
 from nopath.verdict import Result, Verdict
 
 __all__ = ["NOPATH", "RRT", "RaceResult", "race", "rrt_connect"]
@@ -52,6 +75,12 @@ RRT, NOPATH = "rrt_connect", "nopath"
 ANSWER_SLACK = 0.5
 #: Seconds the losing detector gets to stop before its process is restarted.
 STOP_GRACE = 0.1
+#: Head start (see the module docstring): the first detector slice in this process (s).
+HEAD_FIRST_SLICE = 0.3
+#: Head start: each later detector slice (s).
+HEAD_DETECTOR_SLICE = 0.05
+#: Head start: each RRT-Connect slice (s).
+HEAD_RRT_SLICE = 0.2
 
 
 @dataclass
@@ -68,6 +97,10 @@ class RaceResult:
         rrt_time_s: Time RRT-Connect ran (s).
         hints: Colliding RRT-Connect states whose cells were sent to the detector.
         stop_latency_s: Time from the winner's answer until the other side stopped (s).
+        reason: Why the race ended so, in words (the winner's proof, the time limit, a
+            failed detector process, ...).
+        head_start_s: Time this process ran the detector itself while the worker started (s).
+        rrt_seed: The seed OMPL's RRT-Connect ran with (``None``: OMPL's own).
     """
 
     verdict: Verdict
@@ -79,6 +112,9 @@ class RaceResult:
     rrt_time_s: float = 0.0
     hints: int = 0
     stop_latency_s: float = 0.0
+    reason: str = ""
+    head_start_s: float = 0.0
+    rrt_seed: int | None = None
 
     def __post_init__(self) -> None:
         self.verdict = Verdict(self.verdict)
@@ -93,6 +129,9 @@ class RaceResult:
             "rrt_time_s": self.rrt_time_s,
             "hints": self.hints,
             "stop_latency_s": self.stop_latency_s,
+            "reason": self.reason,
+            "head_start_s": self.head_start_s,
+            "rrt_seed": self.rrt_seed,
             "path": None if self.path is None else np.asarray(self.path).tolist(),
             "detector": None if self.detector is None else {k: v for k, v in self.detector.to_dict().items() if k != "path"},
         }
@@ -123,10 +162,62 @@ def _termination(time_limit: float, stop: Callable[[], bool] | None) -> ob.Plann
     OMPL's timer takes a finite duration: a limit above :data:`OMPL_MAX_TIME` (or
     ``inf``) is clamped to it, about 31 years.
     """
-    ptc = ob.timedPlannerTerminationCondition(min(float(time_limit), OMPL_MAX_TIME))
+    ptc = ob.timedPlannerTerminationCondition(min(max(0.0, float(time_limit)), OMPL_MAX_TIME))
     if stop is not None:
         ptc = ob.plannerOrTerminationCondition(ptc, ob.PlannerTerminationCondition(stop))
     return ptc
+
+
+class _RRTConnect:
+    """OMPL's RRT-Connect on one query, run in slices: its trees grow on across :meth:`solve` calls.
+
+    Attributes:
+        status: The latest status name (``EXACT_SOLUTION`` only with a checked :attr:`path`;
+            ``INVALID_PATH`` when its path failed the half-cell check, after which it stops).
+        path: The path, re-checked every half cell, or ``None``.
+        elapsed: Seconds spent in OMPL's ``solve`` so far.
+    """
+
+    def __init__(self, scene: Scene, grid: Grid, checker: LinkwiseChecker, start: np.ndarray, goal: np.ndarray,
+                 on_collision: Callable[[int], None] | None, seed: int | None):
+        quiet_ompl()
+        if seed is not None:
+            _seed_ompl(seed)
+        self.checker = checker
+        self.joint_space = JointSpace(grid)
+        self.si, self._validity = self.joint_space.space_information(checker, on_collision)
+        self.ss = self.joint_space.simple_setup(self.si, start, goal)
+        self.ss.setPlanner(og.RRTConnect(self.si))
+        self.status = "TIMEOUT"
+        self.path: np.ndarray | None = None
+        self.elapsed = 0.0
+
+    def report_collisions(self, on_collision: Callable[[int], None] | None) -> None:
+        """Call ``on_collision`` with the flat cell of every colliding state from now on."""
+        self._validity.on_collision = on_collision  # not a method of self: no reference cycle through OMPL
+
+    @property
+    def finished(self) -> bool:
+        """Whether more slices are pointless (a path, or a path that failed its check)."""
+        return self.path is not None or self.status == "INVALID_PATH"
+
+    def solve(self, time_limit: float, stop: Callable[[], bool] | None = None) -> bool:
+        """Plan on for up to ``time_limit`` s (or until ``stop``); whether a checked path was found."""
+        if self.finished:
+            return self.path is not None
+        ptc = _termination(time_limit, stop)
+        t0 = time.perf_counter()
+        status = self.ss.solve(ptc)
+        self.elapsed += time.perf_counter() - t0
+        self.status = status.getStatus().name
+        if self.status == "EXACT_SOLUTION":
+            path = self.joint_space.path_to_array(self.ss.getSolutionPath())
+            if _verified(self.joint_space, self.checker, path):
+                self.path = path
+            else:
+                log.warning("RRT-Connect's path collides between its motion checks; not accepted")
+                self.status = "INVALID_PATH"
+        return self.path is not None
 
 
 def rrt_connect(scene: Scene, time_limit: float, *, grid: Grid | None = None, checker: LinkwiseChecker | None = None,
@@ -150,55 +241,156 @@ def rrt_connect(scene: Scene, time_limit: float, *, grid: Grid | None = None, ch
         ``(status name, path or None, seconds)``; a path only for ``EXACT_SOLUTION``,
         re-checked every half cell.
     """
-    quiet_ompl()
-    if seed is not None:
-        _seed_ompl(seed)
     grid = grid or scene.grid()
-    checker = checker or scene.checker()
-    joint_space = JointSpace(grid)
-    si, validity = joint_space.space_information(checker, on_collision)
-    ss = joint_space.simple_setup(si, scene.start if start is None else start, scene.goal if goal is None else goal)
-    ss.setPlanner(og.RRTConnect(si))
-    ptc = _termination(time_limit, stop)
-    t0 = time.perf_counter()
-    status = ss.solve(ptc)
-    elapsed = time.perf_counter() - t0
-    name = status.getStatus().name
-    path = None
-    if name == "EXACT_SOLUTION":
-        path = joint_space.path_to_array(ss.getSolutionPath())
-        if not _verified(joint_space, checker, path):
-            log.warning("RRT-Connect's path collides between its motion checks; not accepted")
-            name, path = "INVALID_PATH", None
-    del validity
-    return name, path, elapsed
+    planner = _RRTConnect(scene, grid, checker or scene.checker(),
+                          np.asarray(scene.start if start is None else start, dtype=float),
+                          np.asarray(scene.goal if goal is None else goal, dtype=float), on_collision, seed)
+    planner.solve(time_limit, stop)
+    return planner.status, planner.path, planner.elapsed
 
 
-def _run(scene: Scene, time_limit: float, grid: Grid, checker: LinkwiseChecker, worker: DetectorWorker,
-         start: np.ndarray, goal: np.ndarray, seed: int | None, t0: float) -> RaceResult:
-    """The race proper, on a running worker: submit, plan, then take the first decisive answer."""
-    worker.submit(start, goal, time_limit)
-    status, path, rrt_time = rrt_connect(scene, time_limit, grid=grid, checker=checker, start=start, goal=goal,
-                                         stop=worker.decided, on_collision=worker.push_hint, seed=seed)
+@dataclass
+class _Query:
+    """One race's fixed inputs."""
+
+    scene: Scene
+    grid: Grid
+    checker: LinkwiseChecker
+    start: np.ndarray
+    goal: np.ndarray
+    options: Options
+    time_limit: float
+    t0: float
+
+    def left(self) -> float:
+        """Seconds left of the time limit."""
+        return self.time_limit - (time.perf_counter() - self.t0)
+
+
+def _detector_slice(q: _Query, state: np.ndarray, timeout: float, hints: Callable[[], np.ndarray] | None = None,
+                    stop: Callable[[], bool] | None = None) -> Result:
+    """Algorithm 1 in this process on ``state`` for up to ``timeout`` s (or until ``stop``)."""
+    return prove_problem(q.scene.robot, q.scene.obstacles, q.grid, q.start, q.goal,
+                         dataclasses.replace(q.options, timeout=timeout), ladder=False, checker=q.checker,
+                         state=state, hints=hints, stop=stop)
+
+
+def _head_start(q: _Query, worker: DetectorWorker, planner: _RRTConnect, first: bool) -> Result | None:
+    """While the worker process starts: the detector here on the shared bitmap, in slices
+    alternating with RRT-Connect's (see the module docstring). ``first``: begin with a
+    detector slice of :data:`HEAD_FIRST_SLICE` s (else with RRT-Connect).
+
+    Returns the detector's decisive result, or ``None`` (RRT-Connect may have found a path,
+    the worker is ready, it failed, or time ran out).
+    """
+    assert worker.state is not None  # a full-grid worker
+    while not worker.ready() and worker.failure() is None and not planner.finished:
+        if not first and q.left() > 0.0:
+            planner.solve(min(HEAD_RRT_SLICE, q.left()), stop=worker.ready)
+        left = q.left()
+        if left <= 0.0 or worker.ready() or planner.finished:
+            return None
+        res = _detector_slice(q, worker.state, min(HEAD_FIRST_SLICE if first else HEAD_DETECTOR_SLICE, left),
+                              worker.hints.pop_all, worker.ready)
+        first = False
+        if is_decisive(res):
+            return res
+    return None
+
+
+def _rrt_won(q: _Query, worker: DetectorWorker, planner: _RRTConnect, head_s: float, seed: int | None
+             ) -> RaceResult:
     t_answer = time.perf_counter()
-    if path is not None:
-        stopped = worker.stop(grace=STOP_GRACE)
-        latency = time.perf_counter() - t_answer
-        return RaceResult(Verdict.FEASIBLE, RRT, t_answer - t0, path, stopped, status, rrt_time,
-                          worker.hints_sent, latency)
-    remaining = min(max(0.0, time_limit - (time.perf_counter() - t0)) + ANSWER_SLACK, OMPL_MAX_TIME)
+    stopped = worker.stop(grace=STOP_GRACE)
+    return RaceResult(Verdict.FEASIBLE, RRT, t_answer - q.t0, planner.path, stopped, planner.status, planner.elapsed,
+                      worker.hints_sent, time.perf_counter() - t_answer,
+                      "RRT-Connect found a path, collision-free every half cell", head_s, seed)
+
+
+def _undecided_reason(q: _Query, planner: _RRTConnect, res: Result | None) -> str:
+    if res is not None and res.verdict == Verdict.FEASIBLE:
+        why = "the detector's grid path failed the half-cell check"
+    else:
+        why = f"neither side decided within the {q.time_limit:g} s time limit"
+    if planner.status == "INVALID_PATH":
+        why += " (RRT-Connect's path failed the half-cell check)"
+    return why
+
+
+def _run(q: _Query, worker: DetectorWorker, planner: _RRTConnect, seed: int | None, head_s: float = 0.0,
+         rrt_first: bool = False) -> RaceResult:
+    """The race proper: head start while the worker starts, submit, plan, then the first decisive answer."""
+    planner.report_collisions(worker.push_hint)
+    res = None
+    if worker.state is not None and worker.quiet and not worker.ready():
+        t_head = time.perf_counter()
+        res = _head_start(q, worker, planner, first=not rrt_first)
+        head_s += time.perf_counter() - t_head
+        if res is not None:
+            t_end = time.perf_counter()
+            return RaceResult(res.verdict, NOPATH, t_end - q.t0, res.path, res, planner.status, planner.elapsed,
+                              worker.hints_sent, 0.0, f"the detector (in this process, while its worker started): "
+                              f"{res.reason}", head_s, seed)
+        if planner.path is not None:
+            return _rrt_won(q, worker, planner, head_s, seed)
+    failure = worker.failure()
+    submitted = failure is None and q.left() > 0.0
+    if submitted:
+        worker.submit(q.start, q.goal, q.left())
+        planner.solve(q.left(), stop=worker.settled)
+        if planner.path is not None:
+            return _rrt_won(q, worker, planner, head_s, seed)
+    t_answer = time.perf_counter()
+    failure = worker.failure()
+    if failure is None and not submitted:  # the time limit passed during the head start
+        return RaceResult(Verdict.UNKNOWN, None, t_answer - q.t0, None, None, planner.status, planner.elapsed,
+                          worker.hints_sent, 0.0, _undecided_reason(q, planner, None), head_s, seed)
     try:
-        res: Result | None = worker.result(timeout=remaining)
+        if failure is not None:
+            raise failure
+        res = worker.result(timeout=min(max(0.0, q.left()) + ANSWER_SLACK, OMPL_MAX_TIME))
     except TimeoutError:
         # the detector is still starting or working past the budget: the race is undecided
-        log.info("the detector did not answer within the %.3g s time limit: unknown", time_limit)
+        log.info("the detector did not answer within the %.3g s time limit: unknown", q.time_limit)
         worker.stop(grace=STOP_GRACE)
         res = None
+    except WorkerError as exc:
+        if exc.crashed:
+            raise
+        log.warning("%s: the race is undecided", exc)
+        return RaceResult(Verdict.UNKNOWN, None, time.perf_counter() - q.t0, None, None, planner.status,
+                          planner.elapsed, worker.hints_sent, 0.0, str(exc), head_s, seed)
     t_end = time.perf_counter()
     if res is not None and is_decisive(res):
-        return RaceResult(res.verdict, NOPATH, t_end - t0, res.path, res, status, rrt_time,
-                          worker.hints_sent, max(0.0, t_end - t_answer))
-    return RaceResult(Verdict.UNKNOWN, None, t_end - t0, None, res, status, rrt_time, worker.hints_sent, 0.0)
+        return RaceResult(res.verdict, NOPATH, t_end - q.t0, res.path, res, planner.status, planner.elapsed,
+                          worker.hints_sent, max(0.0, t_end - t_answer), f"the detector: {res.reason}", head_s,
+                          seed)
+    return RaceResult(Verdict.UNKNOWN, None, t_end - q.t0, None, res, planner.status, planner.elapsed,
+                      worker.hints_sent, 0.0, _undecided_reason(q, planner, res), head_s, seed)
+
+
+def _race_cold(q: _Query, seed: int | None) -> RaceResult:
+    """A race with a worker of its own on the full grid: the first detector slice runs here
+    before the worker process starts (see the module docstring)."""
+    check_bitmap_fits(q.grid, q.options)
+    planner = _RRTConnect(q.scene, q.grid, q.checker, q.start, q.goal, None, seed)
+    state = np.full(q.grid.shape, UNKNOWN, dtype=np.uint8)
+    t_head = time.perf_counter()
+    res = _detector_slice(q, state, min(HEAD_FIRST_SLICE, max(0.0, q.left())))
+    head_s = time.perf_counter() - t_head
+    if is_decisive(res) or q.left() <= 0.0:
+        t_end = time.perf_counter()
+        decided = is_decisive(res)
+        return RaceResult(res.verdict if decided else Verdict.UNKNOWN, NOPATH if decided else None, t_end - q.t0,
+                          res.path if decided else None, res, planner.status, planner.elapsed, 0, 0.0,
+                          f"the detector (in this process, before its worker started): {res.reason}" if decided
+                          else _undecided_reason(q, planner, res), head_s, seed)
+    worker = DetectorWorker(q.scene, q.grid, q.options, state=state)
+    del state
+    try:
+        return _run(q, worker, planner, seed, head_s, rrt_first=True)
+    finally:
+        worker.close()
 
 
 def race(scene: Scene, time_limit: float, *, grid: Grid | None = None, options: Options = Options(),
@@ -218,9 +410,15 @@ def race(scene: Scene, time_limit: float, *, grid: Grid | None = None, options: 
         seed: Seed for OMPL (the detector uses ``options.seed``).
         checker: Collision checker for RRT-Connect (default: a new one for the scene).
 
+    Returns:
+        The :class:`RaceResult`; ``unknown`` with its ``reason`` when time ran out or the
+        detector process died.
+
     Raises:
         ConfigurationError: Start or goal out of limits or in collision (before any
             process starts; see :func:`~nopath.proof.ends.check_ends`).
+        NopathError: The detector refused the query.
+        WorkerError: The detector process raised an unexpected exception (``crashed``).
     """
     grid = grid or scene.grid()
     start = np.asarray(scene.start if start is None else start, dtype=float)
@@ -229,11 +427,14 @@ def race(scene: Scene, time_limit: float, *, grid: Grid | None = None, options: 
     t0 = time.perf_counter()
     checker = checker or scene.checker()
     check_ends(checker, grid, start, goal)  # bad input fails before any process starts
+    q = _Query(scene, grid, checker, start, goal, options, float(time_limit), t0)
+    if own and not uses_ladder(grid.ndim):
+        return _race_cold(q, seed)
     if own:
         worker = DetectorWorker(scene, grid, options)
     assert worker is not None  # given, or started just above
     try:
-        return _run(scene, time_limit, grid, checker, worker, start, goal, seed, t0)
+        return _run(q, worker, _RRTConnect(scene, grid, checker, start, goal, None, seed), seed)
     except BaseException:
         if not own:
             worker.stop(grace=STOP_GRACE)

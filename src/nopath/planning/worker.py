@@ -23,8 +23,10 @@ import dataclasses
 import logging
 import mmap
 import os
+import signal
 import threading
 import time
+import traceback
 import weakref
 from multiprocessing import shared_memory
 from multiprocessing.connection import Connection
@@ -41,7 +43,7 @@ from nopath.planning.forkserver import warm_up
 from nopath.proof.detector import Options
 from nopath.verdict import Result, Verdict
 
-__all__ = ["DetectorWorker", "HintRing", "is_decisive", "wait_until", "warm_up"]
+__all__ = ["DetectorWorker", "HintRing", "WorkerError", "check_bitmap_fits", "is_decisive", "wait_until", "warm_up"]
 
 log = logging.getLogger(__name__)
 
@@ -142,21 +144,46 @@ class _Session:
         return "result", res
 
 
+class _Crash(Exception):
+    """An unexpected exception while the worker answered message ``qid``."""
+
+    def __init__(self, qid: int, exc: BaseException):
+        super().__init__(qid)
+        self.qid = qid
+        self.summary = _summary(exc)
+
+
+def _summary(exc: BaseException) -> str:
+    """One line naming an exception and where it was raised (file, line, function)."""
+    frames = traceback.extract_tb(exc.__traceback__)
+    where = f" (at {os.path.basename(frames[-1].filename)}:{frames[-1].lineno} in {frames[-1].name})" if frames else ""
+    text = " ".join(str(exc).split())
+    return f"{type(exc).__name__}: {text[:300]}{where}"
+
+
 def _serve(conn: Connection, session: _Session, state: np.ndarray | None, ring: HintRing, stop: Any) -> None:
-    """Answer messages until ``quit``: ``query``, ``obstacles`` and (for tests) ``fail``."""
+    """Answer messages until ``quit``: ``query``, ``obstacles`` and (for tests) ``fail``.
+
+    Raises:
+        _Crash: An unexpected exception (a nopath error is an answer, not a crash).
+    """
     conn.send(("ready", 0, None))
     while True:
         msg = conn.recv()
         if msg[0] == "quit":
             return
-        if msg[0] == "obstacles":
-            session.set_scene(session.scene.with_obstacles(msg[2]))
-            conn.send(("ok", msg[1], None))
-            continue
-        if msg[0] == "fail":  # for tests: an exception inside the worker
-            raise RuntimeError("worker failure requested")
-        _, qid, start, goal, timeout = msg
-        kind, payload = session.answer(start, goal, timeout, state, ring.pop_all, lambda: stop.value >= qid)
+        qid = int(msg[1]) if len(msg) > 1 else 0
+        try:
+            if msg[0] == "obstacles":
+                session.set_scene(session.scene.with_obstacles(msg[2]))
+                conn.send(("ok", qid, None))
+                continue
+            if msg[0] == "fail":  # for tests: an exception inside the worker
+                raise RuntimeError("worker failure requested")
+            _, qid, start, goal, timeout = msg
+            kind, payload = session.answer(start, goal, timeout, state, ring.pop_all, lambda: stop.value >= qid)
+        except Exception as exc:  # noqa: BLE001 - reported to the parent as one line
+            raise _Crash(qid, exc) from exc
         conn.send((kind, qid, payload))
 
 
@@ -167,16 +194,35 @@ def _worker_main(conn: Connection, rebuild_args: RebuildArgs, grid: Grid, option
     With ``reduce`` it runs the quotient ladder instead of Algorithm 1 on the full grid;
     the level bitmaps live in this process and serve every query until the obstacles
     change.
+
+    Nothing is printed: Ctrl-C is ignored (the parent ends the process), a parent that
+    has gone ends it quietly, and an unexpected exception is sent to the parent as one
+    ``("crash", id, summary)`` line before the process exits with code 1.
     """
-    state_shm = _Attached(state_name)
-    hints_shm = _Attached(hints_name)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        state_shm = _Attached(state_name)
+        hints_shm = _Attached(hints_name)
+    except OSError:  # the parent closed the worker before it started: nothing to do
+        return
     state = ring = None
+    failed = False
     try:
         state = None if reduce else np.ndarray(grid.shape, dtype=np.uint8, buffer=state_shm.buf)
         ring = HintRing(hints_shm.buf)
-        _serve(conn, _Session(rebuild_args, grid, options, reduce), state, ring, stop)
-    except (EOFError, KeyboardInterrupt):
-        pass
+        try:
+            session = _Session(rebuild_args, grid, options, reduce)
+        except Exception as exc:  # noqa: BLE001 - reported to the parent as one line
+            raise _Crash(0, exc) from exc
+        _serve(conn, session, state, ring, stop)
+    except (EOFError, OSError, KeyboardInterrupt):
+        pass  # the parent has gone (or closed the pipe): end quietly
+    except _Crash as crash:
+        failed = True
+        try:
+            conn.send(("crash", crash.qid, crash.summary))
+        except OSError:
+            pass
     finally:
         state = ring = None  # drop the views before unmapping
         for shm in (state_shm, hints_shm):
@@ -184,18 +230,73 @@ def _worker_main(conn: Connection, rebuild_args: RebuildArgs, grid: Grid, option
                 shm.close()
             except BufferError:  # pragma: no cover - a view is still alive; the OS unmaps at exit
                 pass
+    if failed:
+        os._exit(1)
 
 
-def _launch(proc: Any, child_conn: Connection) -> None:
-    try:
-        proc.start()
-    finally:
-        child_conn.close()
+def check_bitmap_fits(grid: Grid, options: Options) -> None:
+    """Raise :class:`~nopath.exceptions.GridTooLargeError` unless the shared bitmap and the
+    detector's own arrays for ``grid`` fit in memory."""
+    grid.check_fits(2 + (4 if options.strategy == "paper" else 1), what="shared C-space bitmap")
 
 
-def _end_process(proc: Any, conn: Connection, *, ask: bool) -> None:
+class WorkerError(RuntimeError):
+    """The detector process failed: an unexpected exception in it (``crashed``), or it died.
+
+    Attributes:
+        crashed: ``True`` for an exception inside the worker (an internal error), ``False``
+            for a process that died without a word (killed, out of memory, ...).
+    """
+
+    def __init__(self, message: str, crashed: bool):
+        super().__init__(message)
+        self.crashed = crashed
+
+
+class _Launch:
+    """Starts a process on a thread: ``Process.start()`` waits for the fork server (seconds
+    while it imports nopath), and RRT-Connect should not. A launch cancelled before the
+    start returned ends the process as soon as it exists."""
+
+    def __init__(self, proc: BaseProcess, child_conn: Connection):
+        self.proc = proc
+        self._child_conn = child_conn
+        self._lock = threading.Lock()
+        self.started = False
+        self.cancelled = False
+        self.error: BaseException | None = None
+        self.thread = threading.Thread(target=self._run, name="nopath-detector-launch", daemon=True)
+        self.thread.start()
+
+    def _run(self) -> None:
+        try:
+            self.proc.start()
+        except BaseException as exc:  # noqa: BLE001 - the fork server ended first (shutdown): reported as died
+            self.error = exc
+            return
+        finally:
+            self._child_conn.close()
+        with self._lock:
+            self.started = True
+            cancelled = self.cancelled
+        if cancelled:
+            _end_process(self.proc, None, ask=False)
+
+    def cancel(self) -> bool:
+        """Whether the process has started (the caller ends it); if not, it is ended once it has."""
+        with self._lock:
+            self.cancelled = True
+            return self.started
+
+    def wait(self, timeout: float = 60.0) -> bool:
+        """Wait for the start; whether the process was started."""
+        self.thread.join(timeout)
+        return self.started
+
+
+def _end_process(proc: BaseProcess, conn: Connection | None, *, ask: bool) -> None:
     """End the worker process: ask it to quit first (``ask``), then terminate, then kill."""
-    if ask and proc.is_alive():
+    if ask and conn is not None and proc.is_alive():
         try:
             conn.send(("quit",))
         except (OSError, ValueError):
@@ -209,12 +310,15 @@ def _end_process(proc: Any, conn: Connection, *, ask: bool) -> None:
         proc.join(1.0)
 
 
-def _cleanup(launcher: threading.Thread, proc: Any, shms: Sequence[shared_memory.SharedMemory],
-             conn: Connection) -> None:
-    """End the process, close the pipe, and close and unlink the shared memory (the finaliser)."""
+def _cleanup(launch: _Launch, shms: Sequence[shared_memory.SharedMemory], conn: Connection) -> None:
+    """End the process, close the pipe, and close and unlink the shared memory (the finaliser).
+
+    Never waits for a start still in progress: that process is ended once it exists, and
+    finds its shared memory gone (it then exits at once, having written nothing).
+    """
     try:
-        launcher.join(60.0)
-        _end_process(proc, conn, ask=True)
+        if launch.cancel():
+            _end_process(launch.proc, conn, ask=True)
     finally:
         conn.close()
         for shm in shms:
@@ -239,6 +343,11 @@ class DetectorWorker:
             :data:`~nopath.prove.LADDER_ABOVE` active joints. The full grid is then
             never allocated, :attr:`state` is ``None``, and RRT-Connect's hints are
             projected onto each level.
+
+    The process starts in the background; until it says it is ready (:meth:`ready`) no
+    query runs in it, so the caller may work on :attr:`state` itself meanwhile (the race
+    does: :func:`nopath.planning.race.race`). A process that dies or fails is reported by
+    :meth:`failure`, never by a hang; :meth:`restart` starts a fresh one on the same memory.
     """
 
     def __init__(self, scene: Scene, grid: Grid, options: Options = Options(), state: np.ndarray | None = None,
@@ -251,7 +360,7 @@ class DetectorWorker:
         if self.reduce and state is not None:
             raise ValueError("a reducing worker keeps no full-grid state; pass state=None")
         if not self.reduce:
-            grid.check_fits(2 + (4 if options.strategy == "paper" else 1), what="shared C-space bitmap")
+            check_bitmap_fits(grid, options)
         self.grid = grid
         self.options = options
         self._rebuild_args = scene.rebuild_args()
@@ -264,10 +373,11 @@ class DetectorWorker:
         self.hints = HintRing(cast(memoryview, self._hints_shm.buf))  # None only once closed
         self.hints.array[:] = 0
         self.hints_sent = 0
-        self._proc: BaseProcess | None = None
         self._start()
 
     def _start(self) -> None:
+        if threading.current_thread() is threading.main_thread():
+            warm_up()  # a server started here ignores Ctrl-C (see nopath.planning.forkserver)
         ctx = _context()
         self._conn, child = ctx.Pipe()
         self._stop = ctx.Value("q", 0, lock=False)  # the worker stops query q once this reaches q
@@ -276,25 +386,21 @@ class DetectorWorker:
             args=(child, self._rebuild_args, self.grid, self.options, self._state_shm.name,
                   self._hints_shm.name, self._stop, self.reduce),
         )
-        # Process.start() waits for the fork server (about a second on first use, while
-        # it imports nopath): do it on a thread, so RRT-Connect can start at once.
-        # Queries sent meanwhile wait in the pipe.
-        self._launcher = threading.Thread(target=_launch, args=(self._proc, child), daemon=True)
-        self._launcher.start()
-        self._finalizer = weakref.finalize(self, _cleanup, self._launcher, self._proc,
-                                           (self._state_shm, self._hints_shm), self._conn)
+        # Queries sent before the process is up wait in the pipe.
+        self._launch = _Launch(self._proc, child)
+        self._finalizer = weakref.finalize(self, _cleanup, self._launch, (self._state_shm, self._hints_shm),
+                                           self._conn)
         self._ready = False
         self._busy = False
         self._unsettled = 0  # id of a stopped query that may still run (see stop()), else 0
         self._qid = 0
         self._pending: tuple[str, Any] | None = None
+        self._failure: WorkerError | None = None
 
     @property
     def pid(self) -> int | None:
         """The worker process's id (waits for its start)."""
-        if self._proc is None:
-            return None
-        self._launcher.join(60.0)
+        self._launch.wait()
         return self._proc.pid
 
     @property
@@ -302,14 +408,36 @@ class DetectorWorker:
         """Names of the shared-memory blocks: ``(bitmap state, hint ring)``."""
         return self._state_shm.name, self._hints_shm.name
 
+    def _died(self) -> WorkerError:
+        """The failure of a process whose pipe has closed: its exit code or signal."""
+        if self._launch.error is not None:
+            return WorkerError(f"detector process could not start ({type(self._launch.error).__name__})", False)
+        self._proc.join(0.5)
+        code = self._proc.exitcode
+        if code is not None and code < 0:
+            return WorkerError(f"detector process died (signal {-code})", False)
+        return WorkerError(f"detector process exited (code {code})", False)
+
     def _recv(self, timeout: float | None = None) -> tuple[str, int, Any] | None:
-        """The next message ``(kind, id, payload)``, or ``None`` after ``timeout`` s."""
-        if timeout is not None and not self._conn.poll(timeout):
-            return None
+        """The next message ``(kind, id, payload)``, or ``None`` after ``timeout`` s.
+
+        Raises:
+            WorkerError: The process has failed (recorded for :meth:`failure`).
+        """
+        if self._failure is not None:
+            raise self._failure
         try:
-            return cast("tuple[str, int, Any]", self._conn.recv())
-        except EOFError as exc:
-            raise RuntimeError("the detector worker died (its process exited)") from exc
+            if timeout is not None and not self._conn.poll(timeout):
+                return None
+            msg = cast("tuple[str, int, Any]", self._conn.recv())
+        except (EOFError, OSError):
+            self._failure = self._died()
+            raise self._failure from None
+        if msg[0] == "crash":
+            self._failure = WorkerError(f"detector process failed: {msg[2]}", True)
+            self._proc.join(1.0)
+            raise self._failure
+        return msg
 
     def _poll(self, timeout: float = 0.0) -> bool:
         """Whether the answer to the current request is waiting (stale messages are dropped)."""
@@ -338,6 +466,37 @@ class DetectorWorker:
         self._busy = False
         return msg
 
+    def ready(self) -> bool:
+        """Whether the process is up and reads queries (cheap: polls a pipe; never raises).
+
+        Until then no query runs in it and nothing writes :attr:`state` from that side,
+        unless a query was submitted (or a stopped one is still unsettled).
+        """
+        if not self._ready:
+            self._drain()
+        return self._ready
+
+    def _drain(self) -> None:
+        """Read the messages waiting in the pipe (never raises: a failure is recorded)."""
+        try:
+            self._poll(0.0)
+        except WorkerError:
+            pass
+
+    @property
+    def quiet(self) -> bool:
+        """Whether no query of this worker runs or may still run (nothing of it writes :attr:`state`)."""
+        return not self._busy and not self._unsettled
+
+    def failure(self) -> WorkerError | None:
+        """Why the process failed or died, or ``None`` while it works (never raises)."""
+        if self._failure is None:
+            if self._launch.error is not None:
+                self._failure = self._died()
+            else:
+                self._drain()
+        return self._failure
+
     def push_hint(self, cell: int) -> None:
         """Queue a cell whose centre the worker should check next."""
         self.hints.push(cell)
@@ -348,23 +507,32 @@ class DetectorWorker:
         """Start a query without waiting (the worker may still be starting up).
 
         :meth:`done` says when its answer is ready.
+
+        Raises:
+            WorkerError: The process has failed (see :meth:`restart`).
         """
+        if self._failure is not None:
+            raise self._failure
         self._qid += 1
         self._pending = None
-        self._conn.send(("query", self._qid, np.asarray(start, float), np.asarray(goal, float), float(timeout)))
+        try:
+            self._conn.send(("query", self._qid, np.asarray(start, float), np.asarray(goal, float), float(timeout)))
+        except OSError:
+            self._failure = self._died()
+            raise self._failure from None
         self._busy = True
 
     def done(self) -> bool:
         """Whether the running query has an answer (cheap: polls a pipe).
 
         Never raises (OMPL calls it from C++): a dead worker reads as not done, and
-        :meth:`result` then raises.
+        :meth:`result` then raises; :meth:`settled` is true for it.
         """
         if not self._busy:
             return False
         try:
             return self._poll()
-        except RuntimeError:
+        except WorkerError:
             return False
 
     def decided(self) -> bool:
@@ -378,13 +546,22 @@ class DetectorWorker:
         kind, payload = cast("tuple[str, Any]", self._pending)  # done() is true: an answer is pending
         return kind == "result" and is_decisive(payload)
 
+    def settled(self) -> bool:
+        """Whether the running query ends a race: a decisive answer, a refusal (bad input),
+        or a failed process. Never raises; OMPL's termination condition polls it."""
+        if self.decided():
+            return True
+        if self._pending is not None and self._pending[0] == "error":
+            return True
+        return self._busy and self.failure() is not None
+
     def result(self, timeout: float | None = None) -> Result:
         """The running query's :class:`~nopath.verdict.Result` (blocks up to ``timeout`` s).
 
         Raises:
             TimeoutError: No answer within ``timeout`` s.
             NopathError: The worker refused the query (e.g. ``ConfigurationError``).
-            RuntimeError: The worker process died.
+            WorkerError: The worker process failed or died.
         """
         msg = self._take(timeout)
         if msg is None:
@@ -403,6 +580,9 @@ class DetectorWorker:
         """
         if not self._busy:
             return None
+        if self.failure() is not None:
+            self._busy = False
+            return None
         self._stop.value = self._qid
         if not self._ready:
             # Still starting up: the query will stop at its first batch; its late answer
@@ -411,7 +591,11 @@ class DetectorWorker:
             self._busy = False
             self._unsettled = self._qid
             return None
-        msg = self._take(grace)
+        try:
+            msg = self._take(grace)
+        except WorkerError:
+            self._busy = False
+            return None
         if msg is not None:
             return msg[1] if msg[0] == "result" else None
         log.debug("detector worker did not stop within %.0f ms: restarting it", grace * 1e3)
@@ -428,20 +612,34 @@ class DetectorWorker:
         """
         if self._unsettled or (self._busy and not self._ready):
             self._busy = False
-            self._restart()
+            self._restart(wait=True)
             return
         self.stop(grace)
 
-    def _restart(self) -> None:
+    def restart(self) -> None:
+        """End the process (if it still runs) and start a fresh one on the same shared memory.
+
+        After a :class:`WorkerError`: the new process answers the next query.
+        """
+        self._restart(wait=True)
+
+    def _restart(self, wait: bool = False) -> None:
+        """A fresh process. ``wait``: the old one has surely ended on return (else a start
+        still in progress is ended once it exists; it has no query to run)."""
         self._finalizer.detach()
-        self._launcher.join(60.0)
-        _end_process(self._proc, self._conn, ask=False)
+        if wait:
+            self._launch.wait()
+        if self._launch.cancel():
+            _end_process(self._proc, self._conn, ask=False)
         self._conn.close()
         self._start()
 
     def set_obstacles(self, obstacles: Sequence[Obstacle]) -> None:
         """Give the worker a new obstacle list (the caller resets the bitmap as needed)."""
         self._rebuild_args = self._rebuild_args[:3] + (tuple(obstacles),)
+        if self._failure is not None:
+            self._restart(wait=True)  # the fresh process builds the new obstacles itself
+            return
         if self._busy:
             self.stop()
         self._qid += 1
@@ -453,14 +651,13 @@ class DetectorWorker:
             raise RuntimeError(f"detector worker did not take the new obstacles: {msg}")
 
     def alive(self) -> bool:
-        """Whether the worker process is running."""
-        if self._proc is None:
+        """Whether the worker process is running (waits for its start)."""
+        if not self._launch.wait():
             return False
-        self._launcher.join(60.0)
         return self._proc.is_alive()
 
     def close(self) -> None:
-        """End the process and free the shared memory (idempotent)."""
+        """End the process and free the shared memory (idempotent; never waits for a start)."""
         self._finalizer()
 
     def __enter__(self) -> "DetectorWorker":
