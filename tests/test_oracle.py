@@ -113,3 +113,36 @@ def test_a_proof_is_forgotten_when_the_obstacles_change():
             oracle.remove_obstacle(o.name)
         again = oracle.query(scene.start, scene.goal, 20.0)
         assert again.verdict == "feasible" and again.winner != "cache"
+
+
+def test_lru_keeps_the_most_recently_used_entries_up_to_its_capacity():
+    from nopath.planning.oracle import LRU
+
+    cache = LRU(3)
+    for k in "abc":
+        cache[k] = k.upper()
+    assert cache.get("a") == "A"  # a is now the most recent: b goes first
+    cache["d"] = "D"
+    assert "b" not in cache and all(k in cache for k in "acd") and len(cache) == 3
+    with pytest.raises(ValueError):
+        LRU(0)
+
+
+def test_the_oracle_caches_stay_within_their_caps(monkeypatch):
+    """Issue 13: a long oracle run keeps at most PATH_CACHE paths and PROOF_CACHE proofs."""
+    from nopath.planning import oracle as oracle_module
+
+    monkeypatch.setattr(oracle_module, "PATH_CACHE", 2)
+    monkeypatch.setattr(oracle_module, "PROOF_CACHE", 2)
+    scene = load_scene(TORUS)
+    grid = scene.grid()
+    free = brute_force_free(scene.robot, scene.obstacles, grid)
+    cells = np.argwhere(free)
+    rng = np.random.default_rng(1)
+    with Oracle(scene, grid) as oracle:
+        for _ in range(8):
+            a, b = grid.centres(cells[rng.choice(len(cells), 2, replace=False)])
+            oracle.query(a, b, 20.0)
+            oracle._labels = None  # make each proof a new race, not a label lookup
+            assert len(oracle._paths) <= 2 and len(oracle._separated) <= 2
+        assert len(oracle._paths) + len(oracle._separated) > 0

@@ -29,6 +29,18 @@ change                 what is forgotten
 and the component labels, the paths and the proofs are always forgotten. No cell is ever reused across a
 change that could have altered its true state.
 
+The paths and the proofs are kept least-recently-used first out: at most
+:data:`PATH_CACHE` paths (a path and its reverse count as two) and
+:data:`PROOF_CACHE` cell pairs (a pair and its reverse count as two), so a long run
+holds a bounded amount of memory.
+
+**Faults.** The bitmap is copied before each raced query. If the detector process dies
+or fails during the query, the bitmap is restored from that copy (the process may
+have been stopped in any state), the component labels are dropped, nothing learned
+in the query is kept, and a fresh process starts for the next query. The query itself
+answers with RRT-Connect's path or ``unknown`` (its ``reason`` says why), or raises the
+worker's :class:`~nopath.planning.worker.WorkerError` for an exception inside it.
+
 On robots with more than :data:`~nopath.prove.LADDER_ABOVE` active joints the
 detector proves infeasibility with the quotient ladder (:mod:`nopath.quotient`): its
 level bitmaps (joints 1..k) live in the detector process and serve later queries
@@ -40,7 +52,9 @@ from __future__ import annotations
 
 import logging
 import time
-from typing import Sequence
+from collections import OrderedDict
+from collections.abc import Hashable
+from typing import Generic, Sequence, TypeVar
 
 import numpy as np
 
@@ -50,20 +64,65 @@ from nopath.exceptions import NopathError
 from nopath.model.obstacles import Obstacle
 from nopath.model.scene import Scene
 from nopath.planning.race import RaceResult, race
-from nopath.planning.worker import DetectorWorker
+from nopath.planning.worker import DetectorWorker, WorkerError
 from nopath.proof.detector import Options
 from nopath.proof.ends import check_ends
 from nopath.proof.segmentation import RunSegmenter
 from nopath.verdict import Verdict
 
-__all__ = ["CACHE", "Oracle"]
+__all__ = ["CACHE", "PATH_CACHE", "PROOF_CACHE", "LRU", "Oracle"]
 
 log = logging.getLogger(__name__)
 
 #: The winner of a query the oracle answered from what it had learned, without planning.
 CACHE = "cache"
 
+#: Most paths the oracle keeps (each direction counts); the least recently used go first.
+PATH_CACHE = 1024
+#: Most proved-separated cell pairs the oracle keeps (each order counts).
+PROOF_CACHE = 65536
+
 Cell = tuple[int, ...]
+
+K = TypeVar("K", bound=Hashable)
+V = TypeVar("V")
+
+
+class LRU(Generic[K, V]):
+    """A mapping of at most ``capacity`` entries; adding one more drops the least recently used.
+
+    Args:
+        capacity: Most entries kept (at least 1).
+    """
+
+    def __init__(self, capacity: int):
+        if capacity < 1:
+            raise ValueError(f"an LRU cache needs a capacity of at least 1, got {capacity}")
+        self.capacity = capacity
+        self._data: OrderedDict[K, V] = OrderedDict()
+
+    def get(self, key: K) -> V | None:
+        """The value for ``key`` (now the most recently used), or ``None``."""
+        value = self._data.get(key)
+        if value is not None:
+            self._data.move_to_end(key)
+        return value
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._data
+
+    def __setitem__(self, key: K, value: V) -> None:
+        self._data[key] = value
+        self._data.move_to_end(key)
+        while len(self._data) > self.capacity:
+            self._data.popitem(last=False)
+
+    def __len__(self) -> int:
+        return len(self._data)
+
+    def clear(self) -> None:
+        """Forget every entry."""
+        self._data.clear()
 
 
 class Oracle:
@@ -90,9 +149,9 @@ class Oracle:
         self._labels: np.ndarray | None = None
         self._labels_key: tuple[int, tuple[Cell, ...]] | None = None  # (blocked cells, blocked ends)
         self._segmenter: RunSegmenter | None = None
-        self._paths: dict[tuple[bytes, bytes], np.ndarray] = {}
+        self._paths: LRU[tuple[bytes, bytes], np.ndarray] = LRU(PATH_CACHE)
         # cell pairs proved separated in the current scene (either order)
-        self._separated: set[tuple[Cell, Cell]] = set()
+        self._separated: LRU[tuple[Cell, Cell], bool] = LRU(PROOF_CACHE)
         self.queries = 0
 
     # -- lifecycle ----------------------------------------------------------------------------
@@ -166,21 +225,41 @@ class Oracle:
             return race(self.scene, time_limit, grid=self.grid, options=self.options, start=start, goal=goal,
                         checker=self._checker)
         key = (start.tobytes(), goal.tobytes())
-        if key in self._paths:
-            return RaceResult(Verdict.FEASIBLE, CACHE, time.perf_counter() - t0, self._paths[key].copy())
-        if (sc, gc) in self._separated or self._cached_separation(sc, gc):
-            return RaceResult(Verdict.INFEASIBLE, CACHE, time.perf_counter() - t0)
+        cached = self._paths.get(key)
+        if cached is not None:
+            return RaceResult(Verdict.FEASIBLE, CACHE, time.perf_counter() - t0, cached.copy(),
+                              reason="a path found earlier for this query")
+        if self._separated.get((sc, gc)) or self._cached_separation(sc, gc):
+            return RaceResult(Verdict.INFEASIBLE, CACHE, time.perf_counter() - t0,
+                              reason="start and goal cells proved separated earlier")
         worker = self._ensure_worker()
-        res = race(self.scene, time_limit, grid=self.grid, options=self.options, worker=worker,
-                   start=start, goal=goal, checker=self._checker)
+        snapshot = None if worker.state is None else worker.state.copy()
+        try:
+            res = race(self.scene, time_limit, grid=self.grid, options=self.options, worker=worker,
+                       start=start, goal=goal, checker=self._checker)
+        except WorkerError:
+            self._recover(worker, snapshot)
+            raise
+        if worker.failure() is not None:
+            self._recover(worker, snapshot)
+            return res  # RRT-Connect's path (checked every half cell) or unknown, with the reason
         if res.verdict == Verdict.FEASIBLE and res.path is not None:
             path = np.asarray(res.path, dtype=float)
             self._paths[key] = path
             self._paths[(goal.tobytes(), start.tobytes())] = path[::-1].copy()
         elif res.verdict == Verdict.INFEASIBLE:
             # the proof is about the two cells (they stand for any configurations in them)
-            self._separated |= {(sc, gc), (gc, sc)}
+            self._separated[(sc, gc)] = self._separated[(gc, sc)] = True
         return res
+
+    def _recover(self, worker: DetectorWorker, snapshot: np.ndarray | None) -> None:
+        """After the detector process died or failed in a query: restore the bitmap from before
+        the query (the process may have stopped anywhere), drop the labels, start a fresh process."""
+        log.warning("detector process failed (%s): bitmap restored, a fresh process starts", worker.failure())
+        if snapshot is not None and worker.state is not None:
+            worker.state[...] = snapshot
+        self._labels = None
+        worker.restart()
 
     # -- scene changes ------------------------------------------------------------------------
     def _apply(self, obstacles: tuple[Obstacle, ...], forget: tuple[int, ...]) -> None:
