@@ -11,44 +11,44 @@ Typical use::
     result = nopath.prove(scene)
     print(result.verdict, result.reason)
 
-The planning integrations (:class:`Oracle`, :func:`race`, :class:`InfeasibilityPlanner`,
-:class:`JointSpace`) and delta* (:func:`delta_star`) are imported on first use, so
-``import nopath`` does not load OMPL.
+Every name is imported on first use: ``import nopath`` itself loads nothing heavy, and
+the planning integrations (:class:`Oracle`, :func:`race`, :class:`InfeasibilityPlanner`,
+:class:`JointSpace`), which load OMPL, only when asked for.
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from nopath.cspace.grid import Grid
-from nopath.exceptions import (
-    ConfigurationError,
-    GridTooLargeError,
-    NopathError,
-    ObstacleError,
-    OptionsError,
-    QuotientError,
-    ResolutionError,
-    RobotError,
-    SceneError,
-)
-from nopath.model.obstacles import Obstacle
-from nopath.model.robot import ActiveJoint, Robot
-from nopath.model.scene import Resolution, Scene, load_scene, scene_from_dict
-from nopath.model.scenes import scenes_dir
-from nopath.model.collision import LinkwiseChecker
-from nopath.proof.detector import STRATEGIES, DefaultTuning, Detector, Options
-from nopath.prove import LADDER_ABOVE, prove, prove_problem, uses_ladder
-from nopath.quotient import LadderOptions, LadderResult, LevelReport, LevelVerdict, ladder
-from nopath.verdict import Result, Verdict
 from nopath.version import __version__
 
 if TYPE_CHECKING:
+    from nopath.cspace.grid import Grid
+    from nopath.exceptions import (
+        ConfigurationError,
+        GridTooLargeError,
+        NopathError,
+        ObstacleError,
+        OptionsError,
+        QuotientError,
+        ResolutionError,
+        RobotError,
+        SceneError,
+    )
+    from nopath.model.collision import LinkwiseChecker
+    from nopath.model.obstacles import Obstacle
+    from nopath.model.robot import ActiveJoint, Robot
+    from nopath.model.scene import Resolution, Scene, load_scene, scene_from_dict
+    from nopath.model.scenes import scenes_dir
     from nopath.planning.ompl_planner import InfeasibilityPlanner
     from nopath.planning.ompl_space import JointSpace
     from nopath.planning.oracle import Oracle
     from nopath.planning.race import RaceResult, race
+    from nopath.proof.detector import STRATEGIES, DefaultTuning, Detector, Options
+    from nopath.prove import LADDER_ABOVE, prove, prove_problem, uses_ladder
+    from nopath.quotient import LadderOptions, LadderResult, LevelReport, LevelVerdict, ladder
     from nopath.resolution import DeltaOptions, DeltaReport, delta_star
+    from nopath.verdict import Result, Verdict
 
 __all__ = [
     "__version__",
@@ -97,16 +97,31 @@ __all__ = [
 ]
 
 
-#: Names imported on first use (they load OMPL or the delta* machinery): name -> module.
+#: Every public name is imported on first use (PEP 562), so that ``import nopath.cli`` is quick
+#: (the command line sets up Ctrl-C handling before numpy, numba and Pinocchio load) and
+#: ``import nopath`` does not load OMPL: name -> module.
 _LAZY = {
+    "Grid": "nopath.cspace.grid",
+    **{name: "nopath.exceptions" for name in (
+        "ConfigurationError", "GridTooLargeError", "NopathError", "ObstacleError", "OptionsError", "QuotientError",
+        "ResolutionError", "RobotError", "SceneError")},
+    "LinkwiseChecker": "nopath.model.collision",
+    "Obstacle": "nopath.model.obstacles",
+    "ActiveJoint": "nopath.model.robot",
+    "Robot": "nopath.model.robot",
+    **{name: "nopath.model.scene" for name in ("Resolution", "Scene", "load_scene", "scene_from_dict")},
+    "scenes_dir": "nopath.model.scenes",
     "InfeasibilityPlanner": "nopath.planning.ompl_planner",
     "JointSpace": "nopath.planning.ompl_space",
     "Oracle": "nopath.planning.oracle",
     "RaceResult": "nopath.planning.race",
     "race": "nopath.planning.race",
-    "DeltaOptions": "nopath.resolution",
-    "DeltaReport": "nopath.resolution",
-    "delta_star": "nopath.resolution",
+    **{name: "nopath.proof.detector" for name in ("STRATEGIES", "DefaultTuning", "Detector", "Options")},
+    **{name: "nopath.prove" for name in ("LADDER_ABOVE", "prove", "prove_problem", "uses_ladder")},
+    **{name: "nopath.quotient" for name in ("LadderOptions", "LadderResult", "LevelReport", "LevelVerdict", "ladder")},
+    **{name: "nopath.resolution" for name in ("DeltaOptions", "DeltaReport", "delta_star")},
+    "Result": "nopath.verdict",
+    "Verdict": "nopath.verdict",
 }
 
 
@@ -119,3 +134,7 @@ def __getattr__(name: str) -> Any:
     value = getattr(importlib.import_module(module), name)
     globals()[name] = value
     return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -21,6 +21,7 @@ import os
 import signal
 import sys
 from types import FrameType
+from typing import NoReturn
 
 
 def _interrupted_while_importing(signum: int, frame: FrameType | None) -> None:
@@ -44,7 +45,7 @@ import threading  # noqa: E402
 from nopath.cli.common import EXIT_BAD_INPUT  # noqa: E402
 from nopath.exceptions import NopathError  # noqa: E402
 
-__all__ = ["EXIT_INTERNAL", "EXIT_INTERRUPTED", "main"]
+__all__ = ["EXIT_INTERNAL", "EXIT_INTERRUPTED", "console", "main"]
 
 #: An internal error (a bug: one line on stderr naming what failed); Ctrl-C.
 EXIT_INTERNAL, EXIT_INTERRUPTED = 1, 130
@@ -122,3 +123,19 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
+
+
+def console() -> NoReturn:
+    """The ``nopath`` console script and ``python -m nopath.cli``: :func:`main`, then exit.
+
+    After Ctrl-C the process ends with ``os._exit(130)`` once everything is cleaned up:
+    an interrupt that passed through an extension module's import (Pinocchio's runs
+    Python code through the C API) leaves a flag set that would make the interpreter
+    kill itself with SIGINT at exit instead of returning 130.
+    """
+    code = main()
+    if code == EXIT_INTERRUPTED:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)

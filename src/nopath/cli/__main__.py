@@ -1,7 +1,5 @@
 """``python -m nopath.cli``."""
 
-import sys
+from nopath.cli import console
 
-from nopath.cli import main
-
-sys.exit(main())
+console()

@@ -1,0 +1,55 @@
+"""Issue 13: Ctrl-C (SIGINT) at any moment of ``nopath solve`` prints exactly one line,
+``nopath: interrupted``, exits with 130, and leaves no child process traceback and no
+shared-memory block behind.
+
+The delays run from the imports (0.3 s) through the fork server's start and the race.
+The first ~0.1 s of a run here is the interpreter's own start-up (``site`` and the
+venv's ``.pth`` files), before any nopath code runs: a SIGINT there is Python's to
+report, so no delay is shorter than that."""
+
+import glob
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from bundled import ROOT
+
+WALL4 = ROOT / "data" / "scenes" / "wall4.yaml"
+
+
+def _shm_blocks() -> set[str]:
+    return set(glob.glob("/dev/shm/psm_*"))
+
+
+def _our_servers() -> set[int]:
+    """Fork servers started from this worktree's sources (their command line names its path)."""
+    pids = set()
+    for d in glob.glob("/proc/[0-9]*"):
+        try:
+            with open(d + "/cmdline", "rb") as fh:
+                cmd = fh.read().decode(errors="replace")
+        except OSError:
+            continue
+        if "multiprocessing.forkserver" in cmd and str(ROOT / "src") in cmd:
+            pids.add(int(d.rsplit("/", 1)[1]))
+    return pids
+
+
+@pytest.mark.parametrize("delay", [0.3, 0.5, 0.8, 1.5, 3.0, 6.0, 10.0])
+def test_ctrl_c_prints_one_line_and_cleans_up(delay):
+    before, servers = _shm_blocks(), _our_servers()
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.Popen([sys.executable, "-m", "nopath.cli", "solve", str(WALL4), "--resolution", "72"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, cwd=ROOT)
+    time.sleep(delay)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert err.decode() == "nopath: interrupted\n", err.decode()
+    assert proc.returncode == 130 and out == b""
+    time.sleep(0.2)
+    assert not (_shm_blocks() - before)
+    assert not (_our_servers() - servers)  # the run's fork server ended with it
