@@ -18,6 +18,8 @@ the planning integrations (:class:`Oracle`, :func:`race`, :class:`InfeasibilityP
 
 from __future__ import annotations
 
+import sys
+import types
 from typing import TYPE_CHECKING, Any
 
 from nopath.version import __version__
@@ -123,6 +125,19 @@ _LAZY = {
     "Result": "nopath.verdict",
     "Verdict": "nopath.verdict",
 }
+
+
+class _Package(types.ModuleType):
+    """``nopath.prove`` is the function :func:`prove`, though a submodule has that name too:
+    importing the submodule (``nopath.prove``, which holds it) must not replace the function."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name == "prove" and isinstance(value, types.ModuleType):
+            return  # the submodule stays in sys.modules["nopath.prove"]
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
 
 
 def __getattr__(name: str) -> Any:
