@@ -19,6 +19,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable
 
+from nopath.bench.cold import suite_cold
 from nopath.bench.comparisons import suite_baselines, suite_ompl
 from nopath.bench.paper_figures import suite_parallel, suite_thin_thick
 from nopath.bench.paper_tables import suite_sweeps, suite_table1, suite_table4, suite_table5
@@ -45,4 +46,5 @@ SUITES: dict[str, Suite] = {
     "speed": suite_speed,
     "strategies": suite_strategies,
     "oracle": suite_oracle,
+    "cold": suite_cold,
 }
