@@ -14,6 +14,7 @@ import numpy as np
 
 from nopath.bench import tables as tb
 from nopath.bench.paper import PAPER_TABLE1_STATS, PAPER_TABLE2, PAPER_TABLE3, PAPER_TABLE4, PAPER_TABLE5
+from nopath.bench.cold import cold_run
 from nopath.bench.plan import Plan, SuiteResult
 from nopath.bench.tasks import task_ladder, task_race, task_rrt
 from nopath.bench.trials import detector_trials, tag, trial, trial_options
@@ -253,26 +254,35 @@ def suite_table4(plan: Plan, out: Path | None) -> SuiteResult:
 
 
 # -- Table 5 ------------------------------------------------------------------------------------
-def _races(plan: Plan, name: str, rrt_budget: float) -> tuple[list[dict], list[dict]]:
-    """``race_trials`` races on a scene and as many RRT-Connect runs alone (budget ``rrt_budget``)."""
+def _races(plan: Plan, name: str, rrt_budget: float) -> tuple[list[dict], list[dict], list[dict]]:
+    """``race_trials`` races on a scene (warm: in a child whose fork server is up), as many
+    cold ones (a fresh ``nopath solve`` process each, :func:`~nopath.bench.cold.cold_run`)
+    and as many RRT-Connect runs alone (budget ``rrt_budget``)."""
     limit = plan.race_limit + 60.0
-    races, alone = [], []
+    races, cold, alone = [], [], []
     for seed in range(plan.race_trials):
         races += tag(trial(task_race, name, plan.race_limit, seed, limit=limit), suite="table5", scene=name,
                      kind="race")
+        cold.append(tag([cold_run("solve", name, "--seed", str(seed), "--time-limit", f"{plan.race_limit:g}")],
+                        suite="table5", scene=name, kind="race_cold", seed=seed)[0])
         alone += tag(trial(task_rrt, name, rrt_budget, seed, limit=rrt_budget + 60.0), suite="table5",
                      scene=name, kind="rrt_connect")
-    return races, alone
+    return races, cold, alone
 
 
-def _feasible_row(name: str, rs: list[dict], alone: list[dict]) -> list:
-    """A feasible variant's race against RRT-Connect alone, beside the paper."""
+def _cold_cells(cold: list[dict]) -> list[str]:
+    """Table 5's cold columns: verdicts, race time and process wall time (medians)."""
+    return [tb.verdicts(cold), tb.median_time(cold), tb.median_time(cold, "wall_s")]
+
+
+def _feasible_row(name: str, rs: list[dict], cold: list[dict], alone: list[dict]) -> list:
+    """A feasible variant's race (warm and cold) against RRT-Connect alone, beside the paper."""
     med = tb.median(tb.values(rs, "time_s"))
     solo = tb.median([r["wall_s"] for r in alone if r.get("solved")])
     overhead = None if med is None or not solo else (med - solo) / solo
     paper = PAPER_TABLE5.get(name)
     return [name, len(rs), tb.verdicts(rs), tb.verdicts(rs, "winner"), tb.mean_std(tb.values(rs, "time_s")),
-            tb.median_time(rs), tb.verdicts(alone, "status"), tb.fmt(solo),
+            tb.median_time(rs), *_cold_cells(cold), tb.verdicts(alone, "status"), tb.fmt(solo),
             "-" if overhead is None else f"{100 * overhead:+.0f}%",
             "-" if overhead is None else ("yes" if overhead <= RACE_OVERHEAD_TARGET else "no"),
             f"{paper:.2f}" if paper else "-",
@@ -283,19 +293,22 @@ def _feasible_section(plan: Plan, runs: list[dict]) -> str:
     """Table 5 proper: the race on the feasible variants."""
     rows = []
     for name in plan.feasible_scenes:
-        rs, alone = _races(plan, name, plan.race_limit)
-        runs += rs + alone
-        rows.append(_feasible_row(name, rs, alone))
+        rs, cold, alone = _races(plan, name, plan.race_limit)
+        runs += rs + cold + alone
+        rows.append(_feasible_row(name, rs, cold, alone))
     if not rows:
         return ""
     md = "**Feasible variants: race (RRT-Connect against the detector) and RRT-Connect alone**\n\n" + tb.table(
-        ["scene", "trials", "verdicts", "winner", "race time (s)", "race median (s)", "RRT-Connect alone",
+        ["scene", "trials", "verdicts", "winner", "race time (s)", "race median (s)", "cold: verdicts",
+         "cold: race median (s)", "cold: process wall (s)", "RRT-Connect alone",
          "RRT-Connect alone median (s)", "race overhead", f"overhead ≤ {100 * RACE_OVERHEAD_TARGET:.0f}%",
          "paper RRT-Connect (s)", "paper / ours (median)"], rows)
     return md + ("\nBoth times run from the loaded scene to the answer, the collision checker's construction and "
                  "OMPL's setup included. RRT-Connect alone runs in a fresh process with the trial's OMPL seed; the "
                  "race's RRT-Connect runs after a warm-up race, so the two grow different trees and, over few "
                  "trials, the overhead (race median over RRT-Connect's alone) carries RRT-Connect's own spread. "
+                 "Cold: the same race as a user meets it, a fresh `nopath solve --seed S` process each (its race "
+                 "time as it reports it, and the process's wall time from start to exit). "
                  f"Issue 3 target: at most {100 * RACE_OVERHEAD_TARGET:.0f}%.\n\n")
 
 
@@ -303,24 +316,27 @@ def _infeasible_section(plan: Plan, runs: list[dict]) -> str:
     """The race's overhead on infeasible scenes against the detector alone and RRT-Connect alone."""
     rows = []
     for name in plan.race_infeasible_scenes:
-        race_runs, rrt_runs = _races(plan, name, plan.rrt_budget)
+        race_runs, cold, rrt_runs = _races(plan, name, plan.rrt_budget)
         alone = tag(detector_trials((name, 1.0), None,
                                     trial_options(plan, "default", seeds=list(range(plan.race_trials)))),
                     suite="table5", scene=name, kind="detector")
-        runs += race_runs + rrt_runs + alone
+        runs += race_runs + cold + rrt_runs + alone
         r_med, d_med = tb.median(tb.values(race_runs, "time_s")), tb.median(tb.values(alone, "time_s"))
         rows.append([name, tb.dims(alone[0]["resolution"]), tb.verdicts(race_runs), tb.verdicts(race_runs, "winner"),
-                     tb.median_time(race_runs), tb.median_time(alone),
+                     tb.median_time(race_runs), *_cold_cells(cold), tb.median_time(alone),
                      tb.fmt(r_med - d_med if r_med is not None and d_med is not None else None),
                      f"{tb.verdicts(rrt_runs, 'status')} after {tb.fmt(tb.median(tb.values(rrt_runs, 'time_s')))} s"])
     if not rows:
         return ""
     md = ("**Infeasible scenes: race against the detector alone and RRT-Connect alone**\n\n" + tb.table(
-        ["scene", "grid", "race verdicts", "race winner", "race median (s)", "detector alone median (s)",
+        ["scene", "grid", "race verdicts", "race winner", "race median (s)", "cold: verdicts",
+         "cold: race median (s)", "cold: process wall (s)", "detector alone median (s)",
          "race overhead (s)", f"RRT-Connect alone ({plan.rrt_budget:g} s budget)"], rows))
-    return md + ("\nThe race's overhead is the time to start the detector's worker process, rebuild the scene "
-                 "there and share the bitmap (each race runs in a process whose fork server is already up, as in a "
-                 "planner that answers many queries; a cold `nopath solve` also pays that server's start once). "
+    return md + ("\nThe race's overhead (warm race median minus the detector alone) is what racing costs beyond "
+                 "the proof: the detector's worker process, the shared bitmap, RRT-Connect's share of the CPU. Warm "
+                 "races run in a process whose fork server is already up, as in a planner that answers many queries; "
+                 "cold ones are fresh `nopath solve` processes, which pay the server's start unless the detector "
+                 "decides in the racing process first (the race's head start, `nopath.planning.race`). "
                  "RRT-Connect alone cannot decide an infeasible query: it only runs out of time.\n")
 
 

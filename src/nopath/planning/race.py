@@ -20,15 +20,16 @@ within 100 ms. Every process and shared-memory block is released on every exit p
 nopath and loads the numba kernels, then the worker rebuilds the scene), while many
 proofs take a fraction of a second. So a race that starts its own worker first runs
 the detector in this process for :data:`HEAD_FIRST_SLICE` s, and starts the worker
-only if that did not decide (the server's start-up would otherwise compete with this
-process for the CPU). Then, until the worker says it is ready, this process goes on
-running the detector itself on the shared bitmap, in slices of
-:data:`HEAD_DETECTOR_SLICE` s alternating with slices of RRT-Connect of
-:data:`HEAD_RRT_SLICE` s (OMPL's RRT-Connect keeps its two trees across ``solve()``
-calls, so no planning is lost). Each slice stops as soon as the worker is ready; only
-then is the query sent to it, so the bitmap never has two writers. The worker
-continues from every cell this process checked. Robots run with the quotient ladder
-(no full-grid bitmap) get no head start.
+only if that did not decide (on 2 cores, the server's start-up would otherwise slow
+this process down). A race given a worker that is not ready yet does the same on the
+shared bitmap. Until the worker says it is ready, RRT-Connect then runs alone here;
+only then is the query sent to the worker (so the bitmap never has two writers), and
+RRT-Connect goes on (OMPL's RRT-Connect keeps its two trees across ``solve()`` calls,
+so none of its planning is lost). The worker continues from every cell this process
+checked. Robots run with the quotient ladder (no full-grid bitmap) get no head start.
+More detector slices in this process while the worker starts were tried and dropped:
+the detector stops only between batches of checks, so short slices overran and took
+RRT-Connect's time on feasible problems.
 
 **Failures.** A worker that refuses the query (a :class:`~nopath.exceptions.NopathError`)
 makes :func:`race` raise it; one whose code raised an unexpected exception makes it
@@ -75,12 +76,9 @@ RRT, NOPATH = "rrt_connect", "nopath"
 ANSWER_SLACK = 0.5
 #: Seconds the losing detector gets to stop before its process is restarted.
 STOP_GRACE = 0.1
-#: Head start (see the module docstring): the first detector slice in this process (s).
+#: Head start (see the module docstring): the detector's budget in this process before the
+#: worker process starts (s; it stops at the first batch of checks past it).
 HEAD_FIRST_SLICE = 0.3
-#: Head start: each later detector slice (s).
-HEAD_DETECTOR_SLICE = 0.05
-#: Head start: each RRT-Connect slice (s).
-HEAD_RRT_SLICE = 0.2
 
 
 @dataclass
@@ -99,7 +97,8 @@ class RaceResult:
         stop_latency_s: Time from the winner's answer until the other side stopped (s).
         reason: Why the race ended so, in words (the winner's proof, the time limit, a
             failed detector process, ...).
-        head_start_s: Time this process ran the detector itself while the worker started (s).
+        head_start_s: Time before the worker took the query (s): the detector in this process,
+            then RRT-Connect alone while the worker started.
         rrt_seed: The seed OMPL's RRT-Connect ran with (``None``: OMPL's own).
     """
 
@@ -276,25 +275,21 @@ def _detector_slice(q: _Query, state: np.ndarray, timeout: float, hints: Callabl
 
 
 def _head_start(q: _Query, worker: DetectorWorker, planner: _RRTConnect, first: bool) -> Result | None:
-    """While the worker process starts: the detector here on the shared bitmap, in slices
-    alternating with RRT-Connect's (see the module docstring). ``first``: begin with a
-    detector slice of :data:`HEAD_FIRST_SLICE` s (else with RRT-Connect).
+    """While the worker process starts (see the module docstring): with ``first``, a detector
+    slice of :data:`HEAD_FIRST_SLICE` s here on the shared bitmap; then RRT-Connect alone
+    until the worker is ready.
 
     Returns the detector's decisive result, or ``None`` (RRT-Connect may have found a path,
     the worker is ready, it failed, or time ran out).
     """
     assert worker.state is not None  # a full-grid worker
-    while not worker.ready() and worker.failure() is None and not planner.finished:
-        if not first and q.left() > 0.0:
-            planner.solve(min(HEAD_RRT_SLICE, q.left()), stop=worker.ready)
-        left = q.left()
-        if left <= 0.0 or worker.ready() or planner.finished:
-            return None
-        res = _detector_slice(q, worker.state, min(HEAD_FIRST_SLICE if first else HEAD_DETECTOR_SLICE, left),
-                              worker.hints.pop_all, worker.ready)
-        first = False
+    if first:
+        res = _detector_slice(q, worker.state, min(HEAD_FIRST_SLICE, max(0.0, q.left())), worker.hints.pop_all,
+                              worker.ready)
         if is_decisive(res):
             return res
+    if not worker.ready() and q.left() > 0.0:
+        planner.solve(q.left(), stop=lambda: worker.ready() or worker.failure() is not None)
     return None
 
 
