@@ -95,3 +95,16 @@ def test_a_detector_killed_in_an_oracle_query_leaves_no_half_written_bitmap():
         assert again.reason != KILLED and worker.failure() is None
         assert worker.pid != killer.pid and worker.alive()
         assert np.count_nonzero(oracle.state) > 0  # this query's cells are kept
+
+
+def test_an_internal_error_of_the_detector_is_one_line_and_exit_code_1(monkeypatch, capsys):
+    from nopath.cli import main
+    from nopath.planning.worker import WorkerError
+
+    def crash(*args, **kwargs):
+        raise WorkerError("detector process failed: RuntimeError: boom (at x.py:1 in f)", True)
+
+    monkeypatch.setattr(race_module, "race", crash)
+    assert main(["solve", str(ROOT / "data" / "scenes" / "two_link_torus.yaml")]) == 1
+    err = capsys.readouterr().err
+    assert err == "nopath: internal error: detector process failed: RuntimeError: boom (at x.py:1 in f)\n"

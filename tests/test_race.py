@@ -223,3 +223,35 @@ def test_an_infinite_time_limit_is_accepted():
     scene = load_scene(TORUS)
     res = race(scene, float("inf"))
     assert res.verdict is Verdict.INFEASIBLE and res.winner == "nopath"
+
+
+def test_every_rrt_connect_run_follows_its_own_seed():
+    """Issue 14: OMPL's seed is set for each run, not once per process: the same seed gives
+    the same path, another seed another one, in any order within one process."""
+    scene = load_scene(TORUS)
+    paths = {}
+    for seed in (5, 6, 5):
+        status, path, _ = race_module.rrt_connect(scene, 10.0, goal=SAME_COMPONENT_GOAL, seed=seed)
+        assert status == "EXACT_SOLUTION"
+        paths.setdefault(seed, []).append(path)
+    assert np.array_equal(paths[5][0], paths[5][1])
+    assert not (len(paths[5][0]) == len(paths[6][0]) and np.allclose(paths[5][0], paths[6][0]))
+
+
+def test_the_race_records_rrt_connects_seed():
+    scene = load_scene(TORUS)
+    res = race(scene, 10.0, seed=7)
+    assert res.rrt_seed == 7 and res.to_dict()["rrt_seed"] == 7
+
+
+def test_a_query_the_worker_refuses_ends_the_race_with_its_error(monkeypatch):
+    """A NopathError from the worker (bad input) ends the race at once and is raised as is
+    (the command line prints it as one line, exit code 2)."""
+    monkeypatch.setattr(race_module, "check_ends", lambda *args: None)  # let the bad start through
+    scene = load_scene(TORUS)
+    with DetectorWorker(scene, scene.grid()) as worker:
+        assert wait_until(worker.ready, 120.0)
+        t0 = time.perf_counter()
+        with pytest.raises(ConfigurationError) as info:
+            race(scene, 60.0, worker=worker, start=[0.0, 0.0])  # link 1 lies on post_0
+        assert info.value.which == "start" and time.perf_counter() - t0 < 30.0

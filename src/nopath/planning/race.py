@@ -136,18 +136,22 @@ class RaceResult:
         }
 
 
-_OMPL_SEEDED: list[int] = []
-
-
 def _seed_ompl(seed: int) -> None:
-    """OMPL's seed is global and may be set once per process, before any sampling."""
-    if not _OMPL_SEEDED:
-        from ompl import util as ou
+    """Seed the next RRT-Connect run: every random generator OMPL creates from now on (a run
+    makes new ones: its planner's and its samplers') draws from ``seed`` (OMPL gets
+    ``seed + 1``: it refuses 0).
 
+    OMPL's seed is global to the process, and OMPL logs an error when it is set again after
+    sampling has started, because generators made before keep their streams. No run shares
+    one with another, so each run is reproducible from its own seed; the message is muted.
+    """
+    from ompl import util as ou
+
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    try:
         ou.RNG.setSeed(int(seed) + 1)
-        _OMPL_SEEDED.append(int(seed))
-    elif _OMPL_SEEDED[0] != int(seed):
-        log.info("OMPL's seed was set to %d earlier in this process; it cannot change", _OMPL_SEEDED[0])
+    finally:
+        quiet_ompl()
 
 
 def _verified(joint_space: JointSpace, checker: LinkwiseChecker, configs: np.ndarray) -> bool:
@@ -233,8 +237,7 @@ def rrt_connect(scene: Scene, time_limit: float, *, grid: Grid | None = None, ch
         start, goal: Override the scene's start and goal (rad / m).
         stop: Extra termination condition, polled by RRT-Connect.
         on_collision: Called with the flat cell index of every colliding state.
-        seed: OMPL's random seed. It is global to OMPL and only the first seed given in a
-            process takes effect.
+        seed: The run's random seed (the same seed gives the same run; ``None``: OMPL's own).
 
     Returns:
         ``(status name, path or None, seconds)``; a path only for ``EXACT_SOLUTION``,
@@ -402,7 +405,7 @@ def race(scene: Scene, time_limit: float, *, grid: Grid | None = None, options: 
         worker: A running worker to use (the oracle keeps one per scene); by default a
             new one is started and closed before returning.
         start, goal: Override the scene's start and goal (rad / m).
-        seed: Seed for OMPL (the detector uses ``options.seed``).
+        seed: Seed of RRT-Connect's run (recorded as ``rrt_seed``; the detector uses ``options.seed``).
         checker: Collision checker for RRT-Connect (default: a new one for the scene).
 
     Returns:
