@@ -39,14 +39,21 @@ def _our_servers() -> set[int]:
     return pids
 
 
-@pytest.mark.parametrize("delay", [0.3, 0.5, 0.8, 1.5, 3.0, 6.0, 10.0])
-def test_ctrl_c_prints_one_line_and_cleans_up(delay):
+@pytest.mark.parametrize("group", [False, True], ids=["parent", "terminal"])
+@pytest.mark.parametrize("delay", [0.3, 0.5, 0.8, 1.5, 3.0, 4.5, 6.0, 10.0])
+def test_ctrl_c_prints_one_line_and_cleans_up(delay, group):
+    """``terminal``: SIGINT to the whole process group, as Ctrl-C at a terminal sends it (the
+    fork server and the worker get it too); ``parent``: to the nopath process alone."""
     before, servers = _shm_blocks(), _our_servers()
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.Popen([sys.executable, "-m", "nopath.cli", "solve", str(WALL4), "--resolution", "72"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, cwd=ROOT)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, cwd=ROOT,
+                            start_new_session=group)
     time.sleep(delay)
-    proc.send_signal(signal.SIGINT)
+    if group:
+        os.killpg(proc.pid, signal.SIGINT)
+    else:
+        proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
     assert err.decode() == "nopath: interrupted\n", err.decode()
     assert proc.returncode == 130 and out == b""

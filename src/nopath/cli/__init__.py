@@ -81,9 +81,17 @@ def _parser(only: str | None = None) -> argparse.ArgumentParser:
     return p
 
 
+_interrupted = threading.Event()
+
+
 def _interrupt(signum: int, frame: FrameType | None) -> None:
-    """The first Ctrl-C raises ``KeyboardInterrupt``; later ones are ignored (the clean-up runs)."""
+    """The first Ctrl-C raises ``KeyboardInterrupt``; later ones are ignored (the clean-up runs).
+
+    Raised inside compiled code the exception may come out wrapped (numba's dispatcher
+    turns it into a ``SystemError``), so :func:`main` also looks at :data:`_interrupted`.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _interrupted.set()
     raise KeyboardInterrupt
 
 
@@ -97,6 +105,7 @@ def _run(argv: list[str]) -> int:
 
             if forkserver.server_pid() is None:
                 server = forkserver  # a server this run starts is ended with it
+                forkserver.set_priming(False)  # one worker: it loads the kernels its query needs
         args = _parser(command).parse_args(argv)
         logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                             format="%(levelname)s %(name)s: %(message)s")
@@ -108,6 +117,7 @@ def _run(argv: list[str]) -> int:
     finally:
         if server is not None:
             server.shutdown()  # one still importing would outlive this process by seconds
+            server.set_priming(True)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -115,9 +125,12 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGINT, _interrupt) if main_thread else None
+    _interrupted.clear()
     try:
         return _run(argv)
-    except KeyboardInterrupt:  # raised once at most (see _interrupt)
+    except BaseException:  # KeyboardInterrupt, raised once at most (see _interrupt), or wrapped
+        if not _interrupted.is_set():
+            raise
         print("nopath: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     finally:

@@ -26,14 +26,20 @@ from multiprocessing import forkserver
 from multiprocessing.context import ForkServerContext
 from typing import Any
 
-__all__ = ["PRELOAD", "context", "server_pid", "shutdown", "warm_up"]
+__all__ = ["PRELOAD", "context", "server_pid", "set_priming", "shutdown", "warm_up"]
 
 log = logging.getLogger(__name__)
 
-#: Modules the server imports before it forks its first child.
+#: Modules the server imports before it forks its first child (the last one loads every
+#: detector kernel: see :func:`set_priming`).
 PRELOAD = ("nopath.planning.worker", "nopath.model.scene", "nopath.planning.worker_preload")
 
 _CONTEXT: ForkServerContext | None = None
+_PRIMING = True
+
+
+def _preload() -> list[str]:
+    return list(PRELOAD if _PRIMING else PRELOAD[:-1])
 
 
 def context() -> ForkServerContext:
@@ -41,9 +47,23 @@ def context() -> ForkServerContext:
     global _CONTEXT
     if _CONTEXT is None:
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(list(PRELOAD))
+        ctx.set_forkserver_preload(_preload())
         _CONTEXT = ctx
     return _CONTEXT
+
+
+def set_priming(prime: bool) -> None:
+    """Whether a server started from now on loads every detector kernel before its first fork
+    (:mod:`nopath.planning.worker_preload`; the default).
+
+    Priming pays when many children fork from one server (the harness, restarted
+    workers); a process that starts one worker and exits (``nopath solve``) is quicker
+    without it, because its worker loads only the kernels its query uses.
+    """
+    global _PRIMING
+    _PRIMING = bool(prime)
+    if _CONTEXT is not None:
+        _CONTEXT.set_forkserver_preload(_preload())
 
 
 def warm_up() -> None:

@@ -370,7 +370,7 @@ def _run(q: _Query, worker: DetectorWorker, planner: _RRTConnect, seed: int | No
 def _race_cold(q: _Query, seed: int | None) -> RaceResult:
     """A race with a worker of its own on the full grid: the first detector slice runs here
     before the worker process starts (see the module docstring)."""
-    check_bitmap_fits(q.grid, q.options)
+    check_bitmap_fits(q.grid, q.options, extra=1)  # this process's bitmap until the worker's is made
     planner = _RRTConnect(q.scene, q.grid, q.checker, q.start, q.goal, None, seed)
     state = np.full(q.grid.shape, UNKNOWN, dtype=np.uint8)
     t_head = time.perf_counter()

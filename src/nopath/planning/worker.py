@@ -234,10 +234,10 @@ def _worker_main(conn: Connection, rebuild_args: RebuildArgs, grid: Grid, option
         os._exit(1)
 
 
-def check_bitmap_fits(grid: Grid, options: Options) -> None:
-    """Raise :class:`~nopath.exceptions.GridTooLargeError` unless the shared bitmap and the
-    detector's own arrays for ``grid`` fit in memory."""
-    grid.check_fits(2 + (4 if options.strategy == "paper" else 1), what="shared C-space bitmap")
+def check_bitmap_fits(grid: Grid, options: Options, extra: int = 0) -> None:
+    """Raise :class:`~nopath.exceptions.GridTooLargeError` unless the shared bitmap, the
+    detector's own arrays and ``extra`` more bytes per cell for ``grid`` fit in memory."""
+    grid.check_fits(2 + (4 if options.strategy == "paper" else 1) + extra, what="shared C-space bitmap")
 
 
 class WorkerError(RuntimeError):
