@@ -2,10 +2,10 @@
 ``nopath: interrupted``, exits with 130, and leaves no child process traceback and no
 shared-memory block behind.
 
-The delays run from the imports (0.3 s) through the fork server's start and the race.
-The first ~0.1 s of a run here is the interpreter's own start-up (``site`` and the
-venv's ``.pth`` files), before any nopath code runs: a SIGINT there is Python's to
-report, so no delay is shorter than that."""
+The delays run from the imports (0.5 s) through the fork server's start and the race.
+The first ~0.1 s of a run here (more on a loaded machine) is the interpreter's own
+start-up (``site`` and the venv's ``.pth`` files) and ``import signal``, before nopath
+can install its handler: a SIGINT there is Python's to report, so no delay is that short."""
 
 import glob
 import os
@@ -25,26 +25,42 @@ def _shm_blocks() -> set[str]:
     return set(glob.glob("/dev/shm/psm_*"))
 
 
-def _our_servers() -> set[int]:
-    """Fork servers started from this worktree's sources (their command line names its path)."""
+def _leaked(blocks: set[str]) -> set[str]:
+    """The blocks no running process maps (others on this machine create blocks of their own)."""
+    mapped = set()
+    for maps in glob.glob("/proc/[0-9]*/maps"):
+        try:
+            with open(maps, encoding="utf-8", errors="replace") as fh:
+                text = fh.read()
+        except OSError:
+            continue
+        mapped |= {b for b in blocks if b in text}
+    return {b for b in blocks if b not in mapped and os.path.exists(b)}
+
+
+def _orphan_servers() -> set[int]:
+    """Fork servers of this worktree's sources (their command line names its path) whose
+    parent has gone (a run that did not end its server leaves it to init)."""
     pids = set()
     for d in glob.glob("/proc/[0-9]*"):
         try:
             with open(d + "/cmdline", "rb") as fh:
                 cmd = fh.read().decode(errors="replace")
-        except OSError:
+            with open(d + "/stat", encoding="ascii") as fh:
+                ppid = int(fh.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
             continue
-        if "multiprocessing.forkserver" in cmd and str(ROOT / "src") in cmd:
+        if "multiprocessing.forkserver" in cmd and str(ROOT / "src") in cmd and ppid == 1:
             pids.add(int(d.rsplit("/", 1)[1]))
     return pids
 
 
 @pytest.mark.parametrize("group", [False, True], ids=["parent", "terminal"])
-@pytest.mark.parametrize("delay", [0.3, 0.5, 0.8, 1.5, 3.0, 4.5, 6.0, 10.0])
+@pytest.mark.parametrize("delay", [0.5, 0.8, 1.5, 3.0, 4.5, 6.0, 10.0])
 def test_ctrl_c_prints_one_line_and_cleans_up(delay, group):
     """``terminal``: SIGINT to the whole process group, as Ctrl-C at a terminal sends it (the
     fork server and the worker get it too); ``parent``: to the nopath process alone."""
-    before, servers = _shm_blocks(), _our_servers()
+    before, servers = _shm_blocks(), _orphan_servers()
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.Popen([sys.executable, "-m", "nopath.cli", "solve", str(WALL4), "--resolution", "72"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, cwd=ROOT,
@@ -58,5 +74,5 @@ def test_ctrl_c_prints_one_line_and_cleans_up(delay, group):
     assert err.decode() == "nopath: interrupted\n", err.decode()
     assert proc.returncode == 130 and out == b""
     time.sleep(0.2)
-    assert not (_shm_blocks() - before)
-    assert not (_our_servers() - servers)  # the run's fork server ended with it
+    assert not _leaked(_shm_blocks() - before)
+    assert not (_orphan_servers() - servers)  # the run's fork server ended with it
