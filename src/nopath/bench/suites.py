@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Callable
 
 from nopath.bench.budgets import suite_budgets
+from nopath.bench.cold import suite_cold
 from nopath.bench.comparisons import suite_baselines, suite_ompl
 from nopath.bench.paper_figures import suite_parallel, suite_thin_thick
 from nopath.bench.paper_tables import suite_sweeps, suite_table1, suite_table4, suite_table5
@@ -48,4 +49,5 @@ SUITES: dict[str, Suite] = {
     "strategies": suite_strategies,
     "oracle": suite_oracle,
     "budgets": suite_budgets,
+    "cold": suite_cold,
 }
