@@ -18,6 +18,7 @@ __all__ = [
     "ResolutionError",
     "RobotError",
     "SceneError",
+    "one_line",
 ]
 
 
@@ -75,17 +76,28 @@ class ConfigurationError(NopathError, ValueError):
         value: The joint's value (rad / m), when one joint is at fault.
         limits: The joint's ``(lower, upper)`` limits (rad / m), when the value lies outside them.
         collision: The colliding pair (``"link 'x' against obstacle 'y'"``), when in collision.
+        source: The scene file the robot came from (or ``None``); the message starts with it.
+        problem: The message without the file.
     """
 
     def __init__(self, message: str, *, which: str = "configuration", joint: str | None = None,
                  value: float | None = None, limits: tuple[float, float] | None = None,
-                 collision: str | None = None):
+                 collision: str | None = None, source: str | None = None):
         self.which = which
         self.joint = joint
         self.value = value
         self.limits = limits
         self.collision = collision
-        super().__init__(message)
+        self.source = source
+        self.problem = message
+        super().__init__(f"{source}: {message}" if source else message)
+
+    def in_file(self, source: str | None) -> ConfigurationError:
+        """The same error, its message naming the scene file ``source`` (unchanged for ``None``)."""
+        if not source or self.source:
+            return self
+        return ConfigurationError(self.problem, which=self.which, joint=self.joint, value=self.value,
+                                  limits=self.limits, collision=self.collision, source=source)
 
 
 class OptionsError(NopathError, ValueError):
@@ -117,3 +129,19 @@ class ResolutionError(NopathError, ValueError):
 
 class GridTooLargeError(NopathError, MemoryError):
     """The C-space bitmap (plus the segmentation's scratch memory) would not fit in memory."""
+
+
+def one_line(text: object) -> str:
+    """A library's (often multi-line) error text as one line, for a message.
+
+    coal and Pinocchio errors read ``From file: ... in function: ... at line: ...
+    message: <what failed> ... Hint: ...``; of those, only the lines from ``message:`` up
+    to the hint say what failed, and they are kept. Other text has its lines joined.
+    """
+    lines = [ln.strip() for ln in str(text).splitlines() if ln.strip()]
+    for i, ln in enumerate(lines):
+        if ln.startswith("message:"):
+            rest = [ln[len("message:"):].strip()] + [x for x in lines[i + 1:] if not x.startswith("Hint:")]
+            lines = [x for x in rest if x]
+            break
+    return " ".join(lines) or type(text).__name__

@@ -37,7 +37,7 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from scipy.spatial import ConvexHull
 
 from nopath.cspace.grid import Grid
-from nopath.exceptions import GridTooLargeError, NopathError
+from nopath.exceptions import ConfigurationError, GridTooLargeError, NopathError
 from nopath.model.obstacles import Obstacle
 from nopath.model.robot import FloatArray
 from nopath.proof.segmentation import component_labels
@@ -142,12 +142,15 @@ def cspace_slice(scene: Scene, grid: Grid, axes: Sequence[int] | None = None) ->
     n_checks = int(np.prod(shape))
     if n_checks > MAX_PLOT_CHECKS:
         raise GridTooLargeError(
-            f"plotting the C-space {'slice ' if grid.ndim > len(shown) else ''}of {'x'.join(map(str, shape))} cells "
+            f"{scene.source}: plotting the C-space {'slice ' if grid.ndim > len(shown) else ''}of {'x'.join(map(str, shape))} cells "
             f"takes {n_checks:,} collision checks, more than the {MAX_PLOT_CHECKS:,} a plot may take; "
             f"use fewer cells per joint (--resolution)"
         )
-    start = grid.cell_of(scene.start, label="start")
-    goal = grid.cell_of(scene.goal, label="goal")
+    try:
+        start = grid.cell_of(scene.start, label="start")
+        goal = grid.cell_of(scene.goal, label="goal")
+    except ConfigurationError as exc:
+        raise exc.in_file(scene.source) from None
     index = np.meshgrid(*(np.arange(n) for n in shape), indexing="ij")
     cells = np.tile(np.asarray(start, dtype=np.int64), (index[0].size, 1))
     for a, idx in zip(shown, index):
@@ -381,10 +384,13 @@ def plot_scene(scene: Scene, grid: Grid, out: str | Path, axes: Sequence[int] | 
         NopathError: ``axes`` not two distinct joints (see :func:`plot_axes`).
         GridTooLargeError: The panel would take more than :data:`MAX_PLOT_CHECKS` checks.
         ConfigurationError: The start or goal lies outside the joint limits.
+        NopathError: ``out`` cannot be written (no such folder, no permission).
     """
     fig = scene_figure(scene, grid, axes)
     try:
         fig.savefig(Path(out), dpi=110)
         log.info("wrote %s", out)
+    except OSError as exc:
+        raise NopathError(f"could not write the picture to '{out}': {exc.strerror or exc}") from exc
     finally:
         fig.clear()

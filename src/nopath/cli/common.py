@@ -15,7 +15,8 @@ if TYPE_CHECKING:
     from nopath.model.scene import Scene
     from nopath.quotient import LevelReport
 
-__all__ = ["EXIT_BAD_INPUT", "EXIT_DECIDED", "EXIT_UNKNOWN", "Progress", "add_grid_args", "grid_from_args"]
+__all__ = ["EXIT_BAD_INPUT", "EXIT_DECIDED", "EXIT_UNKNOWN", "Progress", "add_grid_args", "detector_bytes_per_cell",
+           "grid_from_args"]
 
 #: 0 a verdict (infeasible or feasible), 2 bad input, 3 unknown (time ran out).
 EXIT_DECIDED, EXIT_BAD_INPUT, EXIT_UNKNOWN = 0, 2, 3
@@ -74,20 +75,44 @@ def add_grid_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--step", type=float, metavar="DEG", help="cell width of revolute joints in degrees")
 
 
+def detector_bytes_per_cell(strategy: str = "default") -> int:
+    """Memory per cell (bytes) that the detector with ``strategy`` checks before it starts:
+    the state array, one passable mask and the strategy's structures (as
+    :class:`nopath.proof.detector.Detector` does)."""
+    from nopath.cspace.bitmap import Bitmap
+    from nopath.proof.strategies import strategy_class
+
+    return Bitmap.BYTES_PER_CELL + 1 + strategy_class(strategy).BYTES_PER_CELL
+
+
 def grid_from_args(scene: Scene, args: argparse.Namespace, check_memory: bool = True) -> Grid:
     """The grid the command line asks for; ``--resolution auto`` runs Algorithm 4 (paper) first,
     with cells per joint so that the step is at most 0.9 delta* (rad; :func:`nopath.resolution.auto_cells`).
 
-    ``check_memory=False`` for the quotient ladder, which checks each level's grid itself.
-    """
-    if args.resolution != "auto":
-        return scene.grid(args.resolution, args.step)
-    from nopath.resolution import DeltaOptions, auto_cells, delta_star
+    With ``check_memory`` the grid must leave room for the detector's structures
+    (:func:`detector_bytes_per_cell` of ``args.strategy``), checked here so that the
+    message names the scene file and the option; ``check_memory=False`` for the quotient
+    ladder, which checks each level's grid itself, and for ``nopath plot``, which has a
+    limit of its own.
 
-    report = delta_star(scene, "algorithm4", DeltaOptions(seed=getattr(args, "seed", 0)))
-    grid = scene.grid(auto_cells(scene, report))
+    Raises:
+        SceneError: An invalid ``--resolution`` or ``--step``.
+        GridTooLargeError: With ``check_memory``, the grid does not fit in memory.
+    """
+    if args.resolution == "auto":
+        from nopath.resolution import DeltaOptions, auto_cells, delta_star
+
+        report = delta_star(scene, "algorithm4", DeltaOptions(seed=getattr(args, "seed", 0)))
+        grid = scene.grid(auto_cells(scene, report))
+        what = (f"{scene.source}: the bitmap at a step of {report.safety:g} x delta* = "
+                f"{report.safety * report.delta_deg:.2f} deg (--resolution auto)")
+        logging.getLogger("nopath").info("--resolution auto: delta* = %.2f deg -> %s cells", report.delta_deg,
+                                         "x".join(map(str, grid.shape)))
+    else:
+        grid = scene.grid(args.resolution, args.step)
+        given = (f"--resolution {args.resolution}" if args.resolution is not None
+                 else f"--step {args.step:g}" if args.step is not None else "its field 'resolution'")
+        what = f"{scene.source}: the C-space bitmap at {given}"
     if check_memory:
-        grid.check_fits(3, what=f"bitmap at a step of {report.safety:g} x delta* = {report.safety * report.delta_deg:.2f} deg")
-    logging.getLogger("nopath").info("--resolution auto: delta* = %.2f deg -> %s cells", report.delta_deg,
-                                     "x".join(map(str, grid.shape)))
+        grid.check_fits(detector_bytes_per_cell(getattr(args, "strategy", "default")), what=what)
     return grid

@@ -9,7 +9,7 @@ from pathlib import Path
 from nopath.cli.common import EXIT_DECIDED, add_grid_args, grid_from_args
 from nopath.exceptions import NopathError
 
-__all__ = ["add_arguments", "check_axes", "run"]
+__all__ = ["add_arguments", "check_axes", "check_out", "run"]
 
 
 def add_arguments(pl: argparse.ArgumentParser) -> None:
@@ -42,16 +42,33 @@ def check_axes(axes: list[int] | None, ndim: int) -> tuple[int, ...] | None:
     return tuple(axes)
 
 
+def check_out(path: str) -> Path:
+    """``--out`` as a path, after checking that it names a ``.png`` file in an existing folder.
+
+    Raises:
+        NopathError: Not a ``.png`` name, its folder does not exist or is not a folder, or
+            the path is an existing folder.
+    """
+    out = Path(path)
+    if out.suffix.lower() != ".png":
+        raise NopathError(f"--out must name a .png file, got '{path}'")
+    if out.is_dir():
+        raise NopathError(f"--out '{path}' is a folder; give a .png file name")
+    folder = out.parent
+    if not folder.is_dir():
+        what = "is not a folder" if folder.exists() else "does not exist"
+        raise NopathError(f"--out '{path}': folder '{folder}' {what}; give a .png file in an existing folder")
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     """Write the picture; print the file's name on stdout."""
     from nopath.model.scene import load_scene
     from nopath.plot import plot_scene
 
+    out = check_out(args.out)
     scene = load_scene(args.scene)
-    grid = grid_from_args(scene, args)
-    out = Path(args.out)
-    if out.suffix.lower() != ".png":
-        raise NopathError(f"--out must name a .png file, got '{args.out}'")
+    grid = grid_from_args(scene, args, check_memory=False)  # the plot's own limit is far smaller
     plot_scene(scene, grid, out, axes=check_axes(args.axes, grid.ndim))
     print(f"wrote {out}")  # the command's output, as `nopath check` prints its verdict
     return EXIT_DECIDED

@@ -1,8 +1,8 @@
 """Obstacles: primitive shapes or meshes with a name and a pose in the world frame (m, rad).
 
 An :class:`Obstacle` checks its fields when it is built: a shape name outside
-:data:`SHAPES`, a missing or negative size, or a parameter that the shape does not
-take raises :class:`~nopath.exceptions.ObstacleError` (a :class:`~nopath.exceptions.SceneError`) that
+:data:`SHAPES`, a missing or negative size, a parameter that the shape does not
+take, or a mesh file that does not exist raises :class:`~nopath.exceptions.ObstacleError` (a :class:`~nopath.exceptions.SceneError`) that
 names the field, the value and what would be valid.
 """
 
@@ -18,9 +18,9 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from nopath.exceptions import ObstacleError
+from nopath.exceptions import ObstacleError, one_line
 
-__all__ = ["SHAPES", "Obstacle"]
+__all__ = ["MAX_EXTENT", "SHAPES", "Obstacle"]
 
 #: Shape name -> the parameters it takes (m).
 SHAPES: dict[str, tuple[str, ...]] = {
@@ -31,15 +31,19 @@ SHAPES: dict[str, tuple[str, ...]] = {
     "mesh": ("file", "scale"),
 }
 
+#: Largest coordinate, size or angle (m, rad) an obstacle may have: beyond it, the collision
+#: library's bounding volumes lose all precision (and fail).
+MAX_EXTENT = 1e6
+
 #: What each parameter must be, for messages.
 _WANT = {
-    "size": "3 non-negative edge lengths (x, y, z) in m",
-    "radius": "a non-negative radius in m",
-    "length": "a non-negative length in m (along the local z axis)",
+    "size": f"3 non-negative edge lengths (x, y, z) in m, at most {MAX_EXTENT:g}",
+    "radius": f"a non-negative radius in m, at most {MAX_EXTENT:g}",
+    "length": f"a non-negative length in m (along the local z axis), at most {MAX_EXTENT:g}",
     "file": "a mesh file path (any format assimp reads)",
-    "scale": "3 finite scale factors (x, y, z)",
-    "position": "3 finite coordinates (x, y, z) in m",
-    "rpy": "3 finite angles (roll, pitch, yaw) in rad",
+    "scale": f"3 finite scale factors (x, y, z), at most {MAX_EXTENT:g} in size",
+    "position": f"3 finite coordinates (x, y, z) in m, at most {MAX_EXTENT:g} in size",
+    "rpy": f"3 finite angles (roll, pitch, yaw) in rad, at most {MAX_EXTENT:g} in size",
 }
 _PARAMETERS = ("size", "radius", "length", "file", "scale")
 _UNIT_SCALE = (1.0, 1.0, 1.0)
@@ -53,20 +57,21 @@ def _is_number(x: object) -> TypeGuard[float | np.integer[Any] | np.floating[Any
 
 
 def _triple(v: object, *, nonnegative: bool) -> Vec3 | None:
-    """``v`` as three floats, or ``None`` when it is not three finite (non-negative) numbers."""
+    """``v`` as three floats, or ``None`` when it is not three (non-negative) numbers of at most
+    :data:`MAX_EXTENT` in size (NaN fails every comparison)."""
     if isinstance(v, (str, bytes)) or not isinstance(v, (Sequence, np.ndarray)) or len(v) != 3:
         return None
-    if not all(_is_number(x) and math.isfinite(x) and (x >= 0 or not nonnegative) for x in v):
+    if not all(_is_number(x) and abs(x) <= MAX_EXTENT and (x >= 0 or not nonnegative) for x in v):
         return None
     return (float(v[0]), float(v[1]), float(v[2]))
 
 
 def _length(v: object) -> float | None:
-    """``v`` as a float, or ``None`` when it is not a finite non-negative number (m)."""
+    """``v`` as a float, or ``None`` when it is not a number in ``[0, MAX_EXTENT]`` (m)."""
     if not _is_number(v):
         return None
     x = float(v)
-    return x if math.isfinite(x) and x >= 0 else None
+    return x if 0 <= x <= MAX_EXTENT else None
 
 
 def _pose(v: Sequence[float]) -> Vec3:
@@ -94,7 +99,8 @@ class Obstacle:
     Raises:
         ObstacleError: An unknown shape, a parameter the shape needs that is missing or
             invalid (a size that is not 3 non-negative numbers, a negative radius...),
-            a parameter the shape does not take, or a pose that is not 3 finite numbers.
+            a parameter the shape does not take, a pose that is not 3 finite numbers, or
+            a mesh file that does not exist (:meth:`collision_geometry` reads it).
     """
 
     name: str
@@ -110,7 +116,7 @@ class Obstacle:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str):
             raise ObstacleError(str(self.name), "name", f"the name must be a string, got {self.name!r}")
-        if self.shape not in SHAPES:
+        if not isinstance(self.shape, str) or self.shape not in SHAPES:
             raise self._error("shape", f"unknown shape {self.shape!r}; valid: {', '.join(SHAPES)}")
         for key in ("position", "rpy"):
             self._set(key, self._vector(key, nonnegative=False))
@@ -127,6 +133,10 @@ class Obstacle:
         if key == "file":
             if not isinstance(self.file, (str, Path)) or not str(self.file):
                 raise self._error(key, self._needs(key, self.file))
+            path = Path(self.file)
+            if not path.is_file():
+                what = "is a folder" if path.is_dir() else "does not exist"
+                raise self._error(key, f"mesh file '{self.file}' {what}; {_WANT[key]}")
             return str(self.file)
         value = getattr(self, key)
         out = _length(value)
@@ -170,7 +180,12 @@ class Obstacle:
         return pin.SE3(rot, np.asarray(self.position, dtype=float))
 
     def collision_geometry(self) -> coal.CollisionGeometry:
-        """The coal geometry, centred at the obstacle's local origin (m)."""
+        """The coal geometry, centred at the obstacle's local origin (m).
+
+        Raises:
+            ObstacleError: A mesh file that assimp cannot read (field ``file``; the
+                message says what failed, in one line).
+        """
         if self.shape == "box":
             assert self.size is not None  # __post_init__
             return coal.Box(*self.size)
@@ -180,7 +195,10 @@ class Obstacle:
             kind = coal.Cylinder if self.shape == "cylinder" else coal.Capsule
             return kind(self.radius, self.length)
         scale: npt.NDArray[np.float64] = np.asarray(self.scale, dtype=float)
-        return coal.MeshLoader().load(str(Path(str(self.file))), scale)
+        try:
+            return coal.MeshLoader().load(str(Path(str(self.file))), scale)
+        except (ValueError, RuntimeError) as exc:  # assimp could not read it
+            raise self._error("file", f"could not load mesh file '{self.file}': {one_line(exc)}") from None
 
     def geometry_object(self) -> pin.GeometryObject:
         """A Pinocchio geometry object fixed to the world (joint 0)."""

@@ -66,6 +66,8 @@ class Robot:
             (a tiny sphere inside the body at the axis, attached before the rotation
             joint). When one hits an obstacle, every rotation at that position collides:
             the paper's rotation-axis rule.
+        source: The scene file the robot was read from (``None`` if built in code);
+            errors about its configurations name it.
     """
 
     name: str
@@ -75,6 +77,7 @@ class Robot:
     q_template: FloatArray
     self_pairs: list[tuple[int, int]] = field(default_factory=list)
     axis_markers: frozenset[int] = frozenset()
+    source: str | None = None
 
     @property
     def ndim(self) -> int:

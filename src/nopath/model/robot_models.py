@@ -15,16 +15,20 @@ from __future__ import annotations
 import importlib.metadata
 import logging
 import math
+import os
+import sys
+import tempfile
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 from typing import Sequence
+from xml.etree import ElementTree
 
 import coal
 import numpy as np
 import pinocchio as pin
 
-from nopath.exceptions import RobotError
+from nopath.exceptions import RobotError, one_line
 from nopath.model.robot import Robot, build_joints
 
 __all__ = [
@@ -95,21 +99,88 @@ def _finish(
 def _urdf_models(urdf: Path, srdf: Path | None, package_dirs: Sequence[Path]) -> tuple[pin.Model, pin.GeometryModel]:
     """Kinematic and collision models of a URDF, with every collision pair except those the
     SRDF disables and those between adjacent bodies."""
+    links = _xml_meshes(urdf)
+    with _NativeStderr() as report:
+        try:
+            model = pin.buildModelFromUrdf(str(urdf))
+        except (RuntimeError, ValueError) as exc:
+            report.keep = False
+            detail = _parser_report(report.text())
+            raise RobotError(f"could not load URDF '{urdf}': {one_line(exc)}{detail}") from None
     try:
-        model = pin.buildModelFromUrdf(str(urdf))
         geom = pin.buildGeomFromUrdf(
             model, str(urdf), pin.GeometryType.COLLISION, package_dirs=[str(p) for p in package_dirs]
         )
     except (RuntimeError, ValueError) as exc:
-        raise RobotError(f"could not load URDF '{urdf}': {exc}") from exc
+        text = one_line(exc)
+        culprit = next((f"link '{link}', mesh '{mesh}': " for link, mesh in links
+                        if Path(mesh).name and Path(mesh).name in text), "")
+        raise RobotError(f"could not load the collision geometry of URDF '{urdf}': {culprit}{text}") from None
     geom.addAllCollisionPairs()
     if srdf is not None:
+        _xml_meshes(srdf)
         try:
             pin.removeCollisionPairs(model, geom, str(srdf))
         except (RuntimeError, ValueError) as exc:
-            raise RobotError(f"could not apply SRDF '{srdf}': {exc}") from exc
+            raise RobotError(f"could not apply SRDF '{srdf}': {one_line(exc)}") from None
     _remove_adjacent_pairs(model, geom)
     return model, geom
+
+
+class _NativeStderr:
+    """Collects what C++ code writes to file descriptor 2 (the URDF parser prints its
+    errors there, several lines each) so that the error can say it in one line.
+
+    On leaving, the text goes on to the real stderr unless :attr:`keep` was set to False
+    (it is then part of an error message).
+    """
+
+    def __init__(self) -> None:
+        self.keep = True
+        self._file = tempfile.TemporaryFile()
+        self._saved = -1
+
+    def __enter__(self) -> _NativeStderr:
+        sys.stderr.flush()
+        self._saved = os.dup(2)
+        os.dup2(self._file.fileno(), 2)
+        return self
+
+    def text(self) -> str:
+        """What was written so far."""
+        self._file.flush()
+        self._file.seek(0)
+        return self._file.read().decode("utf-8", "replace")
+
+    def __exit__(self, *exc: object) -> None:
+        sys.stderr.flush()
+        os.dup2(self._saved, 2)
+        os.close(self._saved)
+        captured = self.text()
+        self._file.close()
+        if self.keep and captured:
+            sys.stderr.write(captured)
+
+
+def _parser_report(text: str) -> str:
+    """The URDF parser's own error lines (without its source locations), as ``" (...)"``."""
+    lines = [ln.strip().removeprefix("Error:").strip() for ln in text.splitlines()]
+    lines = [ln for ln in lines if ln and not ln.startswith("at line ")]
+    return f" ({'; '.join(lines)})" if lines else ""
+
+
+def _xml_meshes(path: Path) -> list[tuple[str, str]]:
+    """``(link, mesh file name)`` of every collision mesh in a URDF, after checking that the
+    file is well-formed XML (Python's parser says where it is not, on one line; the URDF
+    parser would print a report of its own on stderr)."""
+    try:
+        root = ElementTree.parse(path).getroot()
+    except ElementTree.ParseError as exc:
+        raise RobotError(f"'{path}' is not well-formed XML: {exc}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RobotError(f"could not read '{path}': {exc}") from None
+    return [(str(link.get("name")), str(mesh.get("filename")))
+            for link in root.iter("link") for mesh in link.iterfind("collision/geometry/mesh")]
 
 
 def _remove_adjacent_pairs(model: pin.Model, geom: pin.GeometryModel) -> None:

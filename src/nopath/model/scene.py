@@ -17,10 +17,10 @@ import numpy as np
 import yaml
 
 from nopath.cspace.grid import Grid
-from nopath.exceptions import NopathError, RobotError, SceneError
+from nopath.exceptions import GridTooLargeError, NopathError, RobotError, SceneError
 from nopath.model import robot_models
 from nopath.exceptions import ObstacleError
-from nopath.model.obstacles import SHAPES, Obstacle
+from nopath.model.obstacles import MAX_EXTENT, SHAPES, Obstacle
 from nopath.model.robot import FloatArray, Robot
 from nopath.model.collision import LinkwiseChecker
 
@@ -96,7 +96,9 @@ class Scene:
         """The bitmap grid at the scene's resolution, or at ``cells`` / ``step_deg`` (deg).
 
         Raises:
-            SceneError: A non-positive or mis-sized resolution.
+            SceneError: A non-positive or mis-sized resolution, or more than
+                :data:`MAX_CELLS_PER_JOINT` cells on a joint.
+            GridTooLargeError: More than :data:`MAX_CELLS` cells in all.
         """
         joints = self.robot.joints
         res = self.resolution
@@ -104,7 +106,13 @@ class Scene:
             res = Resolution(cells=_cells_tuple(cells, len(joints), self.source, "--resolution"))
         elif step_deg is not None:
             res = Resolution(step_deg=_positive(step_deg, self.source, "--step"), step_m=res.step_m)
-        counts = self._cell_counts(res)
+        given = "--resolution" if cells is not None else "--step" if step_deg is not None else "resolution"
+        counts = self._cell_counts(res, given)
+        size = math.prod(counts)
+        if size > MAX_CELLS:
+            raise GridTooLargeError(f"{self.source}: {given}: a grid of {'x'.join(map(str, counts))} = {size:.3g} "
+                                    f"cells is more than any bitmap can index ({MAX_CELLS:.3g}); use fewer cells "
+                                    f"per joint or fewer active joints")
         try:
             return Grid(
                 names=tuple(j.name for j in joints),
@@ -116,8 +124,13 @@ class Scene:
         except ValueError as exc:
             raise SceneError(str(exc), source=self.source, field="resolution") from exc
 
-    def _cell_counts(self, res: Resolution) -> list[int]:
-        """Cells per active joint at resolution ``res``."""
+    def _cell_counts(self, res: Resolution, field: str = "resolution") -> list[int]:
+        """Cells per active joint at resolution ``res`` (``field``: where it was given, for messages).
+
+        Raises:
+            SceneError: A step in degrees for a prismatic joint, no step for a joint, or a
+                step so small that a joint would get more than :data:`MAX_CELLS_PER_JOINT` cells.
+        """
         joints = self.robot.joints
         if res.cells is not None:
             return list(res.cells if len(res.cells) == len(joints) else res.cells * len(joints))
@@ -135,7 +148,13 @@ class Scene:
                 raise SceneError("give cells per joint or step_deg", source=self.source, field="resolution")
             else:
                 step = math.radians(res.step_deg)
-            counts.append(max(1, math.ceil((j.upper - j.lower) / step - 1e-9)))
+            n = (j.upper - j.lower) / step
+            if not n <= MAX_CELLS_PER_JOINT:  # also inf, from a step that underflows
+                width = f"{step:.3g} m" if j.prismatic else f"{math.degrees(step):.3g} deg"
+                raise SceneError(f"a step of {width} gives joint '{j.name}' {n:.3g} cells, more than the "
+                                 f"{MAX_CELLS_PER_JOINT:,} a joint may have; use a larger step",
+                                 source=self.source, field=field)
+            counts.append(max(1, math.ceil(n - 1e-9)))
         return counts
 
     def checker(self, threads: int | None = None) -> LinkwiseChecker:
@@ -163,9 +182,10 @@ def _mapping(v: Any, source: str, field: str) -> dict[str, Any]:
 
 
 def _number(v: Any, source: str, field: str) -> float:
-    """``v`` as a float; it must be a finite number (not a bool)."""
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise SceneError(f"must be a finite number, got {v!r}", source=source, field=field)
+    """``v`` as a float; it must be a number (not a bool) of at most :data:`MAX_EXTENT` in size (m, rad)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not abs(v) <= MAX_EXTENT:
+        raise SceneError(f"must be a finite number of at most {MAX_EXTENT:g} in size (m, rad, deg), got {v!r}",
+                         source=source, field=field)
     return float(v)
 
 
@@ -192,6 +212,8 @@ def _xyz(v: tuple[float, ...], z: float) -> tuple[float, float, float]:
 
 #: Most cells per joint a scene may ask for (any grid near it is refused for memory anyway).
 MAX_CELLS_PER_JOINT = 2**31 - 1
+#: Most cells of a whole grid (flat cell indices are 64-bit integers).
+MAX_CELLS = 2**62
 
 
 def _cells_tuple(v: Any, n: int, source: str, field: str) -> tuple[int, ...]:
@@ -223,6 +245,8 @@ def _resolve_path(p: Any, base: Path, source: str, field: str) -> Path:
     path = Path(p)
     if not path.is_absolute():
         path = base / path
+    if path.is_dir():
+        raise SceneError(f"'{p}' is a folder (looked at {path}); give a file", source=source, field=field)
     if not path.is_file():
         raise SceneError(f"file '{p}' does not exist (looked for {path})", source=source, field=field)
     return path
@@ -240,7 +264,7 @@ def _parse_obstacle(i: int, d: Any, base: Path, source: str) -> Obstacle:
     if extra:
         raise SceneError(f"unknown key(s) {sorted(extra)}; valid keys: {sorted(_OBSTACLE_KEYS)}", source=source, field=f)
     shape = _require(d, "shape", source, f + ".")
-    if shape not in SHAPES:
+    if not isinstance(shape, str) or shape not in SHAPES:
         raise SceneError(f"unknown shape {shape!r}; valid: {', '.join(SHAPES)}", source=source, field=f + ".shape")
     name = str(d.get("name", f"{shape}{i}"))
     pos = _vector(d.get("position", [0, 0, 0]), source, f + ".position", (2, 3))
@@ -254,12 +278,9 @@ def _parse_obstacle(i: int, d: Any, base: Path, source: str) -> Obstacle:
     kw = _shape_parameters(shape, d, planar, base, source, f)
     try:
         obstacle = Obstacle(name=name, shape=shape, position=_xyz(pos, 0.0), rpy=rpy, **kw)
+        obstacle.collision_geometry()  # a mesh is read here: a file assimp cannot read fails now
     except ObstacleError as exc:
-        raise SceneError(exc.problem, source=source, field=f"{f}.{exc.field}") from exc
-    try:
-        obstacle.collision_geometry()
-    except Exception as exc:  # coal / assimp errors
-        raise SceneError(f"could not build the geometry: {exc}", source=source, field=f) from exc
+        raise SceneError(exc.problem, source=source, field=f"{f}.{exc.field}") from None
     return obstacle
 
 
@@ -383,6 +404,9 @@ def _parse_robot(d: Any, joints: _JointSpec, base: Path, source: str) -> Robot:
     """The ``robot`` section, one of :data:`ROBOT_TYPES`."""
     d = _mapping(d, source, "robot")
     kind = _require(d, "type", source, "robot.")
+    if not isinstance(kind, str) or kind not in _ROBOT_KEYS:
+        raise SceneError(f"unknown robot type {kind!r}; valid: {', '.join(ROBOT_TYPES)}", source=source,
+                         field="robot.type")
     if kind in _ROBOT_KEYS:
         _check_keys(d, ("type",) + _ROBOT_KEYS[kind], source, "robot")
     active, locked, bounds = joints
@@ -397,7 +421,10 @@ def _parse_robot(d: Any, joints: _JointSpec, base: Path, source: str) -> Robot:
         )
     if kind == "example_robot_data":
         name = _require(d, "name", source, "robot.")
-        return robot_models.example_robot(str(name), active=active, locked=locked, bounds=bounds)
+        if not isinstance(name, str) or name not in robot_models.EXAMPLE_ROBOTS:
+            raise SceneError(f"unknown robot {name!r}; valid: {', '.join(sorted(robot_models.EXAMPLE_ROBOTS))}",
+                             source=source, field="robot.name")
+        return robot_models.example_robot(name, active=active, locked=locked, bounds=bounds)
     if kind == "urdf":
         urdf = _resolve_path(_require(d, "urdf", source, "robot."), base, source, "robot.urdf")
         srdf = _resolve_path(d["srdf"], base, source, "robot.srdf") if d.get("srdf") else None
@@ -455,6 +482,7 @@ def scene_from_dict(d: Any, *, source: str = "<scene>", base: Path | None = None
         robot = _parse_robot(_require(d, "robot", source, ""), joints, base, source)
     except RobotError as exc:
         raise SceneError(str(exc), source=source, field="robot") from exc
+    robot.source = source  # errors about its configurations (start, goal) name the file
     obstacles = _parse_obstacles(d, base, source)
     n = robot.ndim
     start = np.array(_vector(_require(d, "start", source, ""), source, "start", (n,)))

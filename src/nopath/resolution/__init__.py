@@ -18,7 +18,15 @@ One concept per module:
 The command line (``nopath resolution``) is :mod:`nopath.cli.resolution`.
 """
 
-from nopath.resolution.algorithm4 import algorithm4, reach_tolerance, sweep_direction, weighted_displacement
+from nopath.resolution.algorithm4 import (
+    REACH_TARGETS,
+    Reach,
+    algorithm4,
+    reach_tolerance,
+    reach_witness,
+    sweep_direction,
+    weighted_displacement,
+)
 from nopath.resolution.check import DELTA_CHECK_SAMPLES, ResolutionCheck, cache_dir, cache_key, cached_json, compare
 from nopath.resolution.estimate import METHODS, delta_star
 from nopath.resolution.faces import Sampler, face_points, face_samplers
@@ -30,12 +38,13 @@ from nopath.resolution.geometry import (
     obstacle_thickness,
     outside_note,
     perpendicular,
+    segments_touch,
 )
 from nopath.resolution.ik import ChainKinematics, IKOptions, IKResult, LinkSegment, wrapped_difference
 from nopath.resolution.numerical import Chord, chord_hits, max_jacobians, numerical_delta
 from nopath.resolution.paper import PAPER_DELTA_STAR_DEG, PAPER_SPHERE, SPHERE_SCENE, paper_delta
 from nopath.resolution.report import DEFAULT_SAFETY, DeltaOptions, DeltaReport, ObstacleDelta, auto_cells, build_report
-from nopath.resolution.workspace import prepare, workspace_box
+from nopath.resolution.workspace import jacobian_bound, prepare, workspace_box
 
 __all__ = [
     "DEFAULT_SAFETY",
@@ -43,6 +52,7 @@ __all__ = [
     "METHODS",
     "PAPER_DELTA_STAR_DEG",
     "PAPER_SPHERE",
+    "REACH_TARGETS",
     "SPHERE_SCENE",
     "ChainKinematics",
     "Chord",
@@ -52,6 +62,7 @@ __all__ = [
     "IKResult",
     "LinkSegment",
     "ObstacleDelta",
+    "Reach",
     "ResolutionCheck",
     "Sampler",
     "algorithm4",
@@ -68,6 +79,7 @@ __all__ = [
     "delta_star",
     "face_points",
     "face_samplers",
+    "jacobian_bound",
     "max_jacobians",
     "numerical_delta",
     "obstacle_gaps",
@@ -77,6 +89,8 @@ __all__ = [
     "perpendicular",
     "prepare",
     "reach_tolerance",
+    "reach_witness",
+    "segments_touch",
     "sweep_direction",
     "weighted_displacement",
     "workspace_box",

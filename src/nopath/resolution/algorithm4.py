@@ -40,10 +40,17 @@ Choices this module makes where the paper leaves room:
 * R_2. The thickness ``w`` of obstacle ``O_j`` is replaced by ``min(w, d_gap)`` as in
   eq. delta_star: ``delta_{O_j}`` is scaled by ``min(w, d_gap) / w`` (joint displacements
   are, to first order, proportional to the Cartesian distance crossed).
-* Reach. An obstacle no chain touches cannot change the C-space's connectivity; it is
+* Reach. An obstacle no link can touch cannot change the C-space's connectivity; it is
   reported with the reason and left out of the minimum. When *no* obstacle is reached,
   :class:`ResolutionError` says why (out of reach, or IK failure) instead of returning a
-  meaningless value.
+  meaningless value. Whether a link touches an obstacle is its own question
+  (:func:`reach_witness`), not "did the crossing IK of lines 5-7 succeed": a link can
+  touch an obstacle that it cannot carry one point across, when the far face lies beyond
+  the reach of that point (a long tool under a thin wall, ``wall4``; a wall at the edge
+  of the arm's reach, ``wall_far`` in ``s2``). Such an obstacle still cuts the C-space, so
+  it is not left out: its ``delta_{O_j}`` is eq. delta_star with the Jacobian bounded
+  over every configuration, ``min(w, d_gap) / sqrt(sum_k R_k^2)``
+  (:func:`~nopath.resolution.workspace.jacobian_bound`), which is below the true value.
 """
 
 from __future__ import annotations
@@ -54,19 +61,39 @@ import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, cast
 
+import coal
 import numpy as np
 
 from nopath.model.obstacles import Obstacle
-from nopath.resolution.faces import face_points
-from nopath.resolution.geometry import outside_note, perpendicular
+from nopath.resolution.faces import face_points, face_samplers
+from nopath.resolution.geometry import obstacle_thickness, outside_note, perpendicular, segments_touch
 from nopath.resolution.ik import ChainKinematics, IKResult, LinkSegment, wrapped_difference
 from nopath.resolution.report import DeltaOptions, DeltaReport, ObstacleDelta, build_report
-from nopath.resolution.workspace import prepare, workspace_box
+from nopath.resolution.workspace import jacobian_bound, prepare, workspace_box
 
 if TYPE_CHECKING:
     from nopath.model.scene import Scene
 
-__all__ = ["algorithm4", "reach_tolerance", "sweep_direction", "weighted_displacement"]
+__all__ = ["REACH_TARGETS", "Reach", "algorithm4", "reach_tolerance", "reach_witness", "sweep_direction",
+           "weighted_displacement"]
+
+#: Points of an obstacle's surface that :func:`reach_witness` tries to touch, nearest the base first.
+REACH_TARGETS = 12
+
+
+@dataclass(frozen=True)
+class Reach:
+    """Evidence that a link touches an obstacle.
+
+    Attributes:
+        config: The configuration (rad), all active joints.
+        chain: ``m``: link ``m`` (of the partial chain ``R_1:m``) was brought to the target.
+        target: The obstacle point (m) IK brought the link to.
+    """
+
+    config: np.ndarray
+    chain: int
+    target: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -144,15 +171,80 @@ def _obstacle_delta(run: _Run, o: Obstacle, rec: ObstacleDelta, lo: np.ndarray, 
     if p_l is None or len(samples) == 0:
         rec.per_chain = (None,) * run.kin.n
         rec.note = outside or "out of reach: no point of its crossing faces lies in the box the links can sweep"
+    else:
+        chains: list[float | None] = []
+        best_residual = math.inf
+        for m in range(1, run.kin.n + 1):
+            delta_m, residual = _chain_delta(run, m, p_l, samples, rec)
+            chains.append(delta_m)
+            best_residual = min(best_residual, residual)
+        rec.per_chain = tuple(chains)
+        _conclude(run, rec, len(samples), best_residual)
+    if rec.delta is None and not outside:
+        why = ("no point of its far face lies in the box the links can sweep" if p_l is None or len(samples) == 0
+               else rec.note)
+        _touched_but_not_crossed(run, o, rec, lo, hi, why)
+
+
+def _touched_but_not_crossed(run: _Run, o: Obstacle, rec: ObstacleDelta, lo: np.ndarray, hi: np.ndarray,
+                             why: str) -> None:
+    """An obstacle lines 5-12 carried no link across (``why``): left out only if no link can
+    touch it (:func:`reach_witness`); else ``delta_{O_j}`` is eq. delta_star with
+    :func:`~nopath.resolution.workspace.jacobian_bound` (rad)."""
+    witness = reach_witness(run.kin, o, run.start, run.options, run.rng, lo, hi)
+    if witness is None:
+        rec.note += (f"; and no link touches it (IK put no link into it at any of {REACH_TARGETS} points of its "
+                     f"surface nearest the base)")
         return
-    chains: list[float | None] = []
-    best_residual = math.inf
-    for m in range(1, run.kin.n + 1):
-        delta_m, residual = _chain_delta(run, m, p_l, samples, rec)
-        chains.append(delta_m)
-        best_residual = min(best_residual, residual)
-    rec.per_chain = tuple(chains)
-    _conclude(run, rec, len(samples), best_residual)
+    bound = jacobian_bound(run.kin)
+    rec.delta = rec.width / bound
+    rec.note = (f"link {witness.chain} touches it, but Algorithm 4 carries no link across it ({why}); its delta is "
+                f"eq. delta_star's bound min(w, d_gap) / {bound:.3f} m/rad, the largest ||J|| anywhere")
+
+
+def reach_witness(kin: ChainKinematics, o: Obstacle, start: np.ndarray, options: DeltaOptions,
+                  rng: np.random.Generator, lo: np.ndarray, hi: np.ndarray) -> Reach | None:
+    """A configuration (rad) in which a link segment passes through obstacle ``o``, or None.
+
+    The reach test of Algorithm 4 (see the module docstring). Targets are points just
+    inside the obstacle (a quarter of its thickness below the surface, m): the point
+    nearest joint 1's origin and the points of both crossing faces nearest it, up to
+    :data:`REACH_TARGETS` of them inside the swept box ``[lo, hi]``. For each, the
+    longest chain first, IK (from ``start``, then ``options.ik.restarts`` random starts)
+    moves a link's segment onto it; a solution counts only when the segment then meets
+    the obstacle (:func:`~nopath.resolution.geometry.segments_touch`).
+    """
+    centre = np.asarray(o.position, dtype=float)
+    kin.forward(start)
+    origin = kin.segment_ends(kin.active_segment[0])[0]
+    inward = 0.125 * min(obstacle_thickness(o), 2.0)  # a quarter of the way to the centre, at most 0.25 m
+    _, near, far = face_samplers(o, sweep_direction(kin, start, centre), rng)
+    surface = np.vstack([near(4 * REACH_TARGETS), far(4 * REACH_TARGETS)])
+    surface = surface[np.all((surface >= lo) & (surface <= hi), axis=1)]
+    surface = surface[np.argsort(np.linalg.norm(surface - origin, axis=1))][:REACH_TARGETS - 1]
+    candidates = [_nearest_point(o, origin)] + list(surface)
+    for p in candidates:
+        to_centre = centre - p
+        norm = float(np.linalg.norm(to_centre))
+        target = p + (inward * to_centre / norm if norm > 1e-12 else 0.0)
+        for m in range(kin.n, 0, -1):
+            seg = kin.segments[kin.active_segment[m - 1]]
+            if seg.length <= 0:
+                continue
+            res = kin.solve(target, m, start, options.ik, rng, min(options.ik.tolerance * 10, 0.5 * inward))
+            if res.reached and segments_touch(o, kin.all_segment_ends(res.config)):
+                return Reach(res.config, m, target)
+    return None
+
+
+def _nearest_point(o: Obstacle, p: np.ndarray) -> np.ndarray:
+    """The point of obstacle ``o`` nearest ``p`` (m), by coal's distance query (``p`` itself if inside)."""
+    M = o.placement()
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+    point = coal.Sphere(1e-9)
+    coal.distance(o.collision_geometry(), coal.Transform3s(np.asarray(M.rotation), np.asarray(M.translation)),
+                  point, coal.Transform3s(np.eye(3), np.asarray(p, dtype=float)), req, res)
+    return np.asarray(res.getNearestPoint1(), dtype=float)
 
 
 def _conclude(run: _Run, rec: ObstacleDelta, n_samples: int, best_residual: float) -> None:

@@ -6,6 +6,7 @@
 * :func:`chord_parameters`: where link segments lie inside an obstacle (the numerical
   method's "entry and exit points").
 * :func:`outside_note`: whether an obstacle lies wholly outside the box the links sweep.
+* :func:`segments_touch`: whether link segments meet an obstacle (the reach test's evidence).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ __all__ = [
     "obstacle_thickness",
     "outside_note",
     "perpendicular",
+    "segments_touch",
 ]
 
 _TOUCH = 1e-9  # m: obstacles closer than this touch (no gap between them)
@@ -230,3 +232,12 @@ def outside_note(o: Obstacle, lo: np.ndarray, hi: np.ndarray) -> str | None:
         return None
     return (f"out of reach: it lies outside the box the links can sweep, "
             f"[{', '.join(f'{v:.3f}' for v in lo)}] to [{', '.join(f'{v:.3f}' for v in hi)}] m")
+
+
+def segments_touch(o: Obstacle, ends: np.ndarray) -> bool:
+    """Whether any of the segments ``ends`` (``(k, 2, 3)``, m) meets obstacle ``o`` (analytic,
+    :func:`chord_parameters`): then a link is *in* the obstacle, which therefore bounds the
+    C-space there. Zero-length segments count too (a point inside the obstacle).
+    """
+    ends = np.asarray(ends, dtype=float).reshape(-1, 2, 3)
+    return bool(np.any(chord_parameters(o, ends[:, 0], ends[:, 1])[2]))

@@ -1,11 +1,14 @@
 """What both delta* estimates set up first: the chain's kinematics, ``w_obs`` and ``d_gap``
-of every obstacle (paper, eq. delta_star), and the box the links can sweep."""
+of every obstacle (paper, eq. delta_star), the box the links can sweep, and a bound of the
+Jacobian's norm over every configuration and body point."""
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
+import pinocchio as pin
 
 from nopath.exceptions import ResolutionError
 from nopath.resolution.geometry import checked_thickness, obstacle_gaps
@@ -15,7 +18,7 @@ from nopath.resolution.report import DeltaOptions
 if TYPE_CHECKING:
     from nopath.model.scene import Scene
 
-__all__ = ["prepare", "workspace_box"]
+__all__ = ["jacobian_bound", "prepare", "workspace_box"]
 
 
 def prepare(scene: Scene, options: DeltaOptions) -> tuple[ChainKinematics, dict[str, float],
@@ -57,3 +60,39 @@ def workspace_box(kin: ChainKinematics, start: np.ndarray, options: DeltaOptions
     hi = np.where(spread, np.maximum(hi, origin + reach), hi)
     pad = max([s.radius for s in kin.segments] + [options.ik.tolerance])
     return lo - pad, hi + pad
+
+
+def jacobian_bound(kin: ChainKinematics) -> float:
+    """An upper bound (m/rad) of ``||J(q, x_r)||_2`` over every configuration ``q`` and body point ``x_r``.
+
+    Column ``k`` of the linear Jacobian is ``axis_k x (x_r - o_k)``, no longer than the
+    distance ``R_k`` from joint ``k``'s origin to the point; ``R_k`` is at most the sum of
+    the joint offsets on the way out to the point's body, plus that body's segment length and
+    radius. So ``||J||_2 <= ||J||_F <= sqrt(sum_k R_k^2)`` (eq. delta_star's denominator, for
+    every ``q`` at once).
+    """
+    model = kin.model
+    total = 0.0
+    for joint in kin.robot.joints:
+        radius = 0.0
+        for seg in kin.segments:
+            j = seg.joint_id
+            if joint.joint_id not in _path_to_root(model, j):
+                continue
+            d = seg.length + seg.radius
+            while j != joint.joint_id:
+                d += float(np.linalg.norm(model.jointPlacements[j].translation))
+                j = int(model.parents[j])
+            radius = max(radius, d)
+        total += radius * radius
+    return math.sqrt(total)
+
+
+def _path_to_root(model: pin.Model, joint_id: int) -> set[int]:
+    """Joint ids from ``joint_id`` up to the root (Pinocchio's ``model.parents``)."""
+    out = set()
+    j = joint_id
+    while j > 0:
+        out.add(j)
+        j = int(model.parents[j])
+    return out
