@@ -74,7 +74,8 @@ GOOD = Path(TORUS).read_text()
     (GOOD.replace("shape: cylinder", "shape: donut"), "unknown shape 'donut'"),
     (GOOD.replace("size: [0.16, 0.16], position: [0.6, 0.0]", "size: [0.16, -1], position: [0.6, 0.0]"), "obstacles[0].size"),
     (GOOD + "joints: {bounds: {elbow: [0, 1]}}\n", "unknown joint 'elbow'"),
-    (GOOD.replace("start: [1.0472, 0.5]", "start: [0.0, 0.0]"), "start configuration is in collision"),
+    (GOOD.replace("start: [1.0472, 0.5]", "start: [0.0, 0.0]"),
+     "start configuration is in collision (link1 against obstacle 'post_0') at start = [0, 0]"),
 ])
 def test_bad_scene_gives_one_line_error(tmp_path, capsys, text, needle):
     code, out, err = run(capsys, "check", _scene(tmp_path, text))
@@ -88,6 +89,7 @@ def test_goal_outside_joint_limits(tmp_path, capsys):
     text = GOOD + "joints: {bounds: {joint2: [-0.4, 1.0]}}\n"
     code, _, err = run(capsys, "check", _scene(tmp_path, text))
     assert code == 2 and "goal[1] ('joint2') = -0.5 lies outside the joint's limits [-0.4, 1]" in err
+    assert err.strip().endswith("(scene file '" + str(tmp_path / "scene.yaml") + "')")
 
 
 def test_missing_file_and_bad_flags(tmp_path, capsys):
@@ -122,3 +124,16 @@ def test_console_script_runs():
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout)["verdict"] == "infeasible"
+
+
+def test_errors_about_the_scene_name_its_file(tmp_path, capsys):
+    path = _scene(tmp_path, GOOD.replace("start: [1.0472, 0.5]", "start: [0.0, 0.0]"))
+    code, _, err = run(capsys, "check", path, "--no-delta-check")
+    assert code == 2
+    assert err.strip() == (f"nopath: error: start configuration is in collision (link1 against obstacle 'post_0') "
+                           f"at start = [0, 0]; give a collision-free start (rad / m, one value per active joint) "
+                           f"(scene file '{path}')")
+    code, _, err = run(capsys, "check", TORUS, "--resolution", "10000000", "--no-delta-check")
+    assert code == 2 and err.startswith(f"nopath: error: {TORUS}: the C-space bitmap at --resolution 10000000 ")
+    code, _, err = run(capsys, "check", TORUS, "--step", "1e-300")
+    assert code == 2 and err.startswith(f"nopath: error: {TORUS}: field '--step': a step of 1e-300 deg")

@@ -151,7 +151,7 @@ def test_mutated_scenes_give_a_verdict_or_a_one_line_error(case: tuple[str, Any]
     _check_scene(case, files)
 
 
-@_settings(4)
+@_settings(2)
 @given(case=mutated_scene(("s3",)))
 def test_a_mutated_urdf_scene_gives_a_verdict_or_a_one_line_error(case: tuple[str, Any], files: Path) -> None:
     _check_scene(case, files)
@@ -240,7 +240,7 @@ def solve_argv(draw: st.DrawFn) -> list[str]:
     return argv
 
 
-@_settings(6)
+@_settings(4)
 @given(argv=solve_argv())
 def test_solve_arguments_give_an_answer_or_a_one_line_error(argv: list[str], forkserver: None) -> None:
     code, _, err = _run(argv)

@@ -150,3 +150,32 @@ def test_every_shape_builds_with_its_parameters(tmp_path):
     for shape, params in SHAPES.items():
         o = Obstacle(shape, shape, **{p: given[p] for p in params})
         assert o.collision_geometry() is not None
+
+
+# -- issue 13 --------------------------------------------------------------------------------------
+def test_a_mesh_file_is_checked_when_the_obstacle_is_built(tmp_path):
+    with pytest.raises(ObstacleError, match="field 'file': obstacle 'm': mesh file '/no/such.stl' does not exist"):
+        Obstacle("m", "mesh", file="/no/such.stl")
+    with pytest.raises(ObstacleError, match="is a folder"):
+        Obstacle("m", "mesh", file=str(tmp_path))
+
+
+def test_an_unreadable_mesh_is_an_obstacle_error_in_one_line(tmp_path):
+    (tmp_path / "bad.stl").write_text("not a mesh\n", encoding="ascii")
+    o = Obstacle("m", "mesh", file=str(tmp_path / "bad.stl"))
+    with pytest.raises(ObstacleError) as info:
+        o.collision_geometry()
+    assert info.value.field == "file" and "\n" not in str(info.value) and "From file" not in str(info.value)
+    assert "could not load mesh file" in str(info.value) and "STL" in str(info.value)
+
+
+@pytest.mark.parametrize("kwargs,field", [
+    (dict(shape=["box"], size=(1, 1, 1)), "shape"),
+    (dict(shape="box", size=(1, 1, 1), position=(2.0**64, 0, 0)), "position"),
+    (dict(shape="box", size=(1e300, 1, 1)), "size"),
+    (dict(shape="sphere", radius=1e7), "radius"),
+])
+def test_unhashable_shapes_and_astronomical_numbers_are_refused(kwargs, field):
+    with pytest.raises(ObstacleError) as info:
+        Obstacle("x", **kwargs)
+    assert info.value.field == field

@@ -220,3 +220,13 @@ def test_three_d_robot(tmp_path):
     out = tmp_path / "kinova.png"
     plot_scene(scene, grid, out)
     _check_png(out)
+
+
+def test_cli_refuses_an_output_folder_that_does_not_exist(tmp_path, capsys):
+    scene = str(Path(__file__).resolve().parents[1] / "data" / "scenes" / "two_link_torus.yaml")
+    for out, words in ((str(tmp_path / "no" / "x.png"), "does not exist"), (str(tmp_path), "must name a .png"),
+                       (str(tmp_path / "f.txt" / "x.png"), "is not a folder")):
+        (tmp_path / "f.txt").write_text("", encoding="ascii")
+        assert main(["plot", scene, "--out", out]) == 2
+        err = capsys.readouterr().err.splitlines()
+        assert len(err) == 1 and err[0].startswith("nopath: error: --out") and words in err[0], err

@@ -14,12 +14,17 @@ from nopath.resolution import (
     METHODS,
     ChainKinematics,
     DeltaOptions,
+    algorithm4,
     chord_hits,
     delta_star,
+    jacobian_bound,
     max_jacobians,
     reach_tolerance,
+    reach_witness,
+    segments_touch,
     sweep_direction,
     weighted_displacement,
+    workspace_box,
 )
 from nopath.resolution.ik import IKOptions
 from resolution_scenes import L, R2, W, one_link_scene, slab
@@ -74,3 +79,66 @@ def test_dispatcher_and_log_level(caplog):
     assert rep.method == "numerical" and rep.unreached == ("far",)
     assert [r.levelno for r in caplog.records if "left out of delta*" in r.getMessage()] == [logging.INFO]
     assert rep.delta == pytest.approx(W / math.hypot(R2, W / 2), rel=0.05)
+
+
+# -- issue 13: the reach test ------------------------------------------------------------------
+def _reach_setup(scene_name):
+    from nopath.model.scene import load_scene
+    from resolution_scenes import SCENES
+
+    scene = load_scene(SCENES / f"{scene_name}.yaml")
+    options = DeltaOptions(samples=20)
+    kin = ChainKinematics(scene.robot)
+    rng = np.random.default_rng(0)
+    start = np.asarray(scene.start, dtype=float)
+    return scene, options, kin, rng, start, workspace_box(kin, start, options, rng)
+
+
+@pytest.mark.parametrize("scene_name,obstacle,touching", [
+    # s2: the arm stretched out at -4.6 deg puts link 4's tip 4 cm into wall_far, whose far
+    # face lies beyond the arm's reach (Algorithm 4 used to call it "out of reach")
+    ("s2", "wall_far", [-0.08, 0.0, 0.0, 0.0]),
+    # wall4: the tool straight up goes through the wall (Algorithm 4 used to find no link
+    # that reaches it, and `nopath check` skipped the delta* comparison)
+    ("wall4", "wall", [math.pi / 2, 0.0, 0.0, 0.0]),
+])
+def test_an_obstacle_a_link_touches_is_reached_and_bounds_delta_star(scene_name, obstacle, touching):
+    scene, options, kin, rng, start, (lo, hi) = _reach_setup(scene_name)
+    o = next(x for x in scene.obstacles if x.name == obstacle)
+    assert segments_touch(o, kin.all_segment_ends(np.array(touching)))  # the configuration touches it
+    witness = reach_witness(kin, o, start, options, rng, lo, hi)
+    assert witness is not None  # the reach test says "reaches"
+    assert segments_touch(o, kin.all_segment_ends(witness.config))
+    report = algorithm4(scene, options)
+    rec = next(x for x in report.obstacles if x.name == obstacle)
+    assert obstacle not in report.unreached and rec.delta is not None, rec.note
+    # not above eq. delta_star at the touching configuration: w / ||J|| of link 4's tip there
+    kin.forward(np.array(touching))
+    seg = kin.active_segment[-1]
+    J = kin.point_jacobian(seg, kin.segments[seg].far_end)
+    assert rec.delta <= rec.width / np.linalg.norm(J, 2) + 1e-12
+
+
+def test_an_obstacle_no_link_touches_is_not_reached():
+    from resolution_scenes import one_link_scene, slab
+
+    scene = one_link_scene([slab(), slab("far", x=(1.05, 1.3))])  # 5 cm beyond the link's tip
+    options = DeltaOptions(samples=20)
+    kin = ChainKinematics(scene.robot)
+    rng = np.random.default_rng(0)
+    start = np.asarray(scene.start, dtype=float)
+    lo, hi = workspace_box(kin, start, options, rng)
+    assert reach_witness(kin, scene.obstacles[1], start, options, rng, lo, hi) is None
+    assert reach_witness(kin, scene.obstacles[0], start, options, rng, lo, hi) is not None
+    assert algorithm4(scene, options).unreached == ("far",)
+
+
+def test_jacobian_bound_is_above_every_jacobian():
+    scene, _, kin, rng, _, _ = _reach_setup("s2")
+    bound = jacobian_bound(kin)
+    worst = 0.0
+    for q in kin.random_configs(200, rng):
+        kin.forward(q)
+        for i, seg in enumerate(kin.segments):
+            worst = max(worst, float(np.linalg.norm(kin.point_jacobian(i, seg.far_end), 2)))
+    assert worst <= bound <= 1.1 * math.sqrt(sum(s ** 2 for s in (2.8, 1.8, 1.0, 0.4))) + 0.3

@@ -90,6 +90,13 @@ def test_load_scene_errors_name_the_file(tmp_path):
     ("joints", {"bounds": {"joint1": [1.0, 0.0]}}, "joints.bounds.joint1", ["upper bound must exceed", "[1.0, 0.0]"]),
     ("joints", {"active": ["elbow"]}, "robot", ["unknown joint 'elbow'", "joint1, joint2"]),
     ("colour", "red", "(top level)", ["unknown key(s) ['colour']"]),
+    # issue 13: numbers beyond 1e6 (m, rad), list-valued names, unknown robot names
+    ("obstacles[0].position", [2**64, 0.0], "obstacles[0].position[0]", ["at most 1e+06", "18446744073709551616"]),
+    ("start", [1e300, 0.5], "start[0]", ["at most 1e+06", "1e+300"]),
+    ("obstacles[0].shape", ["box"], "obstacles[0].shape", ["['box']", "valid: box, sphere"]),
+    ("robot.type", ["planar_chain"], "robot.type", ["['planar_chain']", "valid: planar_chain"]),
+    ("robot", {"type": "example_robot_data", "name": "r2d2"}, "robot.name", ["'r2d2'", "valid: kinova"]),
+    ("resolution", {"step_deg": 1e-300}, "resolution", ["1e-300 deg", "more than the 2,147,483,647"]),
 ])
 def test_errors_name_the_field_and_the_value(path, value, field, words):
     with pytest.raises(SceneError) as info:
@@ -247,3 +254,54 @@ def test_package_dirs_must_be_a_list_of_paths(tmp_path):
     with pytest.raises(SceneError) as info:
         scene_from_dict(spec, source="x.yaml", base=tmp_path)
     assert info.value.field == "robot.package_dirs" and "got 5" in str(info.value)
+
+
+# -- issue 13: errors about a loaded scene name its file -----------------------------------------
+def test_a_step_that_underflows_and_an_oversized_grid_are_refused_with_the_field():
+    scene = scene_from_dict(ARM, source="arm.yaml")
+    with pytest.raises(SceneError, match=r"^arm.yaml: field '--step': a step of \S+ deg gives joint 'joint1' inf cells"):
+        scene.grid(step_deg=1e-320)
+    with pytest.raises(SceneError, match="field '--resolution'"):
+        scene.grid(float("inf"))  # type: ignore[arg-type]
+    from nopath.exceptions import GridTooLargeError
+
+    arm4 = _with("robot.links", [{"length": 0.5, "width": 0.1}] * 4)
+    arm4["start"], arm4["goal"] = [1.0, 0.5, 0.0, 0.0], [3.0, -0.5, 0.0, 0.0]
+    with pytest.raises(GridTooLargeError, match=r"^arm.yaml: --resolution: a grid of .* more than any bitmap"):
+        scene_from_dict(arm4, source="arm.yaml").grid(2**31 - 1)
+
+
+def test_start_and_goal_errors_name_the_file_the_link_and_the_obstacle():
+    from nopath.exceptions import ConfigurationError
+    from nopath.prove import prove
+
+    scene = scene_from_dict(_with("start", [0.0, 0.0]), source="arm.yaml")  # link 1 through the post
+    with pytest.raises(ConfigurationError) as info:
+        prove(scene)
+    exc = info.value
+    assert (exc.which, exc.source, exc.collision) == ("start", "arm.yaml", "link1 against obstacle 'post'")
+    assert str(exc) == ("start configuration is in collision (link1 against obstacle 'post') at start = [0, 0]; "
+                        "give a collision-free start (rad / m, one value per active joint) (scene file 'arm.yaml')")
+    limited = scene_from_dict(_with("joints", {"bounds": {"joint2": [-0.4, 1.0]}}), source="arm.yaml")
+    with pytest.raises(ConfigurationError, match=r"^goal\[1\] \('joint2'\) = -0.5 lies outside .*'arm.yaml'\)$"):
+        prove(limited)
+
+
+def test_a_folder_given_as_a_mesh_file_is_named_as_a_folder(tmp_path):
+    (tmp_path / "m.stl").mkdir()
+    d = copy.deepcopy(ARM)
+    d["obstacles"].append({"name": "m", "shape": "mesh", "file": "m.stl"})
+    with pytest.raises(SceneError, match=r"field 'obstacles\[2\].file': 'm.stl' is a folder"):
+        scene_from_dict(d, source="arm.yaml", base=tmp_path)
+
+
+def test_an_unreadable_mesh_is_one_line_naming_the_obstacle_field_and_what_failed(tmp_path):
+    (tmp_path / "bad.stl").write_text("not a mesh\n", encoding="ascii")
+    d = copy.deepcopy(ARM)
+    d["obstacles"].append({"name": "m", "shape": "mesh", "file": "bad.stl"})
+    with pytest.raises(SceneError) as info:
+        scene_from_dict(d, source="arm.yaml", base=tmp_path)
+    message = str(info.value)
+    assert "\n" not in message and "From file" not in message, message
+    assert message.startswith("arm.yaml: field 'obstacles[2].file': could not load mesh file ")
+    assert "bad.stl" in message and "STL" in message

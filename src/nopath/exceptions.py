@@ -76,7 +76,7 @@ class ConfigurationError(NopathError, ValueError):
         value: The joint's value (rad / m), when one joint is at fault.
         limits: The joint's ``(lower, upper)`` limits (rad / m), when the value lies outside them.
         collision: The colliding pair (``"link 'x' against obstacle 'y'"``), when in collision.
-        source: The scene file the robot came from (or ``None``); the message starts with it.
+        source: The scene file the robot came from (or ``None``); the message ends with it.
         problem: The message without the file.
     """
 
@@ -90,7 +90,7 @@ class ConfigurationError(NopathError, ValueError):
         self.collision = collision
         self.source = source
         self.problem = message
-        super().__init__(f"{source}: {message}" if source else message)
+        super().__init__(f"{message} (scene file '{source}')" if source else message)
 
     def in_file(self, source: str | None) -> ConfigurationError:
         """The same error, its message naming the scene file ``source`` (unchanged for ``None``)."""

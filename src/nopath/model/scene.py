@@ -262,7 +262,7 @@ def _parse_obstacle(i: int, d: Any, base: Path, source: str) -> Obstacle:
     d = _mapping(d, source, f)
     extra = set(d) - _OBSTACLE_KEYS
     if extra:
-        raise SceneError(f"unknown key(s) {sorted(extra)}; valid keys: {sorted(_OBSTACLE_KEYS)}", source=source, field=f)
+        raise SceneError(f"unknown key(s) {sorted(map(str, extra))}; valid keys: {sorted(_OBSTACLE_KEYS)}", source=source, field=f)
     shape = _require(d, "shape", source, f + ".")
     if not isinstance(shape, str) or shape not in SHAPES:
         raise SceneError(f"unknown shape {shape!r}; valid: {', '.join(SHAPES)}", source=source, field=f + ".shape")
@@ -328,7 +328,7 @@ def _joint_spec(d: dict[str, Any], source: str) -> _JointSpec:
     j = _mapping(d.get("joints", {}) or {}, source, "joints")
     extra = set(j) - {"active", "locked", "bounds"}
     if extra:
-        raise SceneError(f"unknown key(s) {sorted(extra)}; valid: active, locked, bounds", source=source, field="joints")
+        raise SceneError(f"unknown key(s) {sorted(map(str, extra))}; valid: active, locked, bounds", source=source, field="joints")
     active = _names(j["active"], source, "joints.active") if "active" in j else None
     locked = {str(k): _number(v, source, f"joints.locked.{k}")
               for k, v in _mapping(j.get("locked", {}) or {}, source, "joints.locked").items()}
@@ -443,7 +443,7 @@ def _parse_resolution(v: Any, source: str) -> Resolution:
     if isinstance(v, dict):
         extra = set(v) - {"cells", "step_deg", "step_m"}
         if extra:
-            raise SceneError(f"unknown key(s) {sorted(extra)}; valid: cells, step_deg, step_m", source=source, field="resolution")
+            raise SceneError(f"unknown key(s) {sorted(map(str, extra))}; valid: cells, step_deg, step_m", source=source, field="resolution")
         if ("cells" in v) == ("step_deg" in v):
             raise SceneError("give exactly one of 'cells' or 'step_deg'", source=source, field="resolution")
         if "cells" in v:
@@ -476,7 +476,7 @@ def scene_from_dict(d: Any, *, source: str = "<scene>", base: Path | None = None
     d = _mapping(d, source, "(top level)")
     extra = set(d) - _SCENE_KEYS
     if extra:
-        raise SceneError(f"unknown key(s) {sorted(extra)}; valid keys: {sorted(_SCENE_KEYS)}", source=source, field="(top level)")
+        raise SceneError(f"unknown key(s) {sorted(map(str, extra))}; valid keys: {sorted(_SCENE_KEYS)}", source=source, field="(top level)")
     joints = _joint_spec(d, source)
     try:
         robot = _parse_robot(_require(d, "robot", source, ""), joints, base, source)
@@ -491,7 +491,7 @@ def scene_from_dict(d: Any, *, source: str = "<scene>", base: Path | None = None
     if resolution.cells is not None and len(resolution.cells) not in (1, n):
         raise SceneError(f"needs 1 or {n} values (one per active joint), got {list(resolution.cells)}",
                          source=source, field="resolution")
-    return Scene(
+    scene = Scene(
         name=str(d.get("name", Path(source).stem)),
         description=str(d.get("description", "")).strip(),
         robot=robot,
@@ -503,6 +503,8 @@ def scene_from_dict(d: Any, *, source: str = "<scene>", base: Path | None = None
         spec=d,
         base=base,
     )
+    scene._cell_counts(resolution)  # a step too fine for a joint, or one in deg for a prismatic joint, fails now
+    return scene
 
 
 def rebuild_scene(spec: dict[str, Any], base: Path | None, source: str, obstacles: tuple[Obstacle, ...]) -> Scene:

@@ -17,7 +17,7 @@ def check_ends(checker: LinkwiseChecker, grid: Grid, start: np.ndarray,
                goal: np.ndarray) -> tuple[tuple[int, ...], tuple[int, ...]]:
     """The cells of ``start`` and ``goal`` (rad / m, active-joint order), after checking both.
 
-    Messages start with the scene file the robot came from (:attr:`Robot.source
+    Messages end with the scene file the robot came from (:attr:`Robot.source
     <nopath.model.robot.Robot>`), when it has one.
 
     Raises:
@@ -40,7 +40,7 @@ def check_ends(checker: LinkwiseChecker, grid: Grid, start: np.ndarray,
         if h >= 0:
             pair = colliding_pair(checker, int(h), q)
             values = ", ".join(f"{v:.6g}" for v in q)
-            raise ConfigurationError(f"{label} configuration [{values}] is in collision: {pair}; "
+            raise ConfigurationError(f"{label} configuration is in collision ({pair}) at {label} = [{values}]; "
                                      f"give a collision-free {label} (rad / m, one value per active joint)",
                                      which=label, collision=pair, source=source)
     return start_cell, goal_cell
@@ -48,7 +48,8 @@ def check_ends(checker: LinkwiseChecker, grid: Grid, start: np.ndarray,
 
 def colliding_pair(checker: LinkwiseChecker, group: int, config: np.ndarray) -> str:
     """Which pair of ``checker.groups[group]`` collides at ``config`` (rad / m, active-joint order),
-    in words: ``"link 'x' against obstacle 'y'"`` (or ``against link 'z'``, for self-collision).
+    in words: ``"link2 against obstacle 'wall'"`` (or ``"link2 against link 'link4'"``, for
+    self-collision; ``"body (rotation axis) against obstacle 'wall'"`` for the rotation-axis rule).
 
     Checks the group's pairs one at a time with coal (for messages; the batch checks do
     not say which pair hit). Falls back to the group's label if none does, which only a
@@ -77,7 +78,7 @@ def colliding_pair(checker: LinkwiseChecker, group: int, config: np.ndarray) -> 
             gb, tb = o.collision_geometry(), coal.Transform3s(np.asarray(M.rotation), np.asarray(M.translation))
         if coal.collide(ga, ta, gb, tb, coal.CollisionRequest(), coal.CollisionResult()):
             if g.kind == "self":
-                return f"link '{objects[a].name}' against link '{objects[b].name}'"
-            part = f"the rotation axis ('{objects[a].name}')" if g.kind == "axis" else f"link '{objects[a].name}'"
+                return f"{objects[a].name} against link '{objects[b].name}'"
+            part = f"{objects[a].name} (rotation axis)" if g.kind == "axis" else objects[a].name
             return f"{part} against obstacle '{checker.obstacles[b].name}'"
     return g.label
