@@ -11,7 +11,8 @@ prints; :mod:`nopath.bench.harness` renders.
 * the paper's figures: :mod:`nopath.bench.scaling` (``scaling``) and
   :mod:`nopath.bench.paper_figures` (``thin_thick``, ``parallel``);
 * other methods: :mod:`nopath.bench.comparisons` (``baselines``, ``ompl``);
-* the issues' targets: :mod:`nopath.bench.targets` (``speed``, ``strategies``, ``oracle``).
+* the issues' targets: :mod:`nopath.bench.targets` (``speed``, ``strategies``, ``oracle``);
+* long oracle runs: :mod:`nopath.bench.soak` (``soak``: memory curve and fresh re-checks, issue 13).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from nopath.bench.paper_figures import suite_parallel, suite_thin_thick
 from nopath.bench.paper_tables import suite_sweeps, suite_table1, suite_table4, suite_table5
 from nopath.bench.plan import Plan, SuiteResult
 from nopath.bench.scaling import suite_scaling
+from nopath.bench.soak import suite_soak
 from nopath.bench.targets import suite_oracle, suite_speed, suite_strategies
 
 __all__ = ["SUITES", "Suite"]
@@ -45,4 +47,5 @@ SUITES: dict[str, Suite] = {
     "speed": suite_speed,
     "strategies": suite_strategies,
     "oracle": suite_oracle,
+    "soak": suite_soak,
 }
