@@ -11,8 +11,10 @@ prints; :mod:`nopath.bench.harness` renders.
 * the paper's figures: :mod:`nopath.bench.scaling` (``scaling``) and
   :mod:`nopath.bench.paper_figures` (``thin_thick``, ``parallel``);
 * other methods: :mod:`nopath.bench.comparisons` (``baselines``, ``ompl``);
-* the issues' targets: :mod:`nopath.bench.targets` (``speed``, ``strategies``, ``oracle``) and
-  :mod:`nopath.bench.budgets` (``budgets``: ``--timeout`` kept, cold).
+* the issues' targets: :mod:`nopath.bench.targets` (``speed``, ``strategies``, ``oracle``),
+  :mod:`nopath.bench.budgets` (``budgets``: ``--timeout`` kept, cold) and
+  :mod:`nopath.bench.cold` (``cold``: a fresh ``nopath solve`` against a fresh ``nopath check``);
+* long oracle runs: :mod:`nopath.bench.soak` (``soak``: memory curve and fresh re-checks, issue 13).
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from nopath.bench.paper_figures import suite_parallel, suite_thin_thick
 from nopath.bench.paper_tables import suite_sweeps, suite_table1, suite_table4, suite_table5
 from nopath.bench.plan import Plan, SuiteResult
 from nopath.bench.scaling import suite_scaling
+from nopath.bench.soak import suite_soak
 from nopath.bench.targets import suite_oracle, suite_speed, suite_strategies
 
 __all__ = ["SUITES", "Suite"]
@@ -50,4 +53,5 @@ SUITES: dict[str, Suite] = {
     "oracle": suite_oracle,
     "budgets": suite_budgets,
     "cold": suite_cold,
+    "soak": suite_soak,
 }
