@@ -20,15 +20,16 @@ RANK = {
     "exceptions": 0, "verdict": 0, "version": 0,
     "cspace": 1,
     "model": 2,
-    "proof": 3,
-    "quotient": 4,
-    "prove": 5,
-    "resolution": 6,
-    "planning": 7,
-    "plot": 8,
-    "bench": 9,
-    "cli": 10,
-    "": 11,  # nopath/__init__.py: the public API
+    "certify": 3,
+    "proof": 4,
+    "quotient": 5,
+    "prove": 6,
+    "resolution": 7,
+    "planning": 8,
+    "plot": 9,
+    "bench": 10,
+    "cli": 11,
+    "": 12,  # nopath/__init__.py: the public API
 }
 
 

@@ -1,0 +1,19 @@
+"""Certified verdicts in the continuous C-space (issue 12): what holds between cell centres.
+
+* :mod:`~nopath.certify.bounds`: how far a robot geometry can move within a cell or
+  along a joint-space motion (m);
+* :mod:`~nopath.certify.sdf`: exact signed distances to primitive obstacles, and balls
+  inside robot shapes;
+* :mod:`~nopath.certify.distance`: per-pair clearances and penetration depths at
+  configurations;
+* :mod:`~nopath.certify.cells`: certified-free, certified-blocked and mixed cells;
+* :mod:`~nopath.certify.segment`: the segment test for a continuously collision-free path.
+"""
+
+from nopath.certify.bounds import DisplacementBounds
+from nopath.certify.cells import CERT_BLOCKED, CERT_FREE, MIXED, classify
+from nopath.certify.distance import PairDistances
+from nopath.certify.segment import PathCertificate, certify_path
+
+__all__ = ["CERT_BLOCKED", "CERT_FREE", "MIXED", "DisplacementBounds", "PairDistances", "PathCertificate",
+           "certify_path", "classify"]

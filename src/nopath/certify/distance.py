@@ -1,0 +1,175 @@
+"""Per-pair distances and penetration margins at configurations, with their motion bounds.
+
+:class:`PairDistances` measures the same pairs the collision checker tests (every
+robot geometry that an active joint moves against every obstacle, and the robot's
+self-collision pairs), at a batch of configurations:
+
+* :meth:`~PairDistances.clearance`: coal's separation distance (m) of each pair, less
+  :data:`DISTANCE_TOL` for GJK's tolerance, so it never overstates the true distance.
+  Meshes are measured by their convex hulls, which contain them: the hull's distance
+  is a lower bound of the mesh's, and about 500x cheaper (9 us against 5 ms for a
+  Kinova link against a box);
+* :meth:`~PairDistances.depth`: how far a ball inside one geometry reaches into the
+  other's solid (m, positive when they overlap; :mod:`nopath.certify.sdf`), exact for
+  primitive shapes and ``-inf`` where no closed form exists;
+* :meth:`~PairDistances.motion`: how far the pair can move relative to each other
+  along a joint-space motion (m; :class:`~nopath.certify.bounds.DisplacementBounds`,
+  both geometries' bounds for a self-collision pair).
+
+A pair whose clearance exceeds its motion bound cannot touch along that motion; a
+pair whose depth exceeds it overlaps all along (issue 12, items 1 and 3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import coal
+import numpy as np
+import numpy.typing as npt
+import pinocchio as pin
+
+from nopath.certify.bounds import DisplacementBounds
+from nopath.certify.sdf import inner_balls, signed_distance, supports_sdf
+from nopath.model.obstacles import Obstacle
+from nopath.model.robot import Robot
+
+__all__ = ["DISTANCE_TOL", "Pair", "PairDistances"]
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Taken off every coal distance (m): GJK stops within its tolerance of the true distance.
+DISTANCE_TOL = 1e-5
+
+
+def _hulled(obj: pin.GeometryObject) -> pin.GeometryObject:
+    """``obj`` with a mesh replaced by its convex hull (which contains it); other shapes as they are."""
+    shape = obj.geometry
+    if isinstance(shape, coal.BVHModelBase):
+        shape.buildConvexHull(True, "Qt")
+        obj.geometry = shape.convex
+    return obj
+
+
+@dataclass(frozen=True)
+class Pair:
+    """One checked pair: robot geometry ``a`` against obstacle ``b`` or, for ``self``, robot geometry ``b``."""
+
+    a: int
+    b: int
+    self_pair: bool
+    label: str
+
+
+class PairDistances:
+    """Distances of the checked pairs of a robot among obstacles (see the module docstring).
+
+    Args:
+        robot: The robot, with its active joints.
+        obstacles: The scene's obstacles.
+
+    Attributes:
+        pairs: The pairs, in the order of every returned column.
+        bounds: The robot's displacement bounds.
+        queries: Pair distances measured so far (one per pair and configuration).
+    """
+
+    def __init__(self, robot: Robot, obstacles: Sequence[Obstacle]):
+        self.robot = robot
+        self.obstacles = tuple(obstacles)
+        self.bounds = DisplacementBounds.of(robot)
+        geoms = robot.geometry.geometryObjects
+        pairs = [Pair(g, o, False, f"{geoms[g].name} vs {obstacles[o].name}")
+                 for g in range(len(geoms)) if robot.geometry_axes(g) for o in range(len(self.obstacles))]
+        pairs += [Pair(a, b, True, f"{geoms[a].name} vs {geoms[b].name}") for a, b in robot.self_pairs]
+        self.pairs: tuple[Pair, ...] = tuple(pairs)
+        self.queries = 0
+        self._gm = pin.GeometryModel()
+        for obj in geoms:
+            self._gm.addGeometryObject(_hulled(pin.GeometryObject(obj)))
+        self._obstacle_ids = [int(self._gm.addGeometryObject(_hulled(o.geometry_object()))) for o in self.obstacles]
+        for p in self.pairs:
+            self._gm.addCollisionPair(pin.CollisionPair(p.a, p.b if p.self_pair else self._obstacle_ids[p.b]))
+        self._data = robot.model.createData()
+        self._gdata = pin.GeometryData(self._gm)
+        for req in self._gdata.distanceRequests:
+            req.enable_signed_distance = True
+        # which geometry's balls go into which geometry's solid, per pair (or None)
+        self._balls = [inner_balls(obj.geometry) for obj in self._gm.geometryObjects][:len(geoms)]
+        self._depth_plan = [self._plan(p) for p in self.pairs]
+        self._pair_a = np.array([p.a for p in self.pairs], dtype=np.int64)
+        self._pair_b = np.array([p.b if p.self_pair else -1 for p in self.pairs], dtype=np.int64)
+
+    def _plan(self, pair: Pair) -> tuple[int, int] | None:
+        """``(ball geometry, solid geometry)`` in :attr:`_gm` indices for :meth:`depth`, or ``None``."""
+        b = pair.b if pair.self_pair else self._obstacle_ids[pair.b]
+        shapes = self._gm.geometryObjects
+        if supports_sdf(shapes[b].geometry) and len(self._balls[pair.a][1]):
+            return pair.a, b
+        if pair.self_pair and supports_sdf(shapes[pair.a].geometry) and len(self._balls[pair.b][1]):
+            return pair.b, pair.a
+        return None
+
+    def _update(self, config: npt.ArrayLike) -> None:
+        q = self.robot.to_q(np.asarray(config, dtype=float)[None])[:, 0]
+        pin.computeDistances(self.robot.model, self._data, self._gm, self._gdata, q)
+
+    def clearance(self, configs: npt.ArrayLike) -> FloatArray:
+        """``(m, pairs)`` separation distances (m) at ``(m, n)`` configurations (rad / m), less
+        :data:`DISTANCE_TOL`; zero or negative where a pair touches or overlaps."""
+        configs = np.atleast_2d(np.asarray(configs, dtype=float))
+        out = np.empty((len(configs), len(self.pairs)))
+        for i, c in enumerate(configs):
+            self._update(c)
+            out[i] = [r.min_distance for r in self._gdata.distanceResults]
+        self.queries += out.size
+        return out - DISTANCE_TOL
+
+    def _poses(self, configs: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """World rotations ``(m, G, 3, 3)`` and translations ``(m, G, 3)`` (m) of every geometry of
+        :attr:`_gm` at ``(m, n)`` configurations."""
+        count = len(self._gm.geometryObjects)
+        rot, trans = np.empty((len(configs), count, 3, 3)), np.empty((len(configs), count, 3))
+        q = self.robot.to_q(configs)
+        for i in range(len(configs)):
+            pin.forwardKinematics(self.robot.model, self._data, q[:, i])
+            pin.updateGeometryPlacements(self.robot.model, self._data, self._gm, self._gdata)
+            for g, pose in enumerate(self._gdata.oMg):
+                rot[i, g], trans[i, g] = pose.rotation, pose.translation
+        return rot, trans
+
+    def depth(self, configs: npt.ArrayLike) -> FloatArray:
+        """``(m, pairs)``: the deepest reach (m) of a ball inside one geometry of each pair into
+        the other's solid, ``radius - signed distance of its centre``; positive when they
+        overlap, ``-inf`` for pairs without a closed-form signed distance."""
+        configs = np.atleast_2d(np.asarray(configs, dtype=float))
+        out = np.full((len(configs), len(self.pairs)), -np.inf)
+        if not any(plan is not None for plan in self._depth_plan) or len(configs) == 0:
+            return out
+        rot, trans = self._poses(configs)
+        for j, plan in enumerate(self._depth_plan):
+            if plan is None:
+                continue
+            ball_geom, solid = plan
+            centres, radii = self._balls[ball_geom]
+            world = np.einsum("mij,kj->mki", rot[:, ball_geom], centres) + trans[:, ball_geom, None, :]
+            local = np.einsum("mji,mkj->mki", rot[:, solid], world - trans[:, solid, None, :])  # R^T (x - t)
+            sd = signed_distance(self._gm.geometryObjects[solid].geometry, local.reshape(-1, 3))
+            out[:, j] = np.max(radii[None, :] - sd.reshape(len(configs), -1), axis=1)
+        self.queries += int(np.isfinite(out).sum())
+        return out
+
+    def motion(self, dq: npt.ArrayLike) -> FloatArray:
+        """``(m, pairs)``: how far (m) each pair's geometries can move relative to each other along
+        straight joint-space motions ``dq`` (``(m, n)``, rad / m)."""
+        per_geom = self.bounds.motion(dq)
+        out = per_geom[:, self._pair_a].copy()
+        own = self._pair_b >= 0
+        out[:, own] += per_geom[:, self._pair_b[own]]
+        return np.asarray(out, dtype=float)
+
+    def cell_motion(self, widths: npt.ArrayLike) -> FloatArray:
+        """``(pairs,)``: each pair's motion bound (m) within a cell of ``widths`` (rad / m) around its centre."""
+        row: FloatArray = self.motion(0.5 * np.asarray(widths, dtype=float))[0]
+        return row

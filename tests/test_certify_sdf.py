@@ -1,0 +1,68 @@
+"""nopath.certify.sdf: closed-form signed distances against coal, and balls that lie inside their shapes."""
+
+import coal
+import numpy as np
+import pytest
+
+from nopath.certify.sdf import inner_balls, signed_distance, supports_sdf
+
+SHAPES = [coal.Box(0.4, 0.2, 0.6), coal.Sphere(0.25), coal.Cylinder(0.15, 0.5), coal.Capsule(0.1, 0.6)]
+
+
+def _coal_distance(shape, point):
+    """coal's distance from a tiny sphere at ``point`` to ``shape`` (positive outside)."""
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+    tf = coal.Transform3s()
+    tf.setTranslation(np.asarray(point, dtype=float))
+    coal.distance(shape, coal.Transform3s(), coal.Sphere(1e-9), tf, req, res)
+    return res.min_distance
+
+
+@pytest.mark.parametrize("shape", SHAPES, ids=lambda s: type(s).__name__)
+def test_outside_distances_match_coal(shape):
+    rng = np.random.default_rng(0)
+    pts = rng.uniform(-0.8, 0.8, (200, 3))
+    sd = signed_distance(shape, pts)
+    outside = sd > 1e-3
+    assert outside.sum() > 50
+    ref = np.array([_coal_distance(shape, p) for p in pts[outside]])
+    assert np.allclose(sd[outside], ref, atol=1e-6)
+
+
+@pytest.mark.parametrize("shape", SHAPES, ids=lambda s: type(s).__name__)
+def test_inside_is_negative_and_one_lipschitz(shape):
+    rng = np.random.default_rng(1)
+    pts = rng.uniform(-0.4, 0.4, (400, 3)) * [0.5, 0.5, 1.0]
+    sd = signed_distance(shape, pts)
+    assert (sd < 0).sum() > 20
+    other = pts + rng.normal(scale=0.05, size=pts.shape)
+    assert np.all(np.abs(signed_distance(shape, other) - sd) <= np.linalg.norm(other - pts, axis=1) + 1e-12)
+    # a point inside collides with the shape in coal too
+    req, res = coal.CollisionRequest(), coal.CollisionResult()
+    for p in pts[sd < -1e-3][:20]:
+        tf = coal.Transform3s()
+        tf.setTranslation(p)
+        res.clear()
+        assert coal.collide(shape, coal.Transform3s(), coal.Sphere(1e-9), tf, req, res)
+
+
+def test_box_values():
+    box = coal.Box(2.0, 1.0, 4.0)
+    assert signed_distance(box, [[0, 0, 0]])[0] == pytest.approx(-0.5)
+    assert signed_distance(box, [[3, 0, 0]])[0] == pytest.approx(2.0)
+    assert signed_distance(box, [[2, 1.5, 0]])[0] == pytest.approx(np.hypot(1, 1))
+
+
+@pytest.mark.parametrize("shape", SHAPES, ids=lambda s: type(s).__name__)
+def test_inner_balls_lie_inside(shape):
+    centres, radii = inner_balls(shape)
+    assert len(radii) and np.all(radii > 0)
+    assert np.all(signed_distance(shape, centres) <= -radii + 1e-12)
+
+
+def test_meshless_or_unknown_shapes():
+    assert not supports_sdf(coal.Cone(0.1, 0.2))
+    with pytest.raises(TypeError):
+        signed_distance(coal.Cone(0.1, 0.2), [[0, 0, 0]])
+    centres, radii = inner_balls(coal.Cone(0.1, 0.2))
+    assert len(radii) == 0
