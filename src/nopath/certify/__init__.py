@@ -7,13 +7,16 @@
 * :mod:`~nopath.certify.distance`: per-pair clearances and penetration depths at
   configurations;
 * :mod:`~nopath.certify.cells`: certified-free, certified-blocked and mixed cells;
-* :mod:`~nopath.certify.segment`: the segment test for a continuously collision-free path.
+* :mod:`~nopath.certify.segment`: the segment test for a continuously collision-free path;
+* :mod:`~nopath.certify.separation`: certified infeasibility, a layer of certified-blocked
+  cells inside a bitmap proof's blocked cells, refined where mixed cells leak.
 """
 
 from nopath.certify.bounds import DisplacementBounds
 from nopath.certify.cells import CERT_BLOCKED, CERT_FREE, MIXED, classify
 from nopath.certify.distance import PairDistances
 from nopath.certify.segment import PathCertificate, certify_path
+from nopath.certify.separation import SeparationCertificate, certify_separation
 
 __all__ = ["CERT_BLOCKED", "CERT_FREE", "MIXED", "DisplacementBounds", "PairDistances", "PathCertificate",
-           "certify_path", "classify"]
+           "SeparationCertificate", "certify_path", "certify_separation", "classify"]

@@ -139,16 +139,19 @@ class PairDistances:
                 rot[i, g], trans[i, g] = pose.rotation, pose.translation
         return rot, trans
 
-    def depth(self, configs: npt.ArrayLike) -> FloatArray:
+    def depth(self, configs: npt.ArrayLike, pairs: Sequence[int] | None = None) -> FloatArray:
         """``(m, pairs)``: the deepest reach (m) of a ball inside one geometry of each pair into
         the other's solid, ``radius - signed distance of its centre``; positive when they
-        overlap, ``-inf`` for pairs without a closed-form signed distance."""
+        overlap, ``-inf`` for pairs without a closed-form signed distance (and for pairs
+        left out of ``pairs``, indices into :attr:`pairs`, when it is given)."""
         configs = np.atleast_2d(np.asarray(configs, dtype=float))
         out = np.full((len(configs), len(self.pairs)), -np.inf)
-        if not any(plan is not None for plan in self._depth_plan) or len(configs) == 0:
+        wanted = range(len(self.pairs)) if pairs is None else pairs
+        if not any(self._depth_plan[j] is not None for j in wanted) or len(configs) == 0:
             return out
         rot, trans = self._poses(configs)
-        for j, plan in enumerate(self._depth_plan):
+        for j in wanted:
+            plan = self._depth_plan[j]
             if plan is None:
                 continue
             ball_geom, solid = plan
