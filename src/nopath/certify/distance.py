@@ -23,7 +23,7 @@ pair whose depth exceeds it overlaps all along (issue 12, items 1 and 3).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Sequence, cast
 
 import coal
 import numpy as np
@@ -91,6 +91,7 @@ class PairDistances:
         self._obstacle_ids = [int(self._gm.addGeometryObject(_hulled(o.geometry_object()))) for o in self.obstacles]
         for p in self.pairs:
             self._gm.addCollisionPair(pin.CollisionPair(p.a, p.b if p.self_pair else self._obstacle_ids[p.b]))
+        self._robot_count = len(geoms)
         self._data = robot.model.createData()
         self._gdata = pin.GeometryData(self._gm)
         for req in self._gdata.distanceRequests:
@@ -126,18 +127,31 @@ class PairDistances:
         self.queries += out.size
         return out - DISTANCE_TOL
 
-    def _poses(self, configs: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """World rotations ``(m, G, 3, 3)`` and translations ``(m, G, 3)`` (m) of every geometry of
-        :attr:`_gm` at ``(m, n)`` configurations."""
-        count = len(self._gm.geometryObjects)
-        rot, trans = np.empty((len(configs), count, 3, 3)), np.empty((len(configs), count, 3))
-        q = self.robot.to_q(configs)
-        for i in range(len(configs)):
-            pin.forwardKinematics(self.robot.model, self._data, q[:, i])
-            pin.updateGeometryPlacements(self.robot.model, self._data, self._gm, self._gdata)
-            for g, pose in enumerate(self._gdata.oMg):
-                rot[i, g], trans[i, g] = pose.rotation, pose.translation
-        return rot, trans
+    def _poses(self, configs: FloatArray, geoms: Sequence[int]) -> dict[int, tuple[FloatArray, FloatArray]]:
+        """World rotations ``(m, 3, 3)`` and translations ``(m, 3)`` (m) of geometries ``geoms`` of
+        :attr:`_gm` at ``(m, n)`` configurations (obstacles: computed once, broadcast)."""
+        m = len(configs)
+        robot_geoms = [g for g in geoms if g < self._robot_count]
+        out: dict[int, tuple[FloatArray, FloatArray]] = {}
+        for g in geoms:
+            if g >= self._robot_count:
+                pose = self._gm.geometryObjects[g].placement
+                out[g] = (np.broadcast_to(pose.rotation, (m, 3, 3)), np.broadcast_to(pose.translation, (m, 3)))
+        if robot_geoms:
+            joints = sorted({int(self._gm.geometryObjects[g].parentJoint) for g in robot_geoms})
+            rot, trans = np.empty((len(joints), m, 3, 3)), np.empty((len(joints), m, 3))
+            q = self.robot.to_q(configs)
+            for i in range(m):
+                pin.forwardKinematics(self.robot.model, self._data, q[:, i])
+                for j, joint in enumerate(joints):
+                    pose = self._data.oMi[joint]
+                    rot[j, i], trans[j, i] = pose.rotation, pose.translation
+            for g in robot_geoms:
+                obj = self._gm.geometryObjects[g]
+                j = joints.index(int(obj.parentJoint))
+                local = obj.placement
+                out[g] = (rot[j] @ local.rotation, rot[j] @ local.translation + trans[j])
+        return out
 
     def depth(self, configs: npt.ArrayLike, pairs: Sequence[int] | None = None) -> FloatArray:
         """``(m, pairs)``: the deepest reach (m) of a ball inside one geometry of each pair into
@@ -146,21 +160,19 @@ class PairDistances:
         left out of ``pairs``, indices into :attr:`pairs`, when it is given)."""
         configs = np.atleast_2d(np.asarray(configs, dtype=float))
         out = np.full((len(configs), len(self.pairs)), -np.inf)
-        wanted = range(len(self.pairs)) if pairs is None else pairs
-        if not any(self._depth_plan[j] is not None for j in wanted) or len(configs) == 0:
+        wanted = [j for j in (range(len(self.pairs)) if pairs is None else pairs) if self._depth_plan[j] is not None]
+        if not wanted or len(configs) == 0:
             return out
-        rot, trans = self._poses(configs)
+        poses = self._poses(configs, sorted({g for j in wanted for g in cast(tuple[int, int], self._depth_plan[j])}))
         for j in wanted:
-            plan = self._depth_plan[j]
-            if plan is None:
-                continue
-            ball_geom, solid = plan
+            ball_geom, solid = cast(tuple[int, int], self._depth_plan[j])
             centres, radii = self._balls[ball_geom]
-            world = np.einsum("mij,kj->mki", rot[:, ball_geom], centres) + trans[:, ball_geom, None, :]
-            local = np.einsum("mji,mkj->mki", rot[:, solid], world - trans[:, solid, None, :])  # R^T (x - t)
+            (rb, tb), (rs, ts) = poses[ball_geom], poses[solid]
+            world = centres[None] @ rb.transpose(0, 2, 1) + tb[:, None, :]
+            local = (world - ts[:, None, :]) @ rs  # R^T (x - t), row-wise
             sd = signed_distance(self._gm.geometryObjects[solid].geometry, local.reshape(-1, 3))
             out[:, j] = np.max(radii[None, :] - sd.reshape(len(configs), -1), axis=1)
-        self.queries += int(np.isfinite(out).sum())
+        self.queries += len(configs) * len(wanted)
         return out
 
     def motion(self, dq: npt.ArrayLike) -> FloatArray:
