@@ -8,7 +8,6 @@ import os
 import sys
 import time
 
-import numpy as np
 import pytest
 
 from nopath.model.scene import load_scene

@@ -541,7 +541,8 @@ class _LevelDetector(Detector):
     the full robot, so it builds no witness path (a search over the whole level bitmap,
     seconds on a 6-D level that no deadline can interrupt)."""
 
-    def witness(self, res: Result, free: np.ndarray | None = None) -> None:
+    def witness(self, res: Result, free: np.ndarray | None = None, *,
+                should_stop: Callable[[], bool] | None = None) -> None:
         """No witness: see the class docstring."""
 
 

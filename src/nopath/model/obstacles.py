@@ -8,7 +8,6 @@ names the field, the value and what would be valid.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Sequence, TypeGuard, cast
