@@ -166,3 +166,26 @@ def test_options_refuse_a_seed_numpy_cannot_take(seed):
     with pytest.raises(OptionsError, match="seed must be a whole number") as info:
         Options(seed=seed)
     assert info.value.field == "seed" and info.value.value is seed
+
+
+@pytest.mark.parametrize("strategy", ["default", "paper"])
+def test_a_finished_detector_is_freed_without_the_garbage_collector(strategy):
+    """No reference cycle keeps a detector (its checker's pools, bitmap, floods) alive after a
+    query: a long-lived detector process rarely runs a full collection (issue 13, soak)."""
+    import gc
+    import weakref
+
+    from nopath.model.scene import load_scene
+    from nopath.model.scenes import bundled_scene
+
+    scene = load_scene(bundled_scene("s2"))
+    checker = scene.checker(1)
+    gc.disable()
+    try:
+        det = Detector(checker, scene.grid(), scene.start, scene.goal, Options(strategy=strategy, timeout=30))
+        assert det.run().verdict == "infeasible"
+        ref = weakref.ref(det)
+        del det
+        assert ref() is None
+    finally:
+        gc.enable()

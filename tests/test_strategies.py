@@ -187,3 +187,31 @@ def test_the_former_detector_constants_are_refused_with_a_pointer_to_the_tuning(
     with pytest.raises(AttributeError, match=r"DefaultTuning\(prefix_sweep_cells=\.\.\.\)"):
         det.PREFIX_SWEEP_CELLS = 0
     assert not hasattr(Detector, "COMPLETE_CELLS")
+
+
+def test_no_full_segmentation_starts_after_the_deadline_when_it_would_overrun(monkeypatch):
+    """A full segmentation expected to take long is not started once the budget is spent: the
+    run answers unknown instead of overrunning (issue 13: s6_feasible overran by 1.3 s)."""
+    import time
+
+    from nopath.model.scene import load_scene
+    from nopath.model.scenes import bundled_scene
+
+    scene = load_scene(bundled_scene("wall4"))
+    tuning = DefaultTuning(schedule_cells=0, complete_cells=0, prefix_sweep_cells=0)
+    grid = scene.grid(72)  # wall4 needs seconds at 72 cells per joint: the budget runs out
+    det = Detector(scene.checker(1), grid, scene.start, scene.goal, Options(timeout=1.0, tuning=tuning))
+    monkeypatch.setattr(DefaultStrategy, "_full_segment_s", lambda self: 1e3)
+    starts: list[float] = []
+    original = det.strategy._segmenter.connected_state
+
+    def timed(*args):
+        starts.append(time.perf_counter())
+        return original(*args)
+
+    det.strategy._segmenter.connected_state = timed
+    t0 = time.perf_counter()
+    res = det.run()
+    assert res.verdict == "unknown"
+    assert starts, "the segmentation reserved for the end of the budget ran"
+    assert max(starts) < t0 + 1.0  # none after the deadline

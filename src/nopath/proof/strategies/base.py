@@ -18,8 +18,9 @@ questions the loop leaves open:
 from __future__ import annotations
 
 import time
+import weakref
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable, ClassVar
+from typing import TYPE_CHECKING, Callable, ClassVar, cast
 
 from nopath.proof.sampling import SampleStats
 from nopath.verdict import Result
@@ -84,7 +85,10 @@ class Strategy:
     remember: ClassVar[bool] = True
 
     def __init__(self, detector: Detector):
-        self.det = detector
+        # a weak reference: the detector owns its strategy, and a cycle between them would keep
+        # every finished detector (its checker, bitmap and floods) alive until a full garbage
+        # collection, which a long-lived detector process rarely runs
+        self.det: Detector = cast("Detector", weakref.proxy(detector))
 
     def prepare(self, run: RunState) -> Result | None:
         """Before Algorithm 1's loop: check the start and goal cells' centres.

@@ -39,6 +39,14 @@ log = logging.getLogger(__name__)
 
 #: Cells per batch of the complete check of a small grid.
 _COMPLETE_BATCH = 1 << 14
+#: Seconds per cell of a full segmentation before one was measured (20 ns: a 36^5 grid in 1.2 s
+#: on a loaded 2-core machine).
+SEGMENT_S_PER_CELL = 20e-9
+#: The full segmentation reserved for the end of the budget starts this long before it could
+#: end exactly at the deadline (s): room for the iteration that runs meanwhile.
+CLOSING_MARGIN_S = 0.1
+#: Longest expected full segmentation still run once the deadline has passed (s).
+END_SEGMENT_S = 0.2
 
 
 @dataclass(frozen=True)
@@ -167,6 +175,13 @@ class DefaultStrategy(Strategy):
         self._budget = opts.ns * (1 + opts.d)  # checks per flood and for the tracer, this iteration
         self._checks_at_full = 0  # collision checks when the full bitmap was last segmented
         self._closed_seen = 0
+        self._closing_done = False  # the full segmentation reserved for the budget's end has run
+        self._segment_s_per_cell: float | None = None  # measured by the last full segmentation
+
+    def _full_segment_s(self) -> float:
+        """Expected seconds of a full segmentation of this grid (measured, or a prior)."""
+        per_cell = self._segment_s_per_cell if self._segment_s_per_cell is not None else SEGMENT_S_PER_CELL
+        return per_cell * self.det.grid.size
 
     @property
     def _big(self) -> bool:
@@ -376,10 +391,18 @@ class DefaultStrategy(Strategy):
             gap = checks - self._checks_at_full
             min_gap = max(opts.ns * (1 + opts.d), det.grid.size // 4096)
             closed = self._closures() > self._closed_seen and gap >= min_gap
-            ending = stats.stopped or stats.timed_out or time.perf_counter() >= run.deadline
+            now = time.perf_counter()
+            ending = stats.stopped or stats.timed_out or now >= run.deadline
+            # a full segmentation must not overrun the budget: the last one before the
+            # deadline starts while it can still end by it, and one after the deadline
+            # runs only if it takes a moment (else the run answers unknown)
+            expected = self._full_segment_s()
+            closing = (not ending and not big and not self._closing_done
+                       and now >= run.deadline - expected - CLOSING_MARGIN_S)
+            self._closing_done |= closing
             full = closed or (checks >= 2 * self._checks_at_full and gap >= (min_gap if big else 0)) \
-                or (ending and not big)
-            give_up = ending and big
+                or closing or (ending and not big and expected <= END_SEGMENT_S)
+            give_up = ending and (big or not full)
         if full:
             self._checks_at_full = checks
             self._closed_seen = self._closures()
@@ -412,9 +435,12 @@ class DefaultStrategy(Strategy):
         if not full:
             return True
         det = self.det
+        t0 = time.perf_counter()
         det.bitmap.materialise()
         # reads the state directly (start and goal passable): no boolean mask of the grid's size
-        return self._segmenter.connected_state(det.bitmap.state, det.start_cell, det.goal_cell)
+        joined = self._segmenter.connected_state(det.bitmap.state, det.start_cell, det.goal_cell)
+        self._segment_s_per_cell = (time.perf_counter() - t0) / det.grid.size
+        return joined
 
     def _prefixes_connected(self) -> bool:
         det = self.det
