@@ -284,3 +284,9 @@ def test_package_exports_every_public_name():
         for name in module.__all__:
             assert getattr(package, name) is getattr(module, name)
     assert not hasattr(package, "delta")  # delta.py was split (issue 11)
+
+
+@pytest.mark.parametrize("seed", [-1, 2**63, 1.5, True])
+def test_delta_options_refuse_a_seed_numpy_cannot_take(seed):
+    with pytest.raises(ResolutionError, match="seed"):
+        DeltaOptions(seed=seed)

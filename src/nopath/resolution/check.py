@@ -120,8 +120,13 @@ def cache_key(scene: Scene, **extra: Any) -> str | None:
     return hashlib.sha256(blob.encode()).hexdigest()[:32]
 
 
+#: Bumped whenever the estimate's method changes, so that no cached value outlives it
+#: (3: every obstacle a link can touch counts, issue 13's reach test).
+CACHE_FORMAT = 3
+
+
 def _key(scene: Scene, samples: int, seed: int) -> str | None:
-    return cache_key(scene, format=2, samples=samples, seed=seed)
+    return cache_key(scene, format=CACHE_FORMAT, samples=samples, seed=seed)
 
 
 def cached_json(kind: str, key: str | None, compute: Callable[[], dict[str, Any]]) -> tuple[dict[str, Any], bool]:

@@ -74,6 +74,9 @@ class DeltaOptions:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
                 raise ResolutionError(f"DeltaOptions.{name} must be an integer >= {low}, got {v!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or not 0 <= self.seed < 2**63:
+            raise ResolutionError(f"DeltaOptions.seed must be an integer in 0 .. 2^63 - 1 (a numpy seed), "
+                                  f"got {self.seed!r}")
         if not (0 < self.safety <= 1):
             raise ResolutionError(f"DeltaOptions.safety must be in (0, 1], got {self.safety}")
         if self.reach_tolerance is not None and not self.reach_tolerance > 0:
