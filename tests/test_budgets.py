@@ -89,12 +89,13 @@ def test_an_unknown_for_lack_of_time_names_the_whole_budget():
 
 # -- memory: refused up front, or unknown at once -------------------------------------------------
 def test_a_ladder_whose_first_level_cannot_be_allocated_is_refused_up_front(monkeypatch):
-    """S8's levels 1 and 2 cannot touch an obstacle; level 3 at 10^5 cells per joint
-    cannot be allocated, so nothing can run: GridTooLargeError (exit 2), no level tried."""
+    """S8's levels 1 and 2 cannot touch an obstacle; level 3 (36^3 cells) cannot be allocated
+    in 100 kB, so nothing can run: GridTooLargeError (exit 2), no level tried."""
     scene = load_scene(SCENES / "s8.yaml")
+    monkeypatch.setattr(importlib.import_module("nopath.cspace.grid"), "available_memory_bytes", lambda: 100_000)
     monkeypatch.setattr(quotient, "Detector", lambda *a, **k: pytest.fail("a level ran"))
     with pytest.raises(GridTooLargeError, match="k = 3"):
-        ladder(scene, LadderOptions(cells=10**5))
+        ladder(scene, LadderOptions(cells=36))
 
 
 def test_cli_exit_codes_for_memory(capsys, monkeypatch):
@@ -165,12 +166,14 @@ def test_budgets_suite_is_registered_and_reports_a_failed_child():
     assert run["exit"] == 2 and "does not exist" in run["error"] and "overrun_s" not in run
 
 
-@pytest.mark.parametrize("scene, cells", [("s2.yaml", "100000"), ("s8.yaml", "100000")])
+@pytest.mark.parametrize("scene, cells", [("s2.yaml", "2000"), ("s8.yaml", "36")])
 def test_cli_refuses_a_grid_that_cannot_be_allocated_before_any_work(capsys, monkeypatch, scene, cells):
-    """The full grid (S2) or the ladder's first level that can block a cell (S8): exit 2,
-    and not even the collision checker is built."""
+    """The full grid (S2 at 2000^4 cells) or the ladder's first level that can block a cell (S8's
+    36^3, in 100 kB of memory): exit 2, and not even the collision checker is built."""
     from nopath.model.scene import Scene
 
+    if scene == "s8.yaml":
+        monkeypatch.setattr(importlib.import_module("nopath.cspace.grid"), "available_memory_bytes", lambda: 100_000)
     monkeypatch.setattr(Scene, "checker", lambda *a, **k: pytest.fail("work started before the memory check"))
     assert main(["check", str(SCENES / scene), "--resolution", cells, "--no-delta-check"]) == 2
     err = capsys.readouterr().err

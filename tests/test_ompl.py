@@ -118,7 +118,24 @@ def test_unsupported_goal_type(kind):
     assert planner.last_result is None
 
 
-def test_unverified_grid_witness_is_an_approximate_solution():
+def test_a_repaired_grid_witness_is_an_exact_solution():
+    """At 14 cells the torus's grid path clips a post between cell centres; the detector's
+    repair (detours on a finer lattice) makes it collision-free every half cell."""
+    scene = load_scene(TORUS)
+    grid = scene.grid(COARSE_UNVERIFIED)
+    ss, planner, js, si, validity, checker = _setup(scene, grid, goal=SAME_COMPONENT_GOAL)
+    assert _status(ss) == "EXACT_SOLUTION"
+    res = planner.last_result
+    assert res.verdict == nopath.Verdict.FEASIBLE and res.path_verified
+    assert not checker.in_collision(grid.densify(res.path)).any()
+
+
+def test_unverified_grid_witness_is_an_approximate_solution(monkeypatch):
+    import nopath.proof.detector as detector_module
+    from nopath.proof.witness import RepairLimits
+
+    # no repair: the grid path through cell centres stays as it is, and clips a post
+    monkeypatch.setattr(detector_module, "RepairLimits", lambda: RepairLimits(total_checks=0, replans=0))
     scene = load_scene(TORUS)
     grid = scene.grid(COARSE_UNVERIFIED)
     ss, planner, js, si, validity, checker = _setup(scene, grid, goal=SAME_COMPONENT_GOAL)

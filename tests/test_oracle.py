@@ -124,6 +124,7 @@ def test_lru_keeps_the_most_recently_used_entries_up_to_its_capacity():
     assert cache.get("a") == "A"  # a is now the most recent: b goes first
     cache["d"] = "D"
     assert "b" not in cache and all(k in cache for k in "acd") and len(cache) == 3
+    assert cache.values() == ["C", "A", "D"]  # least recently used first
     with pytest.raises(ValueError):
         LRU(0)
 

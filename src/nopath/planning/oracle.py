@@ -120,6 +120,10 @@ class LRU(Generic[K, V]):
     def __len__(self) -> int:
         return len(self._data)
 
+    def values(self) -> list[V]:
+        """The values, least recently used first (a copy: reading does not reorder them)."""
+        return list(self._data.values())
+
     def clear(self) -> None:
         """Forget every entry."""
         self._data.clear()
