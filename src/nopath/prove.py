@@ -30,6 +30,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from nopath.cspace.bitmap import Bitmap
+from nopath.certify.verdict import certify_verdict
 from nopath.cspace.grid import Grid
 from nopath.exceptions import OptionsError
 from nopath.model.obstacles import Obstacle
@@ -38,7 +39,7 @@ from nopath.model.scene import Scene
 from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import Detector, Options
 from nopath.proof.strategies import strategy_class
-from nopath.quotient import LadderOptions, LevelReport, first_level, ladder_problem
+from nopath.quotient import LadderOptions, LevelReport, first_level, ladder_problem, sub_grid
 from nopath.verdict import Result, Verdict
 
 __all__ = ["LADDER_ABOVE", "check_memory", "prove", "prove_problem", "uses_ladder"]
@@ -93,7 +94,8 @@ def prove_problem(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, start
                   states: dict[int, np.ndarray] | None = None, hints: Callable[[], np.ndarray] | None = None,
                   progress: Callable[[Result], None] | None = None,
                   level_progress: Callable[[LevelReport], None] | None = None,
-                  stop: Callable[[], bool] | None = None) -> Result:
+                  stop: Callable[[], bool] | None = None, certify: bool = False,
+                  clearance: float = 0.0) -> Result:
     """Prove infeasibility of one query, or find a grid path (paper, Algorithm 1, or the ladder).
 
     Args:
@@ -113,6 +115,10 @@ def prove_problem(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, start
         progress: Called with the running result after every iteration of Algorithm 1.
         level_progress: Called with each ladder level's report.
         stop: Polled between collision-check batches; true ends the proof with ``unknown``.
+        certify: Also ask whether the verdict holds in the continuous C-space
+            (:func:`~nopath.certify.verdict.certify_verdict`, within the same budget); the
+            result's ``certified`` and ``certify_reason`` say.
+        clearance: With ``certify``: prove "no path keeps this clearance (m)" (issue 12, item 5).
 
     Returns:
         The :class:`~nopath.verdict.Result`; with the ladder, its counts are summed over
@@ -131,12 +137,28 @@ def prove_problem(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, start
             check_memory(robot, obstacles, grid, options, ladder=False, state=state)  # before the pools
             checker = LinkwiseChecker(robot, obstacles, options.threads)
         det = Detector(checker, grid, start, goal, options, state=state, hints=hints)
-        return _run_within(det, options.timeout, t0, progress, stop)
+        res = _run_within(det, options.timeout, t0, progress, stop)
+        if certify:
+            _certify(robot, obstacles, grid, res, det.bitmap.state, clearance, t0 + options.timeout)
+        return res
+    states = {} if states is None and certify else states
     result = ladder_problem(robot, obstacles, grid, start, goal,
                             LadderOptions(max_k=max_k, timeout=options.timeout, detector=options),
                             states=states, hints=hints, progress=level_progress, iteration=progress, stop=stop,
                             checker=checker)
-    return result.summary(grid, start, goal, options)
+    res = result.summary(grid, start, goal, options)
+    if certify:
+        k = res.proved_at
+        level_state = None if k is None or states is None else states.get(k)
+        _certify(robot, obstacles, grid if k is None else sub_grid(grid, k), res, level_state, clearance,
+                 t0 + options.timeout)
+    return res
+
+
+def _certify(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, res: Result, state: np.ndarray | None,
+             clearance: float, deadline: float) -> None:
+    """Certify ``res`` for the continuous C-space and write the outcome into it."""
+    certify_verdict(robot, obstacles, grid, res, state, clearance=clearance, deadline=deadline).apply(res)
 
 
 def _run_within(det: Detector, timeout: float, t0: float, progress: Callable[[Result], None] | None,
@@ -165,7 +187,8 @@ def _run_within(det: Detector, timeout: float, t0: float, progress: Callable[[Re
 def prove(scene: Scene, *, grid: Grid | None = None, options: Options = Options(), ladder: bool | None = None,
           max_k: int | None = None, progress: Callable[[Result], None] | None = None,
           level_progress: Callable[[LevelReport], None] | None = None,
-          stop: Callable[[], bool] | None = None, checker: LinkwiseChecker | None = None) -> Result:
+          stop: Callable[[], bool] | None = None, checker: LinkwiseChecker | None = None,
+          certify: bool = False, clearance: float = 0.0) -> Result:
     """Prove that the scene's query has no path, or find one (the library's entry point).
 
     Example::
@@ -186,4 +209,4 @@ def prove(scene: Scene, *, grid: Grid | None = None, options: Options = Options(
     grid = scene.grid() if grid is None else grid
     return prove_problem(scene.robot, scene.obstacles, grid, scene.start, scene.goal, options, ladder=ladder,
                          max_k=max_k, progress=progress, level_progress=level_progress, stop=stop,
-                         checker=checker)
+                         checker=checker, certify=certify, clearance=clearance)

@@ -68,6 +68,12 @@ class Result:
         proved_at: With the quotient ladder: the level ``k`` that proved infeasibility, else ``None``.
         levels: With the quotient ladder: each level's report
             (:class:`~nopath.quotient.LevelReport`), else ``None``; counts above are summed over levels.
+        certified: With ``certify=True``: whether the verdict also holds in the continuous
+            C-space (:mod:`nopath.certify`); ``None`` when not asked.
+        certify_reason: What was certified, or why not.
+        finest_cell_width: Widths (rad / m) of the finest cells a certified proof used.
+        distance_queries: Pair distances the certification measured.
+        clearance_bound_m: The clearance (m) a certified ``infeasible`` is about, when one was asked.
     """
 
     verdict: Verdict
@@ -89,6 +95,11 @@ class Result:
     path_verified: bool = False
     proved_at: int | None = None
     levels: list[Any] | None = field(default=None, repr=False)
+    certified: bool | None = None
+    certify_reason: str = ""
+    finest_cell_width: tuple[float, ...] = ()
+    distance_queries: int = 0
+    clearance_bound_m: float | None = None
 
     def __post_init__(self) -> None:
         self.verdict = Verdict(self.verdict)
@@ -109,7 +120,8 @@ class Result:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (the ``--json`` contract of ``nopath check``).
 
-        ``proved_at`` and ``levels`` are present only when the quotient ladder ran.
+        ``proved_at`` and ``levels`` are present only when the quotient ladder ran, the
+        certification's fields only when it was asked for.
         """
         out: dict[str, Any] = {f.name: getattr(self, f.name) for f in fields(self)}
         out["verdict"] = self.verdict.value
@@ -121,4 +133,9 @@ class Result:
             del out["proved_at"], out["levels"]
         else:
             out["levels"] = [lv.to_dict() for lv in self.levels]
+        if self.certified is None:
+            for key in ("certified", "certify_reason", "finest_cell_width", "distance_queries", "clearance_bound_m"):
+                del out[key]
+        else:
+            out["finest_cell_width"] = list(self.finest_cell_width)
         return out

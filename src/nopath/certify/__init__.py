@@ -9,7 +9,9 @@
 * :mod:`~nopath.certify.cells`: certified-free, certified-blocked and mixed cells;
 * :mod:`~nopath.certify.segment`: the segment test for a continuously collision-free path;
 * :mod:`~nopath.certify.separation`: certified infeasibility, a layer of certified-blocked
-  cells inside a bitmap proof's blocked cells, refined where mixed cells leak.
+  cells inside a bitmap proof's blocked cells, refined where mixed cells leak;
+* :mod:`~nopath.certify.verdict`: certify a proof's verdict (``prove(..., certify=True)``,
+  ``nopath check --certify``).
 """
 
 from nopath.certify.bounds import DisplacementBounds
@@ -17,6 +19,7 @@ from nopath.certify.cells import CERT_BLOCKED, CERT_FREE, MIXED, classify
 from nopath.certify.distance import PairDistances
 from nopath.certify.segment import PathCertificate, certify_path
 from nopath.certify.separation import SeparationCertificate, certify_separation
+from nopath.certify.verdict import Certification, certify_verdict
 
-__all__ = ["CERT_BLOCKED", "CERT_FREE", "MIXED", "DisplacementBounds", "PairDistances", "PathCertificate",
-           "SeparationCertificate", "certify_path", "certify_separation", "classify"]
+__all__ = ["CERT_BLOCKED", "CERT_FREE", "MIXED", "Certification", "DisplacementBounds", "PairDistances", "PathCertificate",
+           "SeparationCertificate", "certify_path", "certify_separation", "certify_verdict", "classify"]

@@ -112,7 +112,7 @@ class _LevelClassifier:
         widths = np.zeros(robot.ndim)
         widths[:k] = self.step
         self.motion = distances.motion(0.5 * widths[None])[0]  # per pair, m
-        mid = 0.5 * (np.asarray(grid.lower, dtype=float) + np.asarray(grid.upper, dtype=float))
+        mid = np.array([0.5 * (j.lower + j.upper) for j in robot.joints])
         self.padding = mid[k:]  # later joints: any value (no geometry of this level depends on them)
         self._memo: list[dict[int, bool]] = [{} for _ in self.groups]
         self.classified = 0
@@ -175,7 +175,11 @@ def _flood(level: _LevelClassifier, blocked: BoolArray, labels: npt.NDArray[Any]
         idx = np.argwhere(frontier)
         if len(idx) == 0:
             return "separated"
-        hit = level.blocked(idx)
+        hit = np.zeros(len(idx), dtype=bool)
+        for lo in range(0, len(idx), CLASSIFY_BATCH):  # the deadline is polled between batches
+            if deadline is not None and time.perf_counter() > deadline:
+                return "timeout"
+            hit[lo:lo + CLASSIFY_BATCH] = level.blocked(idx[lo:lo + CLASSIFY_BATCH])
         settled[frontier] = True
         certified[tuple(idx[hit].T)] = True
         opened = np.zeros(blocked.shape, dtype=bool)
@@ -186,6 +190,9 @@ def _flood(level: _LevelClassifier, blocked: BoolArray, labels: npt.NDArray[Any]
         if region[g]:
             return "joined"
 
+
+#: Cells classified between two looks at the deadline (about 0.2-0.5 s of distance queries).
+CLASSIFY_BATCH = 2048
 
 #: Largest level array (cells) a refinement may build.
 MAX_REFINED_CELLS = 1 << 26
@@ -204,7 +211,8 @@ def certify_separation(distances: PairDistances, grid: Grid, state: npt.NDArray[
 
     Args:
         distances: The robot's pairs among the scene's obstacles.
-        grid: The bitmap's grid.
+        grid: The bitmap's grid: the robot's first ``grid.ndim`` active joints (all of them,
+            or a quotient-ladder level).
         state: The bitmap (``grid.shape``, cell states; only BLOCKED cells can be certified).
         start_cell, goal_cell: The start's and goal's cells.
         clearance: Prove that no path keeps this clearance (m) instead (item 5); 0 for collision.
@@ -247,7 +255,7 @@ def certify_separation(distances: PairDistances, grid: Grid, state: npt.NDArray[
                 return SeparationCertificate(
                     True, k, widths, int(certified.sum()), classified, distances.queries - before,
                     time.perf_counter() - t0,
-                    f"certified: {int(certified.sum()):,} cells of the first {k} joints (widths "
+                    f"{int(certified.sum()):,} cells of the first {k} joints (widths "
                     f"{', '.join(f'{w:.3g}' for w in widths)}), each blocked everywhere, separate start and "
                     f"goal: {what}")
             if outcome == "timeout":

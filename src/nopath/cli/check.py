@@ -53,6 +53,10 @@ def add_arguments(c: argparse.ArgumentParser) -> None:
     c.add_argument("--no-ladder", action="store_true", help="run on the full grid even with more than 5 joints")
     c.add_argument("--no-delta-check", action="store_true",
                    help="do not compare the grid step with delta* (Algorithm 4, cached per scene)")
+    c.add_argument("--certify", action="store_true",
+                   help="also certify the verdict for the continuous C-space (distance bounds per cell)")
+    c.add_argument("--clearance", type=float, default=0.0, metavar="M",
+                   help="with --certify: prove that no path keeps this clearance (m) (default 0: collision)")
     c.add_argument("--json", action="store_true", help="print one JSON object instead of text")
 
 
@@ -71,6 +75,14 @@ def _print_text(scene_path: str, res: Result) -> None:
     elif res.path is not None:
         print(f"  grid path:        {len(res.path)} configurations (cell centres), NOT verified collision-free "
               "between cells: the half-cell check along it found a collision")
+    _print_certification(res)
+
+
+def _print_certification(res: Result) -> None:
+    if res.certified is None:
+        return
+    print(f"  certified:        {'yes' if res.certified else 'no'}: {res.certify_reason} "
+          f"({res.distance_queries:,} distance queries)")
 
 
 def process_age() -> float | None:
@@ -126,6 +138,10 @@ def run(args: argparse.Namespace) -> int:
                           strategy=args.strategy, threads=_threads(args.threads))
     except ValueError as exc:
         raise NopathError(str(exc)) from exc
+    if not (math.isfinite(args.clearance) and args.clearance >= 0):
+        raise NopathError(f"--clearance must be a finite distance >= 0 (m), got {args.clearance}")
+    if args.clearance > 0 and not args.certify:
+        raise NopathError("--clearance is a certified verdict; give --certify with it")
     if args.max_k is not None and args.no_ladder:
         raise NopathError("--max-k runs the quotient ladder; it cannot be combined with --no-ladder")
     scene = load_scene(args.scene)
@@ -147,7 +163,8 @@ def run(args: argparse.Namespace) -> int:
     progress = Progress(enabled=not args.json)
     try:
         res = prove(scene, grid=grid, options=options, ladder=use_ladder,
-                    max_k=args.max_k, progress=progress, level_progress=progress.level, checker=checker)
+                    max_k=args.max_k, progress=progress, level_progress=progress.level, checker=checker,
+                    certify=args.certify, clearance=args.clearance)
     finally:
         progress.close()
     if delta is not None and delta.skipped:  # not cached: estimate it with what is left of the budget
@@ -186,3 +203,4 @@ def _print_ladder(scene_path: str, res: Result, grid: Grid) -> None:
         print(f"  k = {lv.k}: {'x'.join(map(str, lv.grid.shape)):<16} {lv.verdict:<11} {lv.time_s:7.3f} s  "
               f"{lv.checks:>9,} checks")
     print(f"  time:             {res.time_s:.3f} s")
+    _print_certification(res)
