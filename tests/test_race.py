@@ -255,3 +255,15 @@ def test_a_query_the_worker_refuses_ends_the_race_with_its_error(monkeypatch):
         with pytest.raises(ConfigurationError) as info:
             race(scene, 60.0, worker=worker, start=[0.0, 0.0])  # link 1 lies on post_0
         assert info.value.which == "start" and time.perf_counter() - t0 < 30.0
+
+
+def test_solve_races_a_seven_joint_arm_whose_full_grid_would_not_fit(capsys):
+    """S8's feasible variant: 36^7 cells would be 548 GB, but the race proves with the quotient
+    ladder and never allocates the full grid, so `nopath solve` must not refuse it."""
+    import json
+
+    from nopath.cli import main
+
+    code = main(["solve", str(ROOT / "data/scenes/s8_feasible.yaml"), "--time-limit", "30", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert code == 0 and d["verdict"] == "feasible"

@@ -44,7 +44,12 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise NopathError(str(exc)) from exc
     scene = load_scene(args.scene)
-    grid = grid_from_args(scene, args)
+    from nopath.prove import check_memory, uses_ladder
+
+    # a robot with more than five joints races the quotient ladder: its full grid is never allocated
+    use_ladder = uses_ladder(scene.robot.ndim)
+    grid = grid_from_args(scene, args, check_memory=not use_ladder)
+    check_memory(scene.robot, scene.obstacles, grid, options, ladder=use_ladder)  # before any process starts
     try:
         res = race(scene, args.time_limit, grid=grid, options=options, seed=args.seed)
     except WorkerError as exc:  # a bug in the detector process (a death is an unknown answer)
