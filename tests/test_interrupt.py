@@ -62,10 +62,12 @@ def test_ctrl_c_prints_one_line_and_cleans_up(delay, group):
     fork server and the worker get it too); ``parent``: to the nopath process alone."""
     before, servers = _shm_blocks(), _orphan_servers()
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    proc = subprocess.Popen([sys.executable, "-m", "nopath.cli", "solve", str(WALL4), "--resolution", "72"],
+    # wall4 at 120^4: neither side decides within the longest delay, even on a quiet machine
+    proc = subprocess.Popen([sys.executable, "-m", "nopath.cli", "solve", str(WALL4), "--resolution", "120"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, cwd=ROOT,
                             start_new_session=group)
     time.sleep(delay)
+    assert proc.poll() is None, "the run ended before the interrupt: the test needs a slower query"
     if group:
         os.killpg(proc.pid, signal.SIGINT)
     else:

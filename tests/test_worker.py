@@ -176,3 +176,30 @@ def test_what_ends_a_race(verdict, verified, decisive):
     res = nopath.Result(verdict, "test", (2, 2), 4, path_verified=verified)
     assert is_decisive(res) is decisive
     assert not is_decisive(None)
+
+
+@pytest.mark.parametrize("fail_in", ["HintRing", "_start"])
+def test_an_interrupted_set_up_frees_its_shared_memory(monkeypatch, fail_in):
+    """Ctrl-C while the worker's shared memory is being set up (a large bitmap takes a moment to
+    clear): both blocks are unlinked at once, not left to the resource tracker's warning."""
+    import glob
+
+    from nopath import load_scene
+    from nopath.planning import worker as worker_module
+
+    def interrupt(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    if fail_in == "HintRing":  # after both blocks exist, before the process starts
+        class Interrupted(worker_module.HintRing):
+            def __init__(self, buf):
+                raise KeyboardInterrupt
+
+        monkeypatch.setattr(worker_module, "HintRing", Interrupted)
+    else:
+        monkeypatch.setattr(worker_module.DetectorWorker, "_start", interrupt)
+    scene = load_scene(TORUS)
+    before = set(glob.glob("/dev/shm/psm_*"))
+    with pytest.raises(KeyboardInterrupt):
+        worker_module.DetectorWorker(scene, scene.grid())
+    assert set(glob.glob("/dev/shm/psm_*")) - before == set()

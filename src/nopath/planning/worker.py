@@ -364,16 +364,38 @@ class DetectorWorker:
         self.grid = grid
         self.options = options
         self._rebuild_args = scene.rebuild_args()
-        self._state_shm = shared_memory.SharedMemory(create=True, size=1 if self.reduce else max(1, grid.size))
-        self._hints_shm = shared_memory.SharedMemory(create=True, size=HintRing.nbytes())
         self.state: np.ndarray | None = None
-        if not self.reduce:
-            self.state = np.ndarray(grid.shape, dtype=np.uint8, buffer=self._state_shm.buf)
-            self.state[...] = 0 if state is None else state
-        self.hints = HintRing(cast(memoryview, self._hints_shm.buf))  # None only once closed
-        self.hints.array[:] = 0
-        self.hints_sent = 0
-        self._start()
+        blocks: list[shared_memory.SharedMemory] = []
+        try:
+            self._state_shm = shared_memory.SharedMemory(create=True, size=1 if self.reduce else max(1, grid.size))
+            blocks.append(self._state_shm)
+            self._hints_shm = shared_memory.SharedMemory(create=True, size=HintRing.nbytes())
+            blocks.append(self._hints_shm)
+            if not self.reduce:
+                self.state = np.ndarray(grid.shape, dtype=np.uint8, buffer=self._state_shm.buf)
+                self.state[...] = 0 if state is None else state
+            self.hints = HintRing(cast(memoryview, self._hints_shm.buf))  # None only once closed
+            self.hints.array[:] = 0
+            self.hints_sent = 0
+            self._start()
+        except BaseException:  # Ctrl-C or an error while setting up: free what was made so far
+            self._abandon(blocks)
+            raise
+
+    def _abandon(self, blocks: Sequence[shared_memory.SharedMemory]) -> None:
+        """Undo a set-up that did not finish: end the process if it started, free the memory."""
+        finalizer = getattr(self, "_finalizer", None)
+        if finalizer is not None:
+            finalizer()  # ends the process, closes and unlinks both blocks
+            return
+        self.state = None  # drop the views on the blocks before closing them
+        self.__dict__.pop("hints", None)
+        for shm in blocks:
+            try:
+                shm.close()
+            except BufferError:  # pragma: no cover - a view is still alive; unlink anyway
+                pass
+            shm.unlink()
 
     def _start(self) -> None:
         if threading.current_thread() is threading.main_thread():
