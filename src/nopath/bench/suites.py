@@ -14,7 +14,8 @@ prints; :mod:`nopath.bench.harness` renders.
 * the issues' targets: :mod:`nopath.bench.targets` (``speed``, ``strategies``, ``oracle``),
   :mod:`nopath.bench.budgets` (``budgets``: ``--timeout`` kept, cold) and
   :mod:`nopath.bench.cold` (``cold``: a fresh ``nopath solve`` against a fresh ``nopath check``);
-* long oracle runs: :mod:`nopath.bench.soak` (``soak``: memory curve and fresh re-checks, issue 13).
+* long oracle runs: :mod:`nopath.bench.soak` (``soak``: memory curve and fresh re-checks, issue 13);
+* certified verdicts: :mod:`nopath.bench.certified` (``certified``: proof against certified proof, issue 12).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from pathlib import Path
 from typing import Callable
 
 from nopath.bench.budgets import suite_budgets
+from nopath.bench.certified import suite_certified
 from nopath.bench.cold import suite_cold
 from nopath.bench.comparisons import suite_baselines, suite_ompl
 from nopath.bench.paper_figures import suite_parallel, suite_thin_thick
@@ -54,4 +56,5 @@ SUITES: dict[str, Suite] = {
     "budgets": suite_budgets,
     "cold": suite_cold,
     "soak": suite_soak,
+    "certified": suite_certified,
 }
