@@ -176,10 +176,15 @@ def _flood(level: _LevelClassifier, blocked: BoolArray, labels: npt.NDArray[Any]
         if len(idx) == 0:
             return "separated"
         hit = np.zeros(len(idx), dtype=bool)
-        for lo in range(0, len(idx), CLASSIFY_BATCH):  # the deadline is polled between batches
+        lo, batch = 0, 64
+        while lo < len(idx):  # the deadline is polled between batches of about BATCH_S seconds
             if deadline is not None and time.perf_counter() > deadline:
                 return "timeout"
-            hit[lo:lo + CLASSIFY_BATCH] = level.blocked(idx[lo:lo + CLASSIFY_BATCH])
+            tb = time.perf_counter()
+            hit[lo:lo + batch] = level.blocked(idx[lo:lo + batch])
+            lo += batch
+            took = time.perf_counter() - tb
+            batch = int(min(1 << 16, max(16, batch * BATCH_S / max(took, 1e-6))))
         settled[frontier] = True
         certified[tuple(idx[hit].T)] = True
         opened = np.zeros(blocked.shape, dtype=bool)
@@ -191,8 +196,9 @@ def _flood(level: _LevelClassifier, blocked: BoolArray, labels: npt.NDArray[Any]
             return "joined"
 
 
-#: Cells classified between two looks at the deadline (about 0.2-0.5 s of distance queries).
-CLASSIFY_BATCH = 2048
+#: Seconds of distance queries between two looks at the deadline (the batch of cells is
+#: sized from the last one: a Kinova cell costs about 5 ms, a planar arm's 0.1 ms).
+BATCH_S = 0.2
 
 #: Largest level array (cells) a refinement may build.
 MAX_REFINED_CELLS = 1 << 26
