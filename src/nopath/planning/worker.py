@@ -47,6 +47,9 @@ __all__ = ["DetectorWorker", "HintRing", "WorkerError", "check_bitmap_fits", "is
 
 log = logging.getLogger(__name__)
 
+#: Longest wait (s) for a dead worker's exit status, to name its signal in the reason.
+DEATH_REPORT_S = 5.0
+
 
 def is_decisive(res: Result | None) -> bool:
     """Whether a detector result settles a query: ``infeasible``, or ``feasible`` with a
@@ -434,10 +437,15 @@ class DetectorWorker:
         """The failure of a process whose pipe has closed: its exit code or signal."""
         if self._launch.error is not None:
             return WorkerError(f"detector process could not start ({type(self._launch.error).__name__})", False)
-        self._proc.join(0.5)
+        # the fork server reports the exit status once it has reaped the child: on a loaded
+        # machine that can take a moment after the pipe closed
+        self._proc.join(DEATH_REPORT_S)
         code = self._proc.exitcode
         if code is not None and code < 0:
             return WorkerError(f"detector process died (signal {-code})", False)
+        if code is None:
+            return WorkerError("detector process ended (its exit status did not arrive within "
+                               f"{DEATH_REPORT_S:g} s)", False)
         return WorkerError(f"detector process exited (code {code})", False)
 
     def _recv(self, timeout: float | None = None) -> tuple[str, int, Any] | None:
