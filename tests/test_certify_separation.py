@@ -95,3 +95,31 @@ def test_dilate_wraps_and_stops_at_limits():
     d = dilate(m, (True, False))
     assert d[4, 0] and d[4, 1] and d[1, 1] and not d[0, 3] and not d[2, 0]
     assert d.sum() == 6
+
+
+def test_a_certified_clearance_verdict_is_never_wrong():
+    """With --clearance EPS, a certified separation means no path keeps EPS from every disk:
+    on a fine grid, the cells that might keep EPS (closed-form clearance plus slack) stay apart."""
+    rng = np.random.default_rng(31)
+    eps, certified = 0.05, 0
+    for _ in range(25):
+        world, start, goal = _problem(rng, False)
+        robot, obstacles = world.robot(), world.obstacles()
+        grid = _grid(robot, 36)
+        det = Detector(robot_checker(robot, obstacles), grid, start, goal, Options(seed=0))
+        if det.run().verdict != "infeasible":
+            continue
+        cert = certify_separation(PairDistances(robot, obstacles), grid, det.bitmap.state,
+                                  grid.cell_of(start), grid.cell_of(goal), clearance=eps, max_factor=4)
+        if not cert.certified:
+            continue
+        certified += 1
+        fine = _grid(robot, 360)
+        centres = fine.centres(np.indices(fine.shape).reshape(2, -1).T)
+        slack = (sum(world.lengths) + max(world.radii)) * np.abs(np.asarray(fine.step)).sum() / 2
+        keeps = (world.clearance(centres) + slack >= eps).reshape(fine.shape)
+        s, g = fine.cell_of(start), fine.cell_of(goal)
+        keeps[s] = keeps[g] = True
+        lab = bfs_labels(keeps, fine.wraps)
+        assert lab[s] != lab[g], "certified: no path keeps EPS, but one may"
+    assert certified >= 1  # not vacuous
