@@ -23,7 +23,7 @@ import sys
 import time
 from typing import TYPE_CHECKING
 
-from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, Progress, add_grid_args, grid_from_args
+from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, Progress, add_grid_args, proof_grid
 from nopath.exceptions import NopathError
 from nopath.proof.detector import STRATEGIES, Options
 from nopath.prove import uses_ladder
@@ -148,12 +148,10 @@ def run(args: argparse.Namespace) -> int:
     n = scene.robot.ndim
     if args.max_k is not None and not 1 <= args.max_k <= n:
         raise NopathError(f"--max-k must be from 1 to {n} (the active joints of '{args.scene}'), got {args.max_k}")
-    from nopath.prove import check_memory, prove
+    from nopath.prove import prove
 
     use_ladder = uses_ladder(n, False if args.no_ladder else None, args.max_k)
-    grid = grid_from_args(scene, args, check_memory=not use_ladder)
-    # a bitmap that cannot be allocated at all is refused (exit 2) before any work
-    check_memory(scene.robot, scene.obstacles, grid, options, ladder=use_ladder, max_k=args.max_k)
+    grid = proof_grid(scene, args, options, ladder=use_ladder, max_k=args.max_k)
     checker = scene.checker(options.threads)  # the scene's collision model: start-up, like its meshes
     _load_kernels(grid)
     t_budget, startup = time.perf_counter(), process_age()  # the budget starts here

@@ -13,10 +13,11 @@ from nopath.verdict import Result
 if TYPE_CHECKING:
     from nopath.cspace.grid import Grid
     from nopath.model.scene import Scene
+    from nopath.proof.detector import Options
     from nopath.quotient import LevelReport
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_DECIDED", "EXIT_UNKNOWN", "Progress", "add_grid_args", "detector_bytes_per_cell",
-           "grid_from_args"]
+           "grid_from_args", "proof_grid"]
 
 #: 0 a verdict (infeasible or feasible), 2 bad input, 3 unknown (time ran out).
 EXIT_DECIDED, EXIT_BAD_INPUT, EXIT_UNKNOWN = 0, 2, 3
@@ -115,4 +116,16 @@ def grid_from_args(scene: Scene, args: argparse.Namespace, check_memory: bool = 
         what = f"{scene.source}: the C-space bitmap at {given}"
     if check_memory:
         grid.check_fits(detector_bytes_per_cell(getattr(args, "strategy", "default")), what=what)
+    return grid
+
+
+def proof_grid(scene: Scene, args: argparse.Namespace, options: Options, *, ladder: bool,
+               max_k: int | None = None) -> Grid:
+    """The grid of ``--resolution`` / ``--step``, refused (exit 2) before any work when its first
+    bitmap cannot be allocated: the full grid (named by its option), or with the quotient
+    ``ladder`` its first level that can block a cell (:func:`nopath.prove.check_memory`)."""
+    from nopath.prove import check_memory
+
+    grid = grid_from_args(scene, args, check_memory=not ladder)
+    check_memory(scene.robot, scene.obstacles, grid, options, ladder=ladder, max_k=max_k)
     return grid

@@ -7,7 +7,7 @@ import json
 import sys
 from typing import TYPE_CHECKING
 
-from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, add_grid_args, grid_from_args
+from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, add_grid_args, proof_grid
 from nopath.exceptions import NopathError
 from nopath.proof.detector import Options
 
@@ -44,12 +44,10 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise NopathError(str(exc)) from exc
     scene = load_scene(args.scene)
-    from nopath.prove import check_memory, uses_ladder
+    from nopath.prove import uses_ladder
 
     # a robot with more than five joints races the quotient ladder: its full grid is never allocated
-    use_ladder = uses_ladder(scene.robot.ndim)
-    grid = grid_from_args(scene, args, check_memory=not use_ladder)
-    check_memory(scene.robot, scene.obstacles, grid, options, ladder=use_ladder)  # before any process starts
+    grid = proof_grid(scene, args, options, ladder=uses_ladder(scene.robot.ndim))
     try:
         res = race(scene, args.time_limit, grid=grid, options=options, seed=args.seed)
     except WorkerError as exc:  # a bug in the detector process (a death is an unknown answer)
