@@ -16,3 +16,17 @@ def forkserver():
     from nopath.planning.worker import warm_up
 
     warm_up()
+
+
+#: A test that runs longer than this (s) is hung: its threads' tracebacks are printed and the
+#: run ends, so that CI fails in minutes with a diagnosis instead of at its own time limit.
+HUNG_TEST_S = 600
+
+
+@pytest.fixture(autouse=True)
+def _hang_watchdog():
+    import faulthandler
+
+    faulthandler.dump_traceback_later(HUNG_TEST_S, exit=True)
+    yield
+    faulthandler.cancel_dump_traceback_later()

@@ -203,3 +203,37 @@ def test_an_interrupted_set_up_frees_its_shared_memory(monkeypatch, fail_in):
     with pytest.raises(KeyboardInterrupt):
         worker_module.DetectorWorker(scene, scene.grid())
     assert set(glob.glob("/dev/shm/psm_*")) - before == set()
+
+
+def test_polling_from_several_threads_never_blocks_a_reader():
+    """ready()/done()/failure() polled from watcher threads while the main thread waits:
+    two readers of one pipe could each see the same message waiting, and the one that lost
+    it blocked in recv() for good (a CI run hung so in test_faults)."""
+    import threading
+
+    scene = load_scene(TORUS)
+    for _ in range(3):
+        with DetectorWorker(scene, scene.grid()) as worker:
+            stop = threading.Event()
+
+            def watch() -> None:
+                while not stop.is_set():
+                    worker.ready()
+                    worker.done()
+                    worker.failure()
+
+            watchers = [threading.Thread(target=watch, daemon=True) for _ in range(3)]
+            for t in watchers:
+                t.start()
+            answer: list = []
+            main = threading.Thread(target=lambda: answer.append(
+                wait_until(worker.ready, 60.0) and (worker.submit(scene.start, scene.goal, 30.0),
+                                                    worker.result(timeout=60.0))[1]), daemon=True)
+            main.start()
+            main.join(90.0)
+            stop.set()
+            for t in watchers:
+                t.join(5.0)
+            assert not main.is_alive(), "a reader blocked on the pipe"
+            assert not any(t.is_alive() for t in watchers), "a watcher blocked on the pipe"
+            assert answer and answer[0].verdict is Verdict.INFEASIBLE

@@ -347,6 +347,10 @@ class DetectorWorker:
             never allocated, :attr:`state` is ``None``, and RRT-Connect's hints are
             projected onto each level.
 
+    The cheap polls (:meth:`ready`, :meth:`done`, :meth:`decided`, :meth:`settled`,
+    :meth:`failure`) may be called from any thread and never block; queries
+    (:meth:`submit`, :meth:`result`, :meth:`stop`, ...) come from one thread.
+
     The process starts in the background; until it says it is ready (:meth:`ready`) no
     query runs in it, so the caller may work on :attr:`state` itself meanwhile (the race
     does: :func:`nopath.planning.race.race`). A process that dies or fails is reported by
@@ -380,6 +384,10 @@ class DetectorWorker:
             self.hints = HintRing(cast(memoryview, self._hints_shm.buf))  # None only once closed
             self.hints.array[:] = 0
             self.hints_sent = 0
+            # One reader of the pipe at a time: two threads polling it at once (a watcher
+            # thread calling ready() while the race polls it) could each see the same
+            # message waiting, and the one that lost it would block in recv() for good.
+            self._reading = threading.RLock()
             self._start()
         except BaseException:  # Ctrl-C or an error while setting up: free what was made so far
             self._abandon(blocks)
@@ -471,6 +479,10 @@ class DetectorWorker:
 
     def _poll(self, timeout: float = 0.0) -> bool:
         """Whether the answer to the current request is waiting (stale messages are dropped)."""
+        with self._reading:
+            return self._poll_locked(timeout)
+
+    def _poll_locked(self, timeout: float) -> bool:
         deadline = time.perf_counter() + timeout
         while True:
             if self._pending is not None:
@@ -507,11 +519,16 @@ class DetectorWorker:
         return self._ready
 
     def _drain(self) -> None:
-        """Read the messages waiting in the pipe (never raises: a failure is recorded)."""
+        """Read the messages waiting in the pipe (never raises: a failure is recorded; never
+        blocks: while another thread reads the pipe, that thread takes the messages)."""
+        if not self._reading.acquire(blocking=False):
+            return
         try:
-            self._poll(0.0)
+            self._poll_locked(0.0)
         except WorkerError:
             pass
+        finally:
+            self._reading.release()
 
     @property
     def quiet(self) -> bool:
