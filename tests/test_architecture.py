@@ -20,6 +20,7 @@ RANK = {
     "exceptions": 0, "verdict": 0, "version": 0,
     "cspace": 1,
     "model": 2,
+    "verify": 2.5,  # the independent verifier: scene loading and nothing later (see the test below)
     "proof": 3,
     "certify": 4,
     "quotient": 5,
@@ -69,6 +70,24 @@ def test_imports_flow_one_way(name: str, path: Path):
     own = RANK[_stage(name)]
     backwards = sorted(m for m in _imports(path) if RANK.get(_stage(m), 0) > own)
     assert not backwards, f"{name} (stage {_stage(name) or 'nopath'}) imports a later stage: {backwards}"
+
+
+#: What the independent verifier (``nopath verify``) may import: scene loading, nothing that
+#: writes the certificates it checks (certify, proof, cspace).
+VERIFIER_MAY_IMPORT = {"exceptions", "verdict", "version", "model", "verify"}
+
+
+def test_the_verifier_shares_only_scene_loading():
+    found = {(name, m) for name, path in _modules() if _stage(name) == "verify" for m in _imports(path)}
+    assert found, "no nopath.verify modules found"
+    offenders = sorted((name, m) for name, m in found if _stage(m) not in VERIFIER_MAY_IMPORT)
+    assert not offenders, f"nopath.verify imports beyond scene loading: {offenders}"
+
+
+def test_only_the_cli_imports_the_verifier():
+    offenders = sorted(name for name, path in _modules() if _stage(name) not in ("verify", "cli")
+                       and any(_stage(m) == "verify" for m in _imports(path)))
+    assert not offenders, f"modules that import nopath.verify: {offenders}"
 
 
 def test_the_library_never_imports_the_harness():

@@ -54,6 +54,10 @@ class SeparationCertificate:
         queries: Pair distances measured.
         time_s: Wall time (s).
         reason: What was proved, or why not.
+        lower: Lower corner (rad / m) of that level's cell grid, per joint of the level.
+        shape: Cells per joint of that level's grid (the bitmap's, times the splits).
+        blocked: ``shape`` mask of the cells certified blocked (``None`` when not certified):
+            what :mod:`nopath.certify.certificate` writes out for ``nopath verify``.
     """
 
     certified: bool
@@ -64,6 +68,9 @@ class SeparationCertificate:
     queries: int
     time_s: float
     reason: str
+    lower: tuple[float, ...] = ()
+    shape: tuple[int, ...] = ()
+    blocked: BoolArray | None = None
 
 
 def dilate(mask: BoolArray, wraps: Sequence[bool]) -> BoolArray:
@@ -263,7 +270,8 @@ def certify_separation(distances: PairDistances, grid: Grid, state: npt.NDArray[
                     time.perf_counter() - t0,
                     f"{int(certified.sum()):,} cells of the first {k} joints (widths "
                     f"{', '.join(f'{w:.3g}' for w in widths)}), each blocked everywhere, separate start and "
-                    f"goal: {what}")
+                    f"goal: {what}",
+                    tuple(float(x) for x in level.lower), tuple(int(x) for x in level.shape), certified.copy())
             if outcome == "timeout":
                 reason = "time ran out"
                 break

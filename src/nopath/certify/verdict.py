@@ -49,6 +49,11 @@ class Certification:
         level: The first ``level`` joints carry a certified ``infeasible``.
         path: A certified path's waypoints (rad / m), bisection points included.
         time_s: Wall time (s).
+        grid_lower: Lower corner (rad / m) of the cell grid a certified ``infeasible`` holds on,
+            per joint of its level.
+        grid_shape: Cells per joint of that grid (its cell widths are :attr:`finest_width`).
+        blocked: ``grid_shape`` mask of its certified-blocked cells, which separate start and
+            goal (:mod:`nopath.certify.certificate` writes them out for ``nopath verify``).
     """
 
     certified: bool
@@ -59,6 +64,9 @@ class Certification:
     level: int | None = None
     path: npt.NDArray[np.float64] | None = None
     time_s: float = 0.0
+    grid_lower: tuple[float, ...] = ()
+    grid_shape: tuple[int, ...] = ()
+    blocked: npt.NDArray[np.bool_] | None = None
 
     def apply(self, result: Result) -> None:
         """Write this certification into ``result``'s certification fields."""
@@ -103,7 +111,8 @@ def certify_verdict(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, res
         cert = certify_separation(distances, grid, state, start_cell, goal_cell, clearance=clearance,
                                   deadline=deadline)
         return Certification(cert.certified, cert.reason, cert.widths, distances.queries - before,
-                             clearance, cert.level, None, time.perf_counter() - t0)
+                             clearance, cert.level, None, time.perf_counter() - t0, cert.lower, cert.shape,
+                             cert.blocked)
     if result.path is None:
         return Certification(False, "feasible without a path: nothing to certify")
     path = certify_path(distances, result.path)

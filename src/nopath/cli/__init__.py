@@ -56,6 +56,7 @@ COMMANDS = {
     "solve": ("nopath.cli.solve", "race RRT-Connect against the detector (paper, Algorithm 6)"),
     "plot": ("nopath.cli.plot", "draw a scene: C-space (or a 2-D slice through the start) and workspace"),
     "resolution": ("nopath.cli.resolution", "delta* (paper, Algorithm 4 and eq. delta_star) and the grid it implies"),
+    "verify": ("nopath.cli.verify", "re-check a certificate (nopath check --certify --certificate) independently"),
     "bench": ("nopath.bench", "benchmark harness: tables side by side with the paper"),
 }
 

@@ -57,6 +57,8 @@ def add_arguments(c: argparse.ArgumentParser) -> None:
                    help="also certify the verdict for the continuous C-space (distance bounds per cell)")
     c.add_argument("--clearance", type=float, default=0.0, metavar="M",
                    help="with --certify: prove that no path keeps this clearance (m) (default 0: collision)")
+    c.add_argument("--certificate", default=None, metavar="FILE",
+                   help="with --certify: write a certified verdict's proof to FILE (JSON) for `nopath verify`")
     c.add_argument("--json", action="store_true", help="print one JSON object instead of text")
 
 
@@ -142,6 +144,8 @@ def run(args: argparse.Namespace) -> int:
         raise NopathError(f"--clearance must be a finite distance >= 0 (m), got {args.clearance}")
     if args.clearance > 0 and not args.certify:
         raise NopathError("--clearance is a certified verdict; give --certify with it")
+    if args.certificate is not None and not args.certify:
+        raise NopathError("--certificate writes a certified verdict's proof; give --certify with it")
     if args.max_k is not None and args.no_ladder:
         raise NopathError("--max-k runs the quotient ladder; it cannot be combined with --no-ladder")
     scene = load_scene(args.scene)
@@ -160,9 +164,16 @@ def run(args: argparse.Namespace) -> int:
     delta = _delta_check(scene, grid, deadline=time.perf_counter()) if compare_delta else None
     progress = Progress(enabled=not args.json)
     try:
-        res = prove(scene, grid=grid, options=options, ladder=use_ladder,
-                    max_k=args.max_k, progress=progress, level_progress=progress.level, checker=checker,
-                    certify=args.certify, clearance=args.clearance)
+        if args.certificate is not None:  # the same proof, keeping what the certificate needs
+            from nopath.cli.verify import prove_and_write
+
+            res = prove_and_write(scene, args.scene, args.certificate, grid=grid, options=options,
+                                  ladder=use_ladder, max_k=args.max_k, clearance=args.clearance,
+                                  progress=progress, level_progress=progress.level, checker=checker)
+        else:
+            res = prove(scene, grid=grid, options=options, ladder=use_ladder,
+                        max_k=args.max_k, progress=progress, level_progress=progress.level, checker=checker,
+                        certify=args.certify, clearance=args.clearance)
     finally:
         progress.close()
     if delta is not None and delta.skipped:  # not cached: estimate it with what is left of the budget
