@@ -2,10 +2,13 @@
 corrupted ones (a flipped cell, a moved obstacle, a widened cell, a cut or moved path).
 
 Its own displacement bound is checked against the closed-form capsule chain of
-``certify_truth``, and a mutation shows the tests would catch a bound that is too small:
-with every ``M`` scaled by 0.9 the verifier accepts a constructed certificate whose
-blocked cell holds a free configuration
-(``test_a_bound_scaled_by_0_9_accepts_a_cell_that_holds_a_free_configuration``).
+``certify_truth``, and mutations show the tests would catch a bound that is too small:
+
+* every ``M`` scaled by 0.9: the verifier accepts a constructed certificate whose blocked
+  cell holds a free configuration
+  (``test_a_bound_scaled_by_0_9_accepts_a_cell_that_holds_a_free_configuration``);
+* a self-collision pair bounded by one link's motion alone: a false claim gets through
+  (``test_dropping_the_other_links_bound_accepts_a_false_self_collision_claim``).
 """
 
 import hashlib
@@ -87,6 +90,71 @@ def test_a_certified_clearance_verdict_is_accepted(tmp_path, capsys, eps):
     assert json.loads(cert.read_text())["clearance_m"] == float(eps)
     code, out = _verify(cert, capsys)
     assert code == 0 and f"no path keeps {eps} m of clearance" in out
+
+
+def _ring_scene(tmp_path: Path) -> Path:
+    """A two-link capsule arm (joint 2 limited to +-2.5 rad) inside a ring of 24 disks that the
+    outstretched arm cannot pass: a band of C-obstacle around q2 = 0 separates q2 = 1.5 from
+    q2 = -1.5. Link 1 alone never touches a disk, so only the 2-joint level can prove it."""
+    disks = "".join(f"  - {{name: d{i}, shape: cylinder, radius: 0.2, length: 1.0, position: "
+                    f"[{1.35 * math.cos(i * math.pi / 12):.4f}, {1.35 * math.sin(i * math.pi / 12):.4f}]}}\n"
+                    for i in range(24))
+    scene = tmp_path / "ring.yaml"
+    scene.write_text("name: ring\nrobot:\n  type: planar_chain\n  links:\n"
+                     "    - {length: 0.6, width: 0.08, shape: capsule}\n    - {length: 0.8, width: 0.08, shape: capsule}\n"
+                     "joints:\n  bounds:\n    joint2: [-2.5, 2.5]\nobstacles:\n" + disks
+                     + "start: [0.0, 1.5]\ngoal: [0.0, -1.5]\nresolution: 36\n")
+    return scene
+
+
+@pytest.mark.parametrize("extra", [(), ("--clearance", "0.05")], ids=["collision", "clearance"])
+def test_a_two_joint_proof_with_joint_limits_is_accepted(tmp_path, capsys, extra):
+    """Hundreds of cells over both joints, with a limited joint (no wrap-around on it)."""
+    cert = _write(tmp_path, _ring_scene(tmp_path), "cert", *extra)
+    data = json.loads(cert.read_text())
+    assert len(data["grid"]["shape"]) == 2 and data["grid"]["wraps"] == [True, False]
+    assert len(data["blocked"]) > 100
+    code, out = _verify(cert, capsys)
+    assert code == 0 and out.startswith("ACCEPTED"), out
+
+
+def test_a_two_joint_proof_with_a_band_cut_open_is_rejected(tmp_path, capsys):
+    """Every claimed cell of one q1 column removed: the band no longer closes."""
+    cert = _write(tmp_path, _ring_scene(tmp_path), "cert")
+    _edit(cert, lambda d: d.update(blocked=[b for b in d["blocked"] if b["cell"][0] != 5]))
+    code, out = _verify(cert, capsys)
+    assert code == 1 and "join the start's cell" in out
+
+
+def _cube_stl(path: Path, half: tuple[float, float, float]) -> None:
+    """An ASCII STL box of half-sizes ``half`` (m) centred at its origin."""
+    tris = []
+    for axis in range(3):
+        u, v = [a for a in range(3) if a != axis]
+        for side in (-1, 1):
+            quad = []
+            for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+                p = [0.0, 0.0, 0.0]
+                p[axis], p[u], p[v] = side * half[axis], a * half[u], b * half[v]
+                quad.append(p)
+            tris += [(quad[0], quad[1], quad[2]), (quad[0], quad[2], quad[3])]
+    path.write_text("solid box\n" + "".join(
+        " facet normal 0 0 0\n  outer loop\n" + "".join(f"   vertex {x} {y} {z}\n" for x, y, z in t)
+        + "  endloop\n endfacet\n" for t in tris) + "endsolid box\n")
+
+
+def test_a_clearance_witness_on_a_mesh_obstacle_is_accepted(tmp_path, capsys, torus):
+    """A mesh post has no closed-form signed distance: its blocked cell is written with a clearance
+    witness (coal's distance plus the bound below EPS), which the verifier measures on the mesh."""
+    _cube_stl(tmp_path / "cube.stl", (0.08, 0.08, 0.25))
+    before = "{name: post_0,   shape: box, size: [0.16, 0.16], position: [0.6, 0.0]}"
+    assert before in torus.read_text()
+    torus.write_text(torus.read_text().replace(before, "{name: post_0, shape: mesh, file: cube.stl, position: [0.6, 0.0]}"))
+    cert = _write(tmp_path, torus, "cert", "--clearance", "0.3")
+    kinds = {b["other"]: b["witness"]["kind"] for b in json.loads(cert.read_text())["blocked"]}
+    assert kinds.get("post_0") == "clearance"
+    code, out = _verify(cert, capsys)
+    assert code == 0 and "no path keeps 0.3 m of clearance" in out
 
 
 def test_an_uncertified_verdict_writes_no_certificate(tmp_path, capsys):
@@ -329,3 +397,45 @@ def test_the_tip_certificate_is_accepted_where_the_claim_is_true(tmp_path):
     cert.write_text(json.dumps(_tip_certificate(scene, h)))
     out = verify_certificate(cert)
     assert out.accepted, out.message
+
+
+def test_dropping_the_other_links_bound_accepts_a_false_self_collision_claim(tmp_path, monkeypatch):
+    """Link 3's tip ball overlaps link 1 by 1 cm at the cell's centre. Within the cell, joint 1
+    (0.01 rad cells) moves link 1 by at most M_a = 5 mm, but joints 2 and 3 (0.2 rad cells) move
+    link 3 much more, and at a corner of the cell the closed-form clearance is positive. The
+    verifier, bounding the pair by M_a + M_b, rejects the claim; with M_b dropped (a pair bounded
+    by one geometry's motion alone) it would accept it and go on to the search."""
+    L, r, d = (1.0, math.sqrt(0.61), 0.53), 0.04, 0.01  # joint 3 at (0.5, 0.6), link 3 pointing down
+    q2 = math.atan2(0.6, -0.5)
+    centre = np.array([0.0, q2, (-math.pi / 2 - q2) % (2 * math.pi)])
+    assert L[2] == pytest.approx(0.6 - (2 * r - d))
+    n = (628, 31, 31)
+    step = [2 * math.pi / k for k in n]
+    world = CapsuleWorld(L, (r, r, r), (), None, self_collision=True)
+    corners = centre + np.array(np.meshgrid(*[[-s / 2, s / 2] for s in step])).reshape(3, -1).T
+    assert world.clearance(centre[None])[0] < 0 and world.clearance(corners).max() > 0
+    scene = tmp_path / "fold.yaml"
+    scene.write_text("name: fold\nrobot:\n  type: planar_chain\n  self_collision: true\n  links:\n"
+                     + "".join(f"    - {{length: {x!r}, width: {2 * r}, shape: capsule}}\n" for x in L)
+                     + "obstacles: []\nstart: [0.5, 1.0, 1.0]\ngoal: [0.6, 1.0, 1.0]\nresolution: 8\n")
+    obj = load_scene(scene).robot.geometry.geometryObjects[2]
+    tip = [0.0, 0.0, float(obj.geometry.halfLength)]
+    if obj.placement.act(np.array(tip))[0] < L[2] / 2:
+        tip[2] = -tip[2]
+    cert = tmp_path / "fold.json"
+    cert.write_text(json.dumps({
+        "format": "nopath-certificate", "version": 1,
+        "scene": {"path": str(scene), "sha256": hashlib.sha256(scene.read_bytes()).hexdigest()},
+        "verdict": "infeasible", "clearance_m": 0.0,
+        "grid": {"joints": ["joint1", "joint2", "joint3"], "lower": list(centre - np.array(step) / 2),
+                 "step": step, "shape": list(n), "wraps": [True] * 3},
+        "blocked": [{"cell": [0, 0, 0], "robot": "link1", "other": "link3", "self": True,
+                     "witness": {"kind": "depth", "ball_in": "other", "centre": tip, "radius": r}}]}))
+    out = verify_certificate(cert)
+    assert not out.accepted and out.message.startswith("blocked cell 0 [0, 0, 0]") and "found depth" in out.message
+
+    def one_sided(self, pair, half):
+        return float(self.lever[self.names[pair[0]]] @ half)
+    monkeypatch.setattr(check._World, "bound", one_sided)
+    out = verify_certificate(cert)
+    assert not out.message.startswith("blocked cell"), out.message  # the false claim got through

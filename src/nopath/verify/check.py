@@ -167,12 +167,13 @@ def _cell_claim(world: _World, reader: _Reader, i: int, entry: Any, centre: np.n
     return f"claims depth > bound{f' - {eps:g} m' if eps else ''}; found depth {r - sd:.6g} m, bound {bound:.6g} m"
 
 
-def _reach(passable: np.ndarray, start: tuple[int, ...], wraps: list[bool]) -> np.ndarray:
-    """Cells reachable from ``start`` through ``passable`` ones (breadth first, 3^n neighbours)."""
+def _joined(passable: np.ndarray, start: tuple[int, ...], goal: tuple[int, ...], wraps: list[bool]) -> bool:
+    """Whether a breadth-first search from ``start`` through ``passable`` cells (3^n neighbours,
+    wrapping where ``wraps``) reaches ``goal``."""
     reached = np.zeros_like(passable)
     reached[start] = passable[start]
     frontier = reached.copy()
-    while frontier.any():
+    while frontier.any() and not reached[goal]:
         grown = frontier.copy()
         for axis, wrap in enumerate(wraps):  # the 3^n box is a product of three-cell segments
             step = grown.copy()
@@ -185,7 +186,7 @@ def _reach(passable: np.ndarray, start: tuple[int, ...], wraps: list[bool]) -> n
             grown = step
         frontier = grown & passable & ~reached
         reached |= frontier
-    return reached
+    return bool(reached[goal])
 
 
 def _verify_infeasible(world: _World, reader: _Reader, scene: Scene, eps: float) -> Verification:
@@ -231,7 +232,7 @@ def _verify_infeasible(world: _World, reader: _Reader, scene: Scene, eps: float)
         return tuple(int(c) for c in np.clip(np.floor(u), 0, shape - 1))
 
     s, g = cell_of(scene.start), cell_of(scene.goal)
-    if _reach(~claimed, s, wraps)[g]:
+    if _joined(~claimed, s, g, wraps):
         return Verification(False, f"the {int((~claimed).sum()):,} cells not claimed blocked join the start's "
                             f"cell {list(s)} to the goal's {list(g)}")
     what = "no path exists" if eps == 0 else f"no path keeps {eps:g} m of clearance"
