@@ -101,6 +101,7 @@ class _World:
         moved = [o.name for g, o in enumerate(self.geoms) if robot.geometry_axes(g)]
         self.pairs = [(a, b, False) for a in moved for b in self.obstacles]
         self.pairs += [(self.geoms[a].name, self.geoms[b].name, True) for a, b in robot.self_pairs]
+        self.checked = set(self.pairs)
         self.lever = lever_arms(robot)
         self.data, self.gdata = robot.model.createData(), pin.GeometryData(robot.geometry)
 
@@ -136,7 +137,7 @@ def _cell_claim(world: _World, reader: _Reader, i: int, entry: Any, centre: np.n
     a, b = reader.get(entry, "robot", str, where), reader.get(entry, "other", str, where)
     own = reader.get(entry, "self", bool, where)
     pair = (a, b, own)
-    if pair not in world.pairs and (b, a, own) not in world.pairs:
+    if pair not in world.checked and not (own and (b, a, own) in world.checked):
         return f"{a} vs {b} is not a pair the scene checks"
     w = reader.get(entry, "witness", dict, where)
     kind, bound = w.get("kind"), world.bound(pair, half)
