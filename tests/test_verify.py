@@ -157,6 +157,25 @@ def test_a_clearance_witness_on_a_mesh_obstacle_is_accepted(tmp_path, capsys, to
     assert code == 0 and "no path keeps 0.3 m of clearance" in out
 
 
+@pytest.mark.parametrize("scene", [TORUS, bundled_scene("longway4")], ids=["torus", "longway4"])
+def test_a_quotient_ladder_proof_is_accepted(tmp_path, capsys, scene):
+    """With --max-k the ladder runs: the torus's proof holds on its joint-1 level, longway4's path
+    comes from the full level."""
+    cert = _write(tmp_path, scene, "cert", "--max-k", str(load_scene(scene).robot.ndim))
+    code, out = _verify(cert, capsys)
+    assert code == 0 and out.startswith("ACCEPTED")
+
+
+def test_a_moved_scene_file_is_named_with_scene(tmp_path, capsys, torus):
+    cert = _write(tmp_path, torus, "cert")
+    elsewhere = tmp_path / "elsewhere.yaml"
+    torus.rename(elsewhere)
+    assert main(["verify", str(cert)]) == 2
+    assert "field 'scene.path'" in capsys.readouterr().err
+    assert main(["verify", str(cert), "--scene", str(elsewhere)]) == 0
+    assert capsys.readouterr().out.startswith("ACCEPTED")
+
+
 def test_an_uncertified_verdict_writes_no_certificate(tmp_path, capsys):
     """At 12 cells the torus's bitmap says feasible with a path through a post: not certified."""
     out = tmp_path / "cert.json"
