@@ -163,17 +163,14 @@ def run(args: argparse.Namespace) -> int:
     # a deadline already past reads the cache only: a cached warning comes before the proof
     delta = _delta_check(scene, grid, deadline=time.perf_counter()) if compare_delta else None
     progress = Progress(enabled=not args.json)
-    try:
-        if args.certificate is not None:  # the same proof, keeping what the certificate needs
-            from nopath.cli.verify import prove_and_write
+    if args.certificate is not None:  # the same proof, keeping what the certificate needs, and writing it
+        from nopath.cli.verify import prove_writing
 
-            res = prove_and_write(scene, args.scene, args.certificate, grid=grid, options=options,
-                                  ladder=use_ladder, max_k=args.max_k, clearance=args.clearance,
-                                  progress=progress, level_progress=progress.level, checker=checker)
-        else:
-            res = prove(scene, grid=grid, options=options, ladder=use_ladder,
-                        max_k=args.max_k, progress=progress, level_progress=progress.level, checker=checker,
-                        certify=args.certify, clearance=args.clearance)
+        prove = prove_writing(args.scene, args.certificate)
+    try:
+        res = prove(scene, grid=grid, options=options, ladder=use_ladder,
+                    max_k=args.max_k, progress=progress, level_progress=progress.level, checker=checker,
+                    certify=args.certify, clearance=args.clearance)
     finally:
         progress.close()
     if delta is not None and delta.skipped:  # not cached: estimate it with what is left of the budget
