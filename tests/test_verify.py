@@ -157,6 +157,18 @@ def test_a_clearance_witness_on_a_mesh_obstacle_is_accepted(tmp_path, capsys, to
     assert code == 0 and "no path keeps 0.3 m of clearance" in out
 
 
+def test_a_clearance_proof_among_mesh_obstacles_uses_distances_it_can_stand_by(tmp_path, capsys, torus):
+    """The clearance verdict's "distance + M < EPS" needs an upper bound of the distance: with
+    coal's penetration estimate on the mesh's hull (negative inside), the certify side claimed
+    cells that the verifier, measuring the mesh itself, rejected (found 0 + 0.0876 m)."""
+    _cube_stl(tmp_path / "cube.stl", (0.08, 0.08, 0.25))
+    before = "{name: post_0,   shape: box, size: [0.16, 0.16], position: [0.6, 0.0]}"
+    torus.write_text(torus.read_text().replace(before, "{name: post_0, shape: mesh, file: cube.stl, position: [0.6, 0.0]}"))
+    cert = _write(tmp_path, torus, "cert", "--clearance", "0.05")
+    code, out = _verify(cert, capsys)
+    assert code == 0 and out.startswith("ACCEPTED"), out
+
+
 @pytest.mark.parametrize("scene", [TORUS, bundled_scene("longway4")], ids=["torus", "longway4"])
 def test_a_quotient_ladder_proof_is_accepted(tmp_path, capsys, scene):
     """With --max-k the ladder runs: the torus's proof holds on its joint-1 level, longway4's path

@@ -12,8 +12,10 @@ each other by at most ``M = M(h / 2)`` (m) anywhere in the cell
 * **mixed** — anything else; a proof must treat it as passable.
 
 With ``clearance`` (m, the clearance verdict of item 5), a cell is also counted as
-blocked when some pair's clearance plus its ``M`` stays below ``clearance``: no
-configuration of the cell keeps that clearance from every obstacle.
+blocked when some pair's distance (an upper bound of it:
+:meth:`~nopath.certify.distance.PairDistances.clearance_upper`) plus its ``M`` stays
+below ``clearance``, or a ball reaches deeper than ``M - clearance``: no configuration
+of the cell keeps that clearance from every obstacle.
 """
 
 from __future__ import annotations
@@ -50,8 +52,10 @@ def classify(distances: PairDistances, centres: npt.ArrayLike, widths: npt.Array
     out[free] = CERT_FREE
     rest = np.flatnonzero(~free)
     if rest.size:
-        blocked = np.any(distances.depth(centres[rest]) > motion[rest], axis=1)
+        # a ball that deep stays closer than the clearance to the other solid all over the cell
+        blocked = np.any(distances.depth(centres[rest]) + clearance > motion[rest], axis=1)
         if clearance > 0:
-            blocked |= np.any(clear[rest] + motion[rest] < clearance, axis=1)
+            upper = distances.clearance_upper(centres[rest])
+            blocked |= np.any(upper + motion[rest] < clearance, axis=1)
         out[rest[blocked]] = CERT_BLOCKED
     return out

@@ -122,7 +122,7 @@ def _blocked(distances: PairDistances, cert: Certification) -> list[dict[str, An
         centres = np.concatenate([lower + (batch + 0.5) * step, np.broadcast_to(later, (len(batch), len(later)))],
                                  axis=1)
         margin = distances.depth(centres) + cert.clearance_m - motion  # a ball this deep: closer than EPS
-        clear = distances.clearance(centres) if cert.clearance_m > 0 else None
+        clear = distances.clearance_upper(centres) if cert.clearance_m > 0 else None
         for i, cell in enumerate(batch):
             j = int(np.argmax(margin[i]))
             if margin[i, j] > 0:

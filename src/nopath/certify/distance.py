@@ -9,6 +9,8 @@ self-collision pairs), at a batch of configurations:
   Meshes are measured by their convex hulls, which contain them: the hull's distance
   is a lower bound of the mesh's, and about 500x cheaper (9 us against 5 ms for a
   Kinova link against a box);
+* :meth:`~PairDistances.clearance_upper`: an upper bound (m) of each pair's distance,
+  for the clearance verdict (the shapes themselves, never below 0);
 * :meth:`~PairDistances.depth`: how far a ball inside one geometry reaches into the
   other's solid (m, positive when they overlap; :mod:`nopath.certify.sdf`), exact for
   primitive shapes and ``-inf`` where no closed form exists;
@@ -92,6 +94,7 @@ class PairDistances:
         for p in self.pairs:
             self._gm.addCollisionPair(pin.CollisionPair(p.a, p.b if p.self_pair else self._obstacle_ids[p.b]))
         self._robot_count = len(geoms)
+        self._exact: tuple[pin.GeometryModel, pin.GeometryData] | None = None  # built by clearance_upper
         self._data = robot.model.createData()
         self._gdata = pin.GeometryData(self._gm)
         for req in self._gdata.distanceRequests:
@@ -126,6 +129,33 @@ class PairDistances:
             out[i] = [r.min_distance for r in self._gdata.distanceResults]
         self.queries += out.size
         return out - DISTANCE_TOL
+
+    def clearance_upper(self, configs: npt.ArrayLike) -> FloatArray:
+        """``(m, pairs)`` upper bounds (m) of each pair's separation distance at ``(m, n)``
+        configurations (rad / m): coal's distance between the shapes as they are (meshes
+        themselves, not their hulls), never below 0, plus :data:`DISTANCE_TOL`.
+
+        The clearance verdict needs these: a cell cannot keep ``EPS`` when some pair's
+        distance *at most* this, plus its motion bound, stays below ``EPS``. A hull's
+        distance, or a penetration estimate, would understate it.
+        """
+        configs = np.atleast_2d(np.asarray(configs, dtype=float))
+        if self._exact is None:
+            gm = pin.GeometryModel()
+            for obj in self.robot.geometry.geometryObjects:
+                gm.addGeometryObject(pin.GeometryObject(obj))
+            ids = [int(gm.addGeometryObject(o.geometry_object())) for o in self.obstacles]
+            for p in self.pairs:
+                gm.addCollisionPair(pin.CollisionPair(p.a, p.b if p.self_pair else ids[p.b]))
+            self._exact = (gm, pin.GeometryData(gm))
+        gm, gdata = self._exact
+        out = np.empty((len(configs), len(self.pairs)))
+        for i, c in enumerate(configs):
+            q = self.robot.to_q(c[None])[:, 0]
+            pin.computeDistances(self.robot.model, self._data, gm, gdata, q)
+            out[i] = [r.min_distance for r in gdata.distanceResults]
+        self.queries += out.size
+        return np.maximum(out, 0.0) + DISTANCE_TOL
 
     def _poses(self, configs: FloatArray, geoms: Sequence[int]) -> dict[int, tuple[FloatArray, FloatArray]]:
         """World rotations ``(m, 3, 3)`` and translations ``(m, 3)`` (m) of geometries ``geoms`` of

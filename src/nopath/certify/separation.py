@@ -146,10 +146,11 @@ class _LevelClassifier:
                 rows = todo[first[unseen]]
                 centres = np.concatenate([self.lower + (cells[rows] + 0.5) * self.step,
                                           np.broadcast_to(self.padding, (len(rows), len(self.padding)))], axis=1)
-                hit = np.any(self.distances.depth(centres, pair_ids)[:, pair_ids] > self.motion[pair_ids], axis=1)
-                if self.clearance > 0:
-                    clear = self.distances.clearance(centres)[:, pair_ids]
-                    hit |= np.any(clear + self.motion[pair_ids] < self.clearance, axis=1)
+                depth = self.distances.depth(centres, pair_ids)[:, pair_ids]
+                hit = np.any(depth + self.clearance > self.motion[pair_ids], axis=1)
+                if self.clearance > 0:  # an upper bound of the distance (see cells.classify)
+                    upper = self.distances.clearance_upper(centres[~hit])[:, pair_ids]
+                    hit[~hit] |= np.any(upper + self.motion[pair_ids] < self.clearance, axis=1)
                 self.classified += len(rows)
                 for key, h in zip(new_keys[unseen].tolist(), hit.tolist()):
                     memo[key] = h
