@@ -66,3 +66,47 @@ def test_meshless_or_unknown_shapes():
         signed_distance(coal.Cone(0.1, 0.2), [[0, 0, 0]])
     centres, radii = inner_balls(coal.Cone(0.1, 0.2))
     assert len(radii) == 0
+
+
+def _box_mesh(half, *, open_top=False):
+    """A closed triangle mesh of a box of half-sizes ``half`` (m), as a coal BVH (without its +z face
+    when ``open_top``)."""
+    hx, hy, hz = half
+    v = np.array([[x, y, z] for x in (-hx, hx) for y in (-hy, hy) for z in (-hz, hz)], dtype=float)
+    faces = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    if open_top:
+        faces = faces[:-1]
+    tris = [t for a, b, c, d in faces for t in ((a, b, c), (a, c, d))]
+    mesh = coal.BVHModelOBBRSS()
+    mesh.beginModel(len(tris), len(v))
+    mesh.addVertices(v)
+    mesh.addTriangles(np.array(tris, dtype=np.int64))
+    mesh.endModel()
+    return mesh, v, np.array(tris)
+
+
+def test_mesh_axis_balls_lie_inside_a_closed_mesh():
+    from nopath.certify.sdf import closed, mesh_axis_balls, winding_number
+
+    half = (0.05, 0.04, 0.3)
+    mesh, v, tris = _box_mesh(half)
+    verts = np.asarray([mesh.vertex(i) for i in range(mesh.num_vertices)])
+    tri_idx = np.array([[mesh.tri_indices(i)[k] for k in range(3)] for i in range(mesh.num_tris)])
+    assert closed(tri_idx)
+    assert abs(abs(winding_number(verts, tri_idx, np.zeros(3))) - 1) < 1e-9
+    assert abs(winding_number(verts, tri_idx, np.array([0.2, 0.0, 0.0]))) < 1e-9
+    centres, radii = mesh_axis_balls(mesh, verts)
+    assert len(radii) > 3  # along the long (z) axis
+    box = coal.Box(*(2 * np.asarray(half)))
+    # every ball inside the box: the centre's depth is at least the radius
+    assert np.all(signed_distance(box, centres) <= -radii + 1e-9)
+    assert radii.max() > 0.035  # the balls fill the box's 4 cm half-width, not just touch the surface
+
+
+def test_an_open_mesh_gets_no_axis_balls():
+    from nopath.certify.sdf import mesh_axis_balls
+
+    mesh, _, _ = _box_mesh((0.05, 0.04, 0.3), open_top=True)
+    verts = np.asarray([mesh.vertex(i) for i in range(mesh.num_vertices)])
+    centres, radii = mesh_axis_balls(mesh, verts)
+    assert len(radii) == 0

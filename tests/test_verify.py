@@ -470,3 +470,39 @@ def test_dropping_the_other_links_bound_accepts_a_false_self_collision_claim(tmp
     monkeypatch.setattr(check._World, "bound", one_sided)
     out = verify_certificate(cert)
     assert not out.message.startswith("blocked cell"), out.message  # the false claim got through
+
+
+def test_the_verifier_takes_a_ball_inside_a_closed_mesh_and_nothing_bigger():
+    """Mesh links carry witness balls on their axis (nopath.certify.sdf.mesh_axis_balls); the verifier
+    checks such a ball itself: its centre inside the closed mesh (ray parity), its radius within coal's
+    distance to the surface."""
+    from test_certify_sdf import _box_mesh
+
+    from nopath.verify.geometry import holds_ball
+
+    mesh, _, _ = _box_mesh((0.05, 0.04, 0.3))
+    assert holds_ball(mesh, np.array([0.0, 0.0, 0.1]), 0.039)
+    assert not holds_ball(mesh, np.array([0.0, 0.0, 0.1]), 0.041)  # wider than the box is thick
+    assert not holds_ball(mesh, np.array([0.2, 0.0, 0.1]), 0.01)  # centre outside
+    open_mesh, _, _ = _box_mesh((0.05, 0.04, 0.3), open_top=True)
+    assert not holds_ball(open_mesh, np.array([0.0, 0.0, 0.1]), 0.01)  # no inside to speak of
+
+
+def test_a_mesh_robot_proof_is_accepted_and_a_widened_ball_rejected(tmp_path, capsys):
+    """S3 (Kinova meshes among bars): certified with balls on the links' axes; one ball made larger
+    than the link is rejected."""
+    cert = _write(tmp_path, bundled_scene("s3"), "cert")
+    data = json.loads(cert.read_text())
+    balls = [b for b in data["blocked"] if b["witness"].get("radius", 0) > 0]
+    assert balls, "no axis ball among the witnesses"
+    code, out = _verify(cert, capsys)
+    assert code == 0 and out.startswith("ACCEPTED"), out
+    target = balls[0]["cell"]
+
+    def widen(d):
+        for b in d["blocked"]:
+            if b["cell"] == target:
+                b["witness"]["radius"] += 0.05
+    _edit(cert, widen)
+    code, out = _verify(cert, capsys)
+    assert code == 1 and "not inside its geometry" in out, out

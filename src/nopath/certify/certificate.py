@@ -82,16 +82,15 @@ def _deepest_ball(distances: PairDistances, j: int, config: FloatArray, bound: f
     robot, pair = distances.robot, distances.pairs[j]
     _, gdata = _poses(robot, config)
     geoms = robot.geometry.geometryObjects
-    ends = {"robot": (geoms[pair.a].geometry, gdata.oMg[pair.a])}
+    ends = {"robot": (geoms[pair.a].geometry, gdata.oMg[pair.a], distances.balls(pair.a))}
     if pair.self_pair:
-        ends["other"] = (geoms[pair.b].geometry, gdata.oMg[pair.b])
+        ends["other"] = (geoms[pair.b].geometry, gdata.oMg[pair.b], distances.balls(pair.b))
     else:
         obj = distances.obstacles[pair.b].geometry_object()
-        ends["other"] = (obj.geometry, obj.placement)
+        ends["other"] = (obj.geometry, obj.placement, inner_balls(obj.geometry))
     best: dict[str, Any] = {"kind": "depth", "depth_m": -np.inf}
     for ball_in, solid_in in (("robot", "other"), ("other", "robot")):
-        (ball_shape, ball_pose), (solid_shape, solid_pose) = ends[ball_in], ends[solid_in]
-        centres, radii = inner_balls(ball_shape)
+        (_, ball_pose, (centres, radii)), (solid_shape, solid_pose, _) = ends[ball_in], ends[solid_in]
         if not supports_sdf(solid_shape) or len(radii) == 0:
             continue
         world = centres @ np.asarray(ball_pose.rotation).T + np.asarray(ball_pose.translation)

@@ -100,10 +100,15 @@ class PairDistances:
         for req in self._gdata.distanceRequests:
             req.enable_signed_distance = True
         # which geometry's balls go into which geometry's solid, per pair (or None)
-        self._balls = [inner_balls(obj.geometry) for obj in self._gm.geometryObjects][:len(geoms)]
+        self._balls = [inner_balls(obj.geometry) for obj in geoms]  # the shapes themselves, not hulls
         self._depth_plan = [self._plan(p) for p in self.pairs]
         self._pair_a = np.array([p.a for p in self.pairs], dtype=np.int64)
         self._pair_b = np.array([p.b if p.self_pair else -1 for p in self.pairs], dtype=np.int64)
+
+    def balls(self, geometry: int) -> tuple[FloatArray, FloatArray]:
+        """``(centres, radii)`` (m, the geometry's frame) of the witness balls inside robot
+        geometry ``geometry`` (:func:`~nopath.certify.sdf.inner_balls`, found once)."""
+        return self._balls[geometry]
 
     def _plan(self, pair: Pair) -> tuple[int, int] | None:
         """``(ball geometry, solid geometry)`` in :attr:`_gm` indices for :meth:`depth`, or ``None``."""

@@ -111,11 +111,48 @@ def signed_distance(shape: coal.CollisionGeometry, p: FloatArray) -> float:
 
 def holds_ball(shape: coal.CollisionGeometry, centre: FloatArray, radius: float) -> bool:
     """Whether the ball (centre in the shape's frame, m) lies in ``shape``'s solid: inside a
-    primitive, or (radius 0) at a vertex of a mesh or convex shape."""
+    primitive, (radius 0) at a vertex of a mesh or convex shape, or inside a closed mesh."""
     if isinstance(shape, PRIMITIVES):
         return signed_distance(shape, centre) <= -radius + 1e-12
     points = shape_points(shape)
-    return radius == 0 and len(points) > 0 and float(np.linalg.norm(points - centre, axis=1).min()) <= 1e-9
+    if radius == 0:
+        return len(points) > 0 and float(np.linalg.norm(points - centre, axis=1).min()) <= 1e-9
+    return isinstance(shape, coal.BVHModelBase) and _inside_closed_mesh(shape, points, centre) and \
+        distance(coal.Sphere(1e-12), pin.SE3(np.eye(3), centre), shape, pin.SE3.Identity()) >= radius
+
+
+_MESHES: dict[tuple[object, ...], npt.NDArray[np.int64] | None] = {}  # a closed mesh's triangles, else None
+
+
+def _inside_closed_mesh(shape: coal.BVHModelBase, vertices: FloatArray, p: FloatArray) -> bool:
+    """Whether ``p`` lies inside a closed mesh: a ray from it crosses the surface an odd number
+    of times (Moller-Trumbore). A ray through an edge or a vertex, or an open mesh, says no."""
+    key = (shape.num_tris, shape.num_vertices, tuple(vertices[0]), tuple(vertices[-1]))
+    if key not in _MESHES:  # the same link's mesh comes back for many cells
+        every = np.array([[shape.tri_indices(i)[k] for k in range(3)] for i in range(shape.num_tris)], dtype=np.int64)
+        edges = np.sort(np.concatenate([every[:, [0, 1]], every[:, [1, 2]], every[:, [2, 0]]]), axis=1)
+        _MESHES[key] = every if np.all(np.unique(edges, axis=0, return_counts=True)[1] == 2) else None
+    tris = _MESHES[key]
+    if tris is None:
+        return False
+    ray = np.array([0.5773, 0.5812, 0.5736])  # no axis-aligned degeneracy in CAD meshes
+    a, b, c = (vertices[tris[:, i]] for i in range(3))
+    e1, e2 = b - a, c - a
+    h = np.cross(ray, e2)
+    det = np.einsum("ij,ij->i", e1, h)
+    ok = np.abs(det) > 1e-12
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = p - a
+    u = inv * np.einsum("ij,ij->i", s, h)
+    q = np.cross(s, e1)
+    v = inv * (q @ ray)
+    t = inv * np.einsum("ij,ij->i", e2, q)
+    eps = 1e-9
+    near = ok & (t > eps) & (u > -eps) & (v > -eps) & (u + v < 1 + eps)
+    if np.any(near & ((u < eps) | (v < eps) | (u + v > 1 - eps))):
+        return False  # grazes an edge or a vertex: no verdict from this ray
+    hits = ok & (u > 0) & (v > 0) & (u + v < 1) & (t > eps)
+    return bool(hits.sum() % 2 == 1)
 
 
 def hull(shape: coal.CollisionGeometry) -> coal.CollisionGeometry:
