@@ -208,3 +208,107 @@ def test_benchmark_log_has_nopath_properties(tmp_path):
     assert len(rrt_rows) == 2 and all(r[2] == 0 for r in rrt_rows)
     # RRT-Connect cannot decide an infeasible query: it never reports an exact solution
     assert all(r[1] != 6 for r in rrt_rows)
+
+
+# -- certified answers (issue 12, item 6) ------------------------------------------------------
+
+S2 = ROOT / "data" / "scenes" / "s2.yaml"
+SPHERE_DELTA = ROOT / "data" / "scenes" / "sphere_delta.yaml"
+#: The run properties a certified run adds (and an uncertified one never has).
+CERTIFIED_KEYS = {"nopath certified BOOLEAN", "nopath certify reason STRING", "nopath finest cell width REAL",
+                  "nopath distance queries INTEGER", "nopath clearance bound REAL"}
+
+
+@pytest.mark.parametrize("path, reduce, clearance", [
+    (TORUS, False, 0.0), (TORUS, True, 0.0), (S2, None, 0.0), (TORUS, False, 0.05), (S2, None, 0.02),
+])
+def test_a_certified_infeasible_stays_infeasible_with_the_certificate_in_the_run_properties(path, reduce,
+                                                                                             clearance):
+    scene = load_scene(path)
+    ss, planner, *_keep = _setup(scene, scene.grid(), reduce=reduce, certify=True, clearance=clearance)
+    assert _status(ss, 60.0) == "INFEASIBLE" and not ss.haveSolutionPath()
+    res = planner.last_result
+    assert res.certified is True and planner.last_certification.certified
+    props = run_properties(res)
+    assert CERTIFIED_KEYS <= set(props)
+    assert props["infeasibility proven BOOLEAN"] == props["nopath certified BOOLEAN"] == "1"
+    assert float(props["nopath finest cell width REAL"]) == max(res.finest_cell_width) > 0
+    assert int(props["nopath distance queries INTEGER"]) == res.distance_queries > 0
+    assert props["nopath certify reason STRING"] == res.certify_reason and "no path" in res.certify_reason
+    assert props["nopath clearance bound REAL"] == ("" if clearance == 0 else repr(clearance))
+    # the planner certifies what prove() certifies, on the same proof
+    fresh = nopath.prove(scene, ladder=planner.reduce, certify=True, clearance=clearance)
+    assert (fresh.certified, fresh.finest_cell_width, fresh.clearance_bound_m) == (
+        res.certified, res.finest_cell_width, res.clearance_bound_m)
+
+
+def test_a_certified_path_is_the_solution_path_and_passes_the_segment_test_without_bisection():
+    from nopath.certify.distance import PairDistances
+    from nopath.certify.segment import certify_path
+
+    scene = load_scene(SPHERE_DELTA)
+    ss, planner, js, *_keep = _setup(scene, scene.grid(), certify=True)
+    assert _status(ss, 60.0) == "EXACT_SOLUTION" and ss.haveExactSolutionPath()
+    res, cert = planner.last_result, planner.last_certification
+    assert res.verdict == nopath.Verdict.FEASIBLE and res.certified and cert.path is not None
+    path = js.path_to_array(ss.getSolutionPath())
+    assert np.allclose(path, cert.path) and np.allclose(path[[0, -1]], [scene.start, scene.goal])
+    distances = PairDistances(scene.robot, scene.obstacles)
+    # every straight segment OMPL is handed passes as it is; the grid witness needed bisection
+    assert certify_path(distances, path, max_depth=0).certified
+    assert not certify_path(distances, res.path, max_depth=0).certified
+    props = run_properties(res)
+    assert props["nopath certified BOOLEAN"] == "1" and props["infeasibility proven BOOLEAN"] == "0"
+    assert props["nopath clearance bound REAL"] == ""
+
+
+def test_without_certify_the_run_properties_and_path_are_todays():
+    scene = load_scene(TORUS)
+    ss, planner, js, *_keep = _setup(scene, scene.grid(), goal=SAME_COMPONENT_GOAL)
+    assert _status(ss) == "EXACT_SOLUTION"
+    res = planner.last_result
+    assert res.certified is None and planner.last_certification is None
+    assert np.allclose(js.path_to_array(ss.getSolutionPath()), res.path)  # the witness itself
+    assert set(run_properties(res)) == {
+        "infeasibility proven BOOLEAN", "nopath verdict INTEGER", "nopath collision checks INTEGER",
+        "nopath bitmap cells INTEGER", "nopath iterations INTEGER", "nopath speedup blocked INTEGER",
+        "nopath proved at k INTEGER"}
+
+
+def test_certify_options_are_checked():
+    from nopath.exceptions import OptionsError
+
+    scene = load_scene(TORUS)
+    for bad in (-0.01, float("nan"), float("inf")):
+        with pytest.raises(OptionsError, match="clearance must be a finite distance") as info:
+            _setup(scene, scene.grid(), certify=True, clearance=bad)
+        assert info.value.field == "clearance"
+    with pytest.raises(OptionsError, match="give certify=True"):
+        _setup(scene, scene.grid(), clearance=0.05)
+
+
+def test_certified_properties_reach_the_benchmark_database(tmp_path):
+    scene = load_scene(TORUS)
+    ss, planner, js, si, validity, checker = _setup(scene, scene.grid())
+    bench = ot.Benchmark(ss, "torus")
+    bench.addPlanner(InfeasibilityPlanner(si, js, checker, name="NoPathCertified", certify=True, clearance=0.05))
+    bench.addPlanner(og.RRTConnect(si))
+    recorder = BenchmarkRecorder()
+    bench.setPostRunEvent(recorder.post_run)
+    bench.benchmark(ot.Request(0.3, 4096.0, 2, 0.05, False, False, False))
+    log = tmp_path / "torus.log"
+    recorder.save(bench, str(log))
+    db = tmp_path / "torus.db"
+    stats = Path(ot.__file__).with_name("ompl_benchmark_statistics.py")
+    out = subprocess.run([sys.executable, str(stats), str(log), "-d", str(db)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    rows = sqlite3.connect(db).execute(
+        "select plannerConfigs.name, runs.status, runs.nopath_certified, runs.nopath_certify_reason, "
+        "runs.nopath_finest_cell_width, runs.nopath_distance_queries, runs.nopath_clearance_bound "
+        "from runs join plannerConfigs on runs.plannerid = plannerConfigs.id").fetchall()
+    certified = [r for r in rows if "NoPathCertified" in r[0]]
+    assert len(certified) == 2
+    for _, status, ok, reason, width, queries, bound in certified:
+        assert ok == 1 and "no path keeps 0.05 m of clearance" in reason
+        assert width > 0 and queries > 0 and bound == 0.05
+    assert all(r[2] is None and r[6] is None for r in rows if "RRTConnect" in r[0])

@@ -20,27 +20,44 @@ OMPL's ``PlannerStatus.asString()`` prints ``INFEASIBLE`` as "Unknown status" an
 Planner Arena does the same; :class:`BenchmarkRecorder` records nopath's own run
 properties (infeasibility proven, collision checks, bitmap cells, iterations) in a
 ``tools.Benchmark`` log.
+
+**Certified answers** (``certify=True``, issue 12, item 6): after the proof, the planner
+asks whether the verdict also holds in the continuous C-space
+(:func:`~nopath.certify.verdict.certify_verdict`, within ``options.timeout``). The status
+does not change (``INFEASIBLE`` stays ``INFEASIBLE``); the certificate's level goes into
+the run properties (``nopath certified``, ``nopath certify reason``, ...). A certified
+``feasible`` answer's solution path is the certified waypoints (the witness with the
+segment test's bisection points): every straight segment of it is collision-free in the
+continuous C-space, which OMPL's discrete motion validator cannot say.
 """
 
 from __future__ import annotations
 
 import logging
-from typing import Any
+import math
+import time
+from typing import Any, Callable, Sequence
 
 import numpy as np
 from ompl import base as ob
 from ompl import util as ou
 
+from nopath.certify.distance import PairDistances
+from nopath.certify.verdict import Certification, certify_verdict
+from nopath.cspace.bitmap import lazy_zeros
 from nopath.cspace.grid import Grid
-from nopath.exceptions import ConfigurationError
+from nopath.exceptions import ConfigurationError, OptionsError
+from nopath.model.obstacles import Obstacle
+from nopath.model.robot import Robot
 from nopath.planning.ompl_space import JointSpace
 from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import Options
-from nopath.prove import prove_problem, uses_ladder
+from nopath.prove import check_memory, prove_problem, uses_ladder
+from nopath.quotient import sub_grid
 from nopath.verdict import Result, Verdict
 
-__all__ = ["BenchmarkRecorder", "InfeasibilityPlanner", "PLANNER_NAME", "STATUS_OF_VERDICT", "quiet_ompl",
-           "run_properties"]
+__all__ = ["BenchmarkRecorder", "InfeasibilityPlanner", "PLANNER_NAME", "STATUS_OF_VERDICT", "check_clearance",
+           "prove_certified", "quiet_ompl", "run_properties"]
 
 log = logging.getLogger(__name__)
 
@@ -71,6 +88,61 @@ def _status(name: str) -> ob.PlannerStatus:
     return ob.PlannerStatus(getattr(ob.PlannerStatus, name))
 
 
+def check_clearance(clearance: float) -> float:
+    """``clearance`` (m) as a float, or :class:`~nopath.exceptions.OptionsError` unless finite and >= 0."""
+    value = float(clearance)
+    if not (math.isfinite(value) and value >= 0):
+        raise OptionsError(f"clearance must be a finite distance >= 0 (m), got {clearance!r}", field="clearance",
+                           value=clearance)
+    return value
+
+
+def prove_certified(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, start: np.ndarray, goal: np.ndarray,
+                    options: Options, *, clearance: float = 0.0, ladder: bool | None = None,
+                    checker: LinkwiseChecker | None = None, states: dict[int, np.ndarray] | None = None,
+                    stop: Callable[[], bool] | None = None, distances: PairDistances | None = None
+                    ) -> tuple[Result, Certification]:
+    """:func:`~nopath.prove.prove_problem`, then its certification, kept whole.
+
+    ``prove_problem(..., certify=True)`` writes the certification's summary into the
+    result and drops the rest; a planner needs the rest: a certified path's waypoints
+    (with the segment test's bisection points). The certification runs on the bitmap
+    the proof ended with: the full grid's, or with the quotient ladder the level that
+    proved ``infeasible`` (``states``, kept between calls when given), and shares the
+    proof's budget ``options.timeout`` (s).
+
+    Args:
+        clearance: ``EPS`` (m) of the clearance verdict (0: collision).
+        stop: Polled by the proof; when it is true after the proof, the certification is skipped.
+        distances: Pair distances of ``robot`` and ``obstacles`` to reuse.
+        Others: as :func:`~nopath.prove.prove_problem`.
+
+    Returns:
+        The result, with the certification applied to it, and the certification.
+    """
+    t0 = time.perf_counter()
+    full = not uses_ladder(grid.ndim, ladder)
+    state = None
+    if full:
+        check_memory(robot, obstacles, grid, options, ladder=False)  # the state below, before it is made
+        state = lazy_zeros(grid.shape)  # the detector fills it in place
+    states = {} if not full and states is None else states
+    res = prove_problem(robot, obstacles, grid, start, goal, options, ladder=not full, checker=checker,
+                        state=state, states=None if full else states, stop=stop)
+    if stop is not None and stop():
+        cert = Certification(False, "the planner was stopped before the verdict was certified")
+    else:
+        k = res.proved_at
+        level_grid, level_state = grid, state
+        if not full:
+            level_grid = grid if k is None else sub_grid(grid, k)
+            level_state = None if k is None or states is None else states.get(k)
+        cert = certify_verdict(robot, obstacles, level_grid, res, level_state, clearance=clearance,
+                               deadline=t0 + options.timeout, distances=distances)
+    cert.apply(res)
+    return res, cert
+
+
 class InfeasibilityPlanner(ob.Planner):  # type: ignore[misc]  # OMPL ships no stubs: ob.Planner is Any
     """OMPL planner that proves infeasibility (or finds a grid path) with Algorithm 1.
 
@@ -85,21 +157,41 @@ class InfeasibilityPlanner(ob.Planner):  # type: ignore[misc]  # OMPL ships no s
             1..k for k = 1, 2, ...) instead of Algorithm 1 on the full grid. Default:
             on robots with more than :data:`~nopath.prove.LADDER_ABOVE` joints. The
             state space stays the full one; only the proof is made in a quotient.
+        certify: Also certify the verdict for the continuous C-space (see the module
+            docstring); the status stays what the verdict says.
+        clearance: With ``certify``: prove "no path keeps this clearance (m)" instead of
+            "no path" (issue 12, item 5).
 
     Attributes:
         last_result: The :class:`~nopath.verdict.Result` of the latest ``solve`` (for
             the ladder, its summary over the levels, with ``proved_at`` and ``levels``),
-            or ``None`` when the start or goal was refused.
+            or ``None`` when the start or goal was refused. With ``certify``, its
+            ``certified`` and ``certify_reason`` say whether the verdict holds in the
+            continuous C-space.
+        last_certification: The latest ``solve``'s
+            :class:`~nopath.certify.verdict.Certification` (``None`` without ``certify``).
+
+    Raises:
+        OptionsError: ``clearance`` is not a finite distance >= 0, or is given without ``certify``.
     """
 
     def __init__(self, si: ob.SpaceInformation, joint_space: JointSpace, checker: LinkwiseChecker,
-                 options: Options = Options(timeout=1e9), name: str = PLANNER_NAME, reduce: bool | None = None):
+                 options: Options = Options(timeout=1e9), name: str = PLANNER_NAME, reduce: bool | None = None,
+                 certify: bool = False, clearance: float = 0.0):
+        clearance = check_clearance(clearance)
+        if clearance > 0 and not certify:
+            raise OptionsError("clearance is a certified verdict; give certify=True with it", field="clearance",
+                               value=clearance)
         super().__init__(si, name)
         self.joint_space = joint_space
         self.checker = checker
         self.options = options
         self.reduce = uses_ladder(joint_space.grid.ndim, reduce)
+        self.certify = bool(certify)
+        self.clearance = clearance
         self.last_result: Result | None = None
+        self.last_certification: Certification | None = None
+        self._distances: PairDistances | None = None
 
     @property
     def grid(self) -> Grid:
@@ -132,11 +224,20 @@ class InfeasibilityPlanner(ob.Planner):  # type: ignore[misc]  # OMPL ships no s
     def solve(self, ptc: ob.PlannerTerminationCondition) -> ob.PlannerStatus:
         """Run Algorithm 1 until a verdict or until ``ptc`` fires."""
         self.last_result = None
+        self.last_certification = None
+        robot, obstacles = self.checker.robot, self.checker.obstacles
         try:
             start = self._start()
             goal = self._goal()
-            res = prove_problem(self.checker.robot, self.checker.obstacles, self.grid, start, goal, self.options,
-                                ladder=self.reduce, checker=self.checker, stop=lambda: bool(ptc()))
+            if self.certify:
+                if self._distances is None:
+                    self._distances = PairDistances(robot, obstacles)
+                res, self.last_certification = prove_certified(
+                    robot, obstacles, self.grid, start, goal, self.options, clearance=self.clearance,
+                    ladder=self.reduce, checker=self.checker, stop=lambda: bool(ptc()), distances=self._distances)
+            else:
+                res = prove_problem(robot, obstacles, self.grid, start, goal, self.options, ladder=self.reduce,
+                                    checker=self.checker, stop=lambda: bool(ptc()))
         except _UnsupportedGoal as exc:
             log.warning("nopath needs a single goal state (GoalState), got %s", exc)
             return _status("UNRECOGNIZED_GOAL_TYPE")
@@ -147,7 +248,13 @@ class InfeasibilityPlanner(ob.Planner):  # type: ignore[misc]  # OMPL ships no s
         return self._answer(res)
 
     def _answer(self, res: Result) -> ob.PlannerStatus:
-        """The status of a result; a witness path goes into the problem definition."""
+        """The status of a result; a witness path goes into the problem definition (a certified
+        path's waypoints when the certification gave one)."""
+        cert = self.last_certification
+        if res.verdict == Verdict.FEASIBLE and cert is not None and cert.certified and cert.path is not None:
+            path = self.joint_space.path_from_array(self.getSpaceInformation(), cert.path)
+            self.getProblemDefinition().addSolutionPath(path, False, -1.0, self.getName())
+            return _status("EXACT_SOLUTION")  # the segment test is stricter than the half-cell check
         if res.verdict == Verdict.FEASIBLE and res.path is not None:
             path = self.joint_space.path_from_array(self.getSpaceInformation(), res.path)
             if not res.path_verified:
@@ -165,6 +272,18 @@ def run_properties(res: Result | None) -> dict[str, str]:
 
     ``nopath proved at k`` is the quotient level that proved infeasibility
     (``res.proved_at``), 0 when none did or no ladder ran.
+
+    A certified run (``res.certified`` set) adds
+
+    * ``nopath certified BOOLEAN``: the verdict holds in the continuous C-space;
+    * ``nopath certify reason STRING``: what was certified, or why not (``;`` becomes
+      ``,``: the log separates values by ``"; "``);
+    * ``nopath finest cell width REAL``: the widest side (rad / m) of the finest cells
+      the certified proof used, or the largest joint step of a certified path's
+      segments; empty (NULL in the database) when nothing was certified;
+    * ``nopath distance queries INTEGER``: pair distances the certification measured;
+    * ``nopath clearance bound REAL``: the clearance (m) a certified ``infeasible`` is
+      about, empty when none was asked or it was not certified.
     """
     props = {"infeasibility proven BOOLEAN": "1" if res is not None and res.verdict == Verdict.INFEASIBLE else "0"}
     if res is not None:
@@ -176,6 +295,16 @@ def run_properties(res: Result | None) -> dict[str, str]:
             "nopath speedup blocked INTEGER": str(res.speedup_blocked),
             "nopath proved at k INTEGER": str(res.proved_at or 0),
         })
+        if res.certified is not None:
+            width = max(res.finest_cell_width) if res.certified and res.finest_cell_width else None
+            props.update({
+                "nopath certified BOOLEAN": "1" if res.certified else "0",
+                "nopath certify reason STRING": " ".join(res.certify_reason.replace(";", ",").split()),
+                "nopath finest cell width REAL": "" if width is None else repr(float(width)),
+                "nopath distance queries INTEGER": str(res.distance_queries),
+                "nopath clearance bound REAL": ("" if res.clearance_bound_m is None
+                                                else repr(float(res.clearance_bound_m))),
+            })
     return props
 
 
