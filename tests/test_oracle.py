@@ -147,3 +147,140 @@ def test_the_oracle_caches_stay_within_their_caps(monkeypatch):
             oracle._labels = None  # make each proof a new race, not a label lookup
             assert len(oracle._paths) <= 2 and len(oracle._separated) <= 2
         assert len(oracle._paths) + len(oracle._separated) > 0
+
+
+# -- certified answers (issue 12, item 6) ------------------------------------------------------
+
+def _refusing_certify_verdict(monkeypatch):
+    """Make the oracle's certification fail, counting its calls."""
+    from nopath.certify.verdict import Certification
+    from nopath.planning import oracle as oracle_module
+
+    calls = []
+
+    def refuse(*args, **kwargs):
+        calls.append(args)
+        return Certification(False, "refused for the test")
+
+    monkeypatch.setattr(oracle_module, "certify_verdict", refuse)
+    return calls
+
+
+def test_a_cached_proof_is_certified_only_when_its_certification_succeeds_and_then_stays_certified(monkeypatch):
+    from nopath.planning.oracle import CertifiedAnswer
+    from nopath.planning.race import RaceResult
+
+    scene = load_scene(TORUS)
+    with Oracle(scene) as oracle:
+        plain = oracle.query(scene.start, scene.goal, 20.0)
+        assert plain.verdict == "infeasible" and type(plain) is RaceResult and "certified" not in plain.to_dict()
+        with monkeypatch.context() as m:  # an uncertified proof in the cache is not reported certified
+            calls = _refusing_certify_verdict(m)
+            refused = oracle.query(scene.start, scene.goal, 20.0, certify=True)
+            assert isinstance(refused, CertifiedAnswer) and refused.winner == "cache" and len(calls) == 1
+            assert refused.verdict == "infeasible" and refused.certified is False
+            assert refused.certify_reason == "refused for the test"
+        first = oracle.query(scene.start, scene.goal, 20.0, certify=True)
+        assert first.winner == "cache" and first.certified is True and first.distance_queries > 0
+        assert "no path exists" in first.certify_reason and first.clearance_bound_m is None
+        truth = nopath_prove(scene)
+        assert first.finest_cell_width == truth.finest_cell_width
+        with monkeypatch.context() as m:  # the kept certificate answers; nothing is measured again
+            calls = _refusing_certify_verdict(m)
+            for s, g, eps in ((scene.start, scene.goal, None), (scene.goal, scene.start, None),
+                              (scene.start, scene.goal, 0.05)):
+                again = oracle.query(s, g, 20.0, certify=True, clearance=eps)
+                assert again.winner == "cache" and again.certified is True and again.distance_queries == 0
+                assert again.certify_reason == first.certify_reason
+            assert calls == []
+        assert type(oracle.query(scene.start, scene.goal, 20.0)) is RaceResult  # without certify: today's answer
+        oracle.move_obstacle("far_post", position=(1.3, 1.3, 0.0))
+        assert len(oracle._separated) == 0  # certificates are forgotten with the proofs
+
+
+def nopath_prove(scene, **kwargs):
+    import nopath
+
+    return nopath.prove(scene, certify=True, **kwargs)
+
+
+def test_a_clearance_certificate_answers_larger_clearances_only():
+    scene = load_scene(TORUS)
+    with Oracle(scene, certify=True, clearance=0.05) as oracle:
+        first = oracle.query(scene.start, scene.goal, 20.0)
+        assert first.verdict == "infeasible" and first.certified and first.clearance_bound_m == 0.05
+        assert "no path keeps 0.05 m of clearance" in first.certify_reason
+        larger = oracle.query(scene.goal, scene.start, 20.0, clearance=0.1)
+        assert larger.winner == "cache" and larger.certified and larger.distance_queries == 0
+        assert larger.clearance_bound_m == 0.05  # what was proved, which implies the 0.1 m answer
+        collision = oracle.query(scene.start, scene.goal, 20.0, clearance=0.0)  # 0.05 m does not imply it
+        assert collision.certified and collision.distance_queries > 0 and collision.clearance_bound_m is None
+        assert "no path exists" in collision.certify_reason
+
+
+def test_a_certified_path_replaces_the_cached_one_and_passes_the_segment_test(monkeypatch):
+    from nopath.certify.distance import PairDistances
+    from nopath.certify.segment import certify_path
+
+    scene = load_scene(TORUS)
+    distances = PairDistances(scene.robot, scene.obstacles)
+    with Oracle(scene) as oracle:
+        plain = oracle.query(scene.start, SAME_COMPONENT_GOAL, 20.0)
+        assert plain.verdict == "feasible" and not hasattr(plain, "certified")
+        with monkeypatch.context() as m:
+            _refusing_certify_verdict(m)
+            assert oracle.query(scene.start, SAME_COMPONENT_GOAL, 20.0, certify=True).certified is False
+        first = oracle.query(scene.start, SAME_COMPONENT_GOAL, 20.0, certify=True)
+        assert first.winner == "cache" and first.certified and "segment test" in first.certify_reason
+        assert certify_path(distances, first.path, max_depth=0).certified  # each segment as it is
+        assert np.allclose(first.path[[0, -1]], [scene.start, SAME_COMPONENT_GOAL])
+        with monkeypatch.context() as m:
+            calls = _refusing_certify_verdict(m)
+            back = oracle.query(SAME_COMPONENT_GOAL, scene.start, 20.0, certify=True)
+            assert calls == [] and back.certified and back.distance_queries == 0
+        assert np.allclose(back.path, first.path[::-1])
+
+
+def test_the_oracle_option_certifies_every_answer_and_a_query_can_opt_out():
+    from nopath.planning.oracle import CertifiedAnswer
+
+    scene = load_scene(TORUS)
+    with Oracle(scene, certify=True) as oracle:
+        raced = oracle.query(scene.start, scene.goal, 20.0)
+        assert raced.winner == "nopath" and isinstance(raced, CertifiedAnswer) and raced.certified
+        assert raced.to_dict()["certified"] is True
+        assert not isinstance(oracle.query(scene.start, scene.goal, 20.0, certify=False), CertifiedAnswer)
+        path = oracle.query(scene.start, SAME_COMPONENT_GOAL, 20.0)
+        assert path.verdict == "feasible" and path.winner != "cache" and path.certified
+        assert oracle.query(SAME_COMPONENT_GOAL, scene.start, 20.0).certified  # the reverse, from the cache
+
+
+@pytest.mark.parametrize("cache, reduce", [(True, True), (False, None)])
+def test_without_a_shared_bitmap_the_oracle_certifies_its_own_proof(cache, reduce):
+    """The ladder's level bitmaps live in the detector process, and without the cache no bitmap
+    outlives the race: the oracle proves the query again here and certifies that proof."""
+    scene = load_scene(TORUS)
+    ladder = bool(reduce)
+    truth = nopath_prove(scene, ladder=ladder)
+    with Oracle(scene, cache=cache, reduce=reduce, certify=True) as oracle:
+        res = oracle.query(scene.start, scene.goal, 20.0)
+        assert res.verdict == "infeasible" and res.certified
+        assert res.finest_cell_width == truth.finest_cell_width
+        assert oracle.state is None
+        assert (len(oracle._levels) > 0) == (cache and ladder)
+        oracle.remove_obstacle("far_post")
+        assert oracle._levels == {}
+
+
+def test_certify_options_of_the_oracle_are_checked():
+    from nopath.exceptions import OptionsError
+
+    scene = load_scene(TORUS)
+    with pytest.raises(OptionsError, match="clearance must be a finite distance"):
+        Oracle(scene, clearance=-1.0)
+    with Oracle(scene) as oracle:
+        with pytest.raises(OptionsError, match="query with certify=True"):
+            oracle.query(scene.start, scene.goal, clearance=0.05)
+        with pytest.raises(OptionsError, match="clearance must be a finite distance"):
+            oracle.query(scene.start, scene.goal, certify=True, clearance=float("nan"))
+        assert oracle.state is None
