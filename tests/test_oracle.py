@@ -284,3 +284,20 @@ def test_certify_options_of_the_oracle_are_checked():
         with pytest.raises(OptionsError, match="clearance must be a finite distance"):
             oracle.query(scene.start, scene.goal, certify=True, clearance=float("nan"))
         assert oracle.state is None
+
+
+def test_a_detector_killed_in_a_certified_query_keeps_the_fault_handling():
+    """Certification runs after the race, in this process: a killed worker still leaves the
+    bitmap from before the query, nothing learned, and an uncertified ``unknown``."""
+    from test_faults import KILLED, WALL4, _Killer
+
+    scene = load_scene(WALL4)
+    with Oracle(scene, scene.grid(72), certify=True) as oracle:
+        killer = _Killer(lambda: oracle._worker, 1.0)
+        res = oracle.query(scene.start, scene.goal, 60.0)
+        killer.join(5.0)
+        assert res.verdict is Verdict.UNKNOWN and res.reason == KILLED
+        assert res.certified is False and res.certify_reason == "the answer is unknown: nothing to certify"
+        assert np.count_nonzero(oracle.state) == 0
+        assert oracle._labels is None and len(oracle._separated) == 0 and len(oracle._paths) == 0
+        assert oracle._worker is not None and oracle._worker.failure() is None

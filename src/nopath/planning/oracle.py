@@ -233,8 +233,9 @@ class Oracle:
             ``infeasible`` certificate ("no path keeps ``EPS``"; 0: collision).
         reduce: Prove with the quotient ladder (``True``) or on the full grid (``False``);
             default: the ladder on robots with more than :data:`~nopath.prove.LADDER_ABOVE`
-            active joints (:func:`~nopath.prove.uses_ladder`). Ignored without ``cache``
-            (each race then starts its own detector by that rule).
+            active joints (:func:`~nopath.prove.uses_ladder`). Without ``cache`` each race
+            starts its own detector by the default rule, and only the certification's own
+            proof follows ``reduce``.
 
     Raises:
         OptionsError: ``clearance`` is not a finite distance >= 0.
