@@ -28,7 +28,9 @@ does not change (``INFEASIBLE`` stays ``INFEASIBLE``); the certificate's level g
 the run properties (``nopath certified``, ``nopath certify reason``, ...). A certified
 ``feasible`` answer's solution path is the certified waypoints (the witness with the
 segment test's bisection points): every straight segment of it is collision-free in the
-continuous C-space, which OMPL's discrete motion validator cannot say.
+continuous C-space, which OMPL's discrete motion validator cannot say. ``ptc`` ends the
+proof and is looked at once more before the certification, which only
+``options.timeout`` bounds: give a finite one when certifying (the default is 1e9 s).
 """
 
 from __future__ import annotations
