@@ -312,3 +312,14 @@ def test_certified_properties_reach_the_benchmark_database(tmp_path):
         assert ok == 1 and "no path keeps 0.05 m of clearance" in reason
         assert width > 0 and queries > 0 and bound == 0.05
     assert all(r[2] is None and r[6] is None for r in rows if "RRTConnect" in r[0])
+
+
+def test_ptc_that_fired_skips_the_certification():
+    scene = load_scene(TORUS)
+    ss, planner, *_keep = _setup(scene, scene.grid(3000), goal=SAME_COMPONENT_GOAL, certify=True)
+    assert _status(ss, 0.3) == "TIMEOUT"
+    res = planner.last_result
+    assert res.verdict == nopath.Verdict.UNKNOWN and res.certified is False
+    assert res.certify_reason == "the planner was stopped before the verdict was certified"
+    assert run_properties(res)["nopath certified BOOLEAN"] == "0"
+    assert run_properties(res)["nopath finest cell width REAL"] == ""
