@@ -57,6 +57,7 @@ COMMANDS = {
     "plot": ("nopath.cli.plot", "draw a scene: C-space (or a 2-D slice through the start) and workspace"),
     "resolution": ("nopath.cli.resolution", "delta* (paper, Algorithm 4 and eq. delta_star) and the grid it implies"),
     "bench": ("nopath.bench", "benchmark harness: tables side by side with the paper"),
+    "import": ("nopath.cli.importer", "write a nopath scene from a MoveIt PlanningScene and MotionPlanRequest"),
 }
 
 

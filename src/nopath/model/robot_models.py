@@ -2,7 +2,8 @@
 
 * :func:`example_robot` — any robot of the ``example-robot-data`` package (kinova, ur5,
   panda, ...), with its SRDF applied to the self-collision pairs.
-* :func:`urdf_robot` — any URDF file (optionally with an SRDF).
+* :func:`urdf_robot` — any URDF file (optionally with an SRDF); its ``package://`` mesh URIs
+  are looked for in the URDF's folder and its parents (:func:`package_search_dirs`).
 * :func:`planar_chain` — a planar serial arm with revolute joints about z.
 * :func:`planar_body` — a planar rigid body that translates and rotates (x, y, theta).
 
@@ -36,8 +37,10 @@ __all__ = [
     "LinkSpec",
     "example_robot",
     "example_robot_data_dir",
+    "package_search_dirs",
     "planar_body",
     "planar_chain",
+    "resolve_uri",
     "urdf_robot",
 ]
 
@@ -71,6 +74,34 @@ def example_robot_data_dir() -> Path:
             if i + 1 < len(parts) and parts[i + 1] == "robots":
                 return Path(str(dist.locate_file(Path(*parts[: i + 2]))))
     raise RobotError("could not find the robots/ folder inside the installed example-robot-data")
+
+
+def package_search_dirs(robot_folder: str | Path, extra: Sequence[str | Path] = ()) -> list[Path]:
+    """Where ``package://NAME/...`` URIs of a robot are looked for: ``extra`` first, then the
+    robot's folder (the one holding its URDF) and each of its parents.
+
+    ``package://NAME/rest`` is ``DIR/NAME/rest`` for the first such ``DIR`` where it exists, so a
+    package named after the robot's folder, or any folder above it, resolves as ROS would
+    find it in a workspace, and ``package://meshes/...`` beside the URDF resolves too.
+    """
+    folder = Path(robot_folder).absolute()
+    return [Path(p) for p in extra] + [folder, *folder.parents]
+
+
+def resolve_uri(uri: str, search: Sequence[Path]) -> Path | None:
+    """The file a mesh URI names: ``package://NAME/rest`` (looked for as ``DIR/NAME/rest`` in each
+    folder of ``search``, first found wins), ``file:///abs/path``, or a plain path (returned as
+    it is). ``None`` when a ``package://`` URI is found in none of the folders."""
+    if uri.startswith("file://"):
+        return Path(uri[len("file://"):])
+    if not uri.startswith("package://"):
+        return Path(uri)
+    rest = uri[len("package://"):].lstrip("/")
+    for folder in search:
+        candidate = Path(folder) / rest
+        if candidate.is_file():
+            return candidate
+    return None
 
 
 def _self_pairs_from_model(geom: pin.GeometryModel) -> list[tuple[int, int]]:
@@ -226,13 +257,17 @@ def urdf_robot(
     locked: dict[str, float] | None = None,
     bounds: dict[str, tuple[float, float]] | None = None,
 ) -> Robot:
-    """A robot from a URDF file; an SRDF, if given, disables self-collision pairs."""
+    """A robot from a URDF file; an SRDF, if given, disables self-collision pairs.
+
+    ``package://`` mesh URIs are looked for in ``package_dirs``, then in the URDF's folder
+    and each of its parents (:func:`package_search_dirs`).
+    """
     urdf = Path(urdf)
     if not urdf.is_file():
         raise RobotError(f"URDF file '{urdf}' does not exist")
     if srdf is not None and not Path(srdf).is_file():
         raise RobotError(f"SRDF file '{srdf}' does not exist")
-    dirs = [Path(p) for p in package_dirs] + [urdf.parent]
+    dirs = package_search_dirs(urdf.parent, package_dirs)
     model, geom = _urdf_models(urdf, Path(srdf) if srdf else None, dirs)
     return _finish(urdf.stem, model, geom, _self_pairs_from_model(geom), active, locked or {}, bounds or {})
 

@@ -11,20 +11,22 @@ import math
 import re
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Iterable, Sequence
 
 import numpy as np
+import pinocchio as pin
 import yaml
 
 from nopath.cspace.grid import Grid
 from nopath.exceptions import GridTooLargeError, NopathError, RobotError, SceneError
 from nopath.model import robot_models
 from nopath.exceptions import ObstacleError
-from nopath.model.obstacles import MAX_EXTENT, SHAPES, Obstacle
+from nopath.model.obstacles import INLINE_MESH, MAX_EXTENT, SHAPES, Obstacle
 from nopath.model.robot import FloatArray, Robot
 from nopath.model.collision import LinkwiseChecker
 
-__all__ = ["ROBOT_TYPES", "RebuildArgs", "Resolution", "Scene", "load_scene", "rebuild_scene", "scene_from_dict"]
+__all__ = ["ROBOT_TYPES", "RebuildArgs", "Resolution", "Scene", "load_scene", "parse_obstacles", "quaternion_rpy",
+           "rebuild_scene", "scene_from_dict"]
 
 ROBOT_TYPES = ("planar_chain", "planar_body", "example_robot_data", "urdf")
 _PLANAR_HEIGHT = 1.0  # z extent (m) of obstacles given in 2-D
@@ -253,10 +255,33 @@ def _resolve_path(p: Any, base: Path, source: str, field: str) -> Path:
 
 
 # -- obstacles -------------------------------------------------------------------------------
-_OBSTACLE_KEYS = {"name", "shape", "size", "radius", "length", "file", "scale", "position", "rpy", "yaw"}
+_OBSTACLE_KEYS = {"name", "shape", "size", "radius", "length", "file", "scale", "position", "rpy", "yaw",
+                  "orientation", *INLINE_MESH}
+#: A quaternion shorter than this is refused: it names no rotation.
+_MIN_QUATERNION_NORM = 1e-6
 
 
-def _parse_obstacle(i: int, d: Any, base: Path, source: str) -> Obstacle:
+def quaternion_rpy(q: Any, source: str, field: str) -> tuple[float, float, float]:
+    """Roll, pitch, yaw (rad) of the rotation of quaternion ``q = [x, y, z, w]`` (MoveIt's and
+    ROS's order), normalised first as MoveIt does.
+
+    Raises:
+        SceneError: Not 4 finite numbers, or a (near) zero quaternion (norm below 1e-6).
+    """
+    if not isinstance(q, (list, tuple)) or len(q) != 4:
+        raise SceneError(f"must be a quaternion [x, y, z, w] (4 numbers), got {q!r}", source=source, field=field)
+    x, y, z, w = (_number(v, source, f"{field}[{i}]") for i, v in enumerate(q))
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    if not norm >= _MIN_QUATERNION_NORM:
+        raise SceneError(f"quaternion {list(q)} has norm {norm:.3g}, so it names no rotation; give [x, y, z, w] "
+                         f"with a non-zero norm (it is normalised), e.g. [0, 0, 0, 1] for none", source=source,
+                         field=field)
+    rot = pin.Quaternion(w / norm, x / norm, y / norm, z / norm).toRotationMatrix()
+    r, p, yaw = (float(v) for v in pin.rpy.matrixToRpy(rot))
+    return (r, p, yaw)
+
+
+def _parse_obstacle(i: int, d: Any, base: Path, source: str, package_dirs: Sequence[Path]) -> Obstacle:
     """Obstacle ``i`` of the scene's ``obstacles`` list (a 2-D position puts it at ``z = 0``)."""
     f = f"obstacles[{i}]"
     d = _mapping(d, source, f)
@@ -269,13 +294,16 @@ def _parse_obstacle(i: int, d: Any, base: Path, source: str) -> Obstacle:
     name = str(d.get("name", f"{shape}{i}"))
     pos = _vector(d.get("position", [0, 0, 0]), source, f + ".position", (2, 3))
     planar = len(pos) == 2
-    if "rpy" in d and "yaw" in d:
-        raise SceneError("give either rpy or yaw, not both", source=source, field=f)
+    given = [k for k in ("rpy", "yaw", "orientation") if k in d]
+    if len(given) > 1:
+        raise SceneError(f"give one of rpy, yaw or orientation, not {' and '.join(given)}", source=source, field=f)
     if "yaw" in d:
         rpy = (0.0, 0.0, _number(d["yaw"], source, f + ".yaw"))
+    elif "orientation" in d:
+        rpy = quaternion_rpy(d["orientation"], source, f + ".orientation")
     else:
         rpy = _xyz(_vector(d.get("rpy", [0, 0, 0]), source, f + ".rpy", (3,)), 0.0)
-    kw = _shape_parameters(shape, d, planar, base, source, f)
+    kw = _shape_parameters(shape, d, planar, base, source, f, package_dirs)
     try:
         obstacle = Obstacle(name=name, shape=shape, position=_xyz(pos, 0.0), rpy=rpy, **kw)
         obstacle.collision_geometry()  # a mesh is read here: a file assimp cannot read fails now
@@ -284,9 +312,15 @@ def _parse_obstacle(i: int, d: Any, base: Path, source: str) -> Obstacle:
     return obstacle
 
 
-def _shape_parameters(shape: str, d: dict[str, Any], planar: bool, base: Path, source: str, f: str) -> dict[str, Any]:
+def _shape_parameters(shape: str, d: dict[str, Any], planar: bool, base: Path, source: str, f: str,
+                      package_dirs: Sequence[Path]) -> dict[str, Any]:
     """The size parameters of an obstacle of ``shape`` (m); 2-D obstacles are
-    :data:`_PLANAR_HEIGHT` m tall unless the scene says otherwise."""
+    :data:`_PLANAR_HEIGHT` m tall unless the scene says otherwise. A mesh is a file (a
+    ``package://`` URI is looked for in ``package_dirs``) or inline vertices and triangles."""
+    if shape != "mesh":
+        for key in INLINE_MESH:
+            if key in d:
+                raise SceneError(f"a {shape} takes no {key} (only a mesh does)", source=source, field=f"{f}.{key}")
     kw: dict[str, Any] = {}
     if shape == "box":
         size = _vector(_require(d, "size", source, f + "."), source, f + ".size", (2, 3))
@@ -296,25 +330,60 @@ def _shape_parameters(shape: str, d: dict[str, Any], planar: bool, base: Path, s
         kw["size"] = _xyz(size, _PLANAR_HEIGHT)
     elif shape == "sphere":
         kw["radius"] = _positive(_require(d, "radius", source, f + "."), source, f + ".radius")
-    elif shape in ("cylinder", "capsule"):
+    elif shape in ("cylinder", "capsule", "cone"):
         kw["radius"] = _positive(_require(d, "radius", source, f + "."), source, f + ".radius")
-        length = d.get("length", _PLANAR_HEIGHT if planar else None)
+        length = d.get("length", _PLANAR_HEIGHT if planar and shape != "cone" else None)
         if length is None:
             raise SceneError("is missing", source=source, field=f + ".length")
         kw["length"] = _positive(length, source, f + ".length")
     elif shape == "mesh":
-        kw["file"] = str(_resolve_path(_require(d, "file", source, f + "."), base, source, f + ".file"))
+        if any(k in d for k in INLINE_MESH):
+            if "file" in d:
+                raise SceneError("give a mesh file or inline vertices and triangles, not both", source=source, field=f)
+            kw["vertices"] = _require(d, "vertices", source, f + ".")
+            kw["triangles"] = _require(d, "triangles", source, f + ".")
+        else:
+            kw["file"] = str(_mesh_file(_require(d, "file", source, f + "."), base, source, f + ".file", package_dirs))
         scale = d.get("scale", [1, 1, 1])
         kw["scale"] = _vector([scale] * 3 if isinstance(scale, (int, float)) else scale, source, f + ".scale", (3,))
     return kw
 
 
-def _parse_obstacles(d: dict[str, Any], base: Path, source: str) -> tuple[Obstacle, ...]:
-    """The scene's ``obstacles`` list; names must be unique."""
-    obstacles_raw = d.get("obstacles", []) or []
+def _mesh_file(p: Any, base: Path, source: str, field: str, package_dirs: Sequence[Path]) -> Path:
+    """The existing mesh file ``p``: a path (relative to ``base``), ``file://`` or ``package://`` URI."""
+    if isinstance(p, str) and p.startswith("package://"):
+        found = robot_models.resolve_uri(p, package_dirs)
+        if found is None:
+            where = ", ".join(str(x) for x in package_dirs[:3]) + (", ..." if len(package_dirs) > 3 else "")
+            raise SceneError(f"mesh '{p}' was found in no package folder (looked in {where}: the robot's folder "
+                             f"and its parents, and robot.package_dirs)", source=source, field=field)
+        return found
+    if isinstance(p, str) and p.startswith("file://"):
+        p = p[len("file://"):]
+    return _resolve_path(p, base, source, field)
+
+
+def parse_obstacles(raw: Any, *, source: str = "<scene>", base: Path | None = None,
+                    package_dirs: Sequence[Path] = ()) -> tuple[Obstacle, ...]:
+    """Obstacles from a scene's ``obstacles`` list (see ``data/scenes/README.md``); names must be unique.
+
+    Args:
+        raw: The list of obstacle mappings (``None``: no obstacles).
+        source: File name for messages.
+        base: Folder that relative mesh paths start from (default: the current directory).
+        package_dirs: Where ``package://`` mesh URIs are looked for
+            (:func:`~nopath.model.robot_models.package_search_dirs`; default: ``base`` and its parents).
+
+    Raises:
+        SceneError: A malformed obstacle, naming the field (``obstacles[2].size``), the value
+            and what is valid.
+    """
+    base = base or Path.cwd()
+    dirs = list(package_dirs) or robot_models.package_search_dirs(base)
+    obstacles_raw = raw or []
     if not isinstance(obstacles_raw, list):
         raise SceneError(f"must be a list, got {obstacles_raw!r}", source=source, field="obstacles")
-    obstacles = tuple(_parse_obstacle(i, o, base, source) for i, o in enumerate(obstacles_raw))
+    obstacles = tuple(_parse_obstacle(i, o, base, source, dirs) for i, o in enumerate(obstacles_raw))
     names = [o.name for o in obstacles]
     dup = {n for n in names if names.count(n) > 1}
     if dup:
@@ -437,6 +506,16 @@ def _parse_robot(d: Any, joints: _JointSpec, base: Path, source: str) -> Robot:
     raise SceneError(f"unknown robot type {kind!r}; valid: {', '.join(ROBOT_TYPES)}", source=source, field="robot.type")
 
 
+def _package_dirs(d: dict[str, Any], base: Path) -> list[Path]:
+    """Where the scene's ``package://`` mesh URIs are looked for: a URDF robot's
+    ``package_dirs``, its folder and that folder's parents; for other robots, the scene's
+    folder and its parents. ``d`` is the ``robot`` section, already checked by :func:`_parse_robot`."""
+    if d.get("type") == "urdf":
+        urdf = Path(d["urdf"]) if Path(d["urdf"]).is_absolute() else base / d["urdf"]
+        return robot_models.package_search_dirs(urdf.parent, [base / p for p in d.get("package_dirs", [])])
+    return robot_models.package_search_dirs(base)
+
+
 # -- the scene -------------------------------------------------------------------------------
 def _parse_resolution(v: Any, source: str) -> Resolution:
     """The ``resolution`` field: cells per joint, or a mapping with ``cells`` or ``step_deg``."""
@@ -483,7 +562,8 @@ def scene_from_dict(d: Any, *, source: str = "<scene>", base: Path | None = None
     except RobotError as exc:
         raise SceneError(str(exc), source=source, field="robot") from exc
     robot.source = source  # errors about its configurations (start, goal) name the file
-    obstacles = _parse_obstacles(d, base, source)
+    obstacles = parse_obstacles(d.get("obstacles"), source=source, base=base,
+                                package_dirs=_package_dirs(d["robot"], base))
     n = robot.ndim
     start = np.array(_vector(_require(d, "start", source, ""), source, "start", (n,)))
     goal = np.array(_vector(_require(d, "goal", source, ""), source, "goal", (n,)))
