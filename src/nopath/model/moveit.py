@@ -519,6 +519,19 @@ def scene_from_moveit(
 
 
 # -- MotionBenchMaker ----------------------------------------------------------------------------
+def _without_top_level_key(text: bytes, key: bytes) -> bytes:
+    """YAML ``text`` without the block of top-level ``key``: its line and every line after it
+    up to the next top-level key (a line that starts with neither a space, a tab, ``-`` nor ``#``)."""
+    out, skipping = [], False
+    for line in text.split(b"\n"):
+        if line[:1] not in (b" ", b"\t", b"-", b"#", b""):
+            skipping = line.startswith(key + b":")
+        if not skipping:
+            out.append(line)
+    return b"\n".join(out)
+
+
+
 def default_mbm_data_dir() -> Path:
     """The MotionBenchMaker data folder: ``$NOPATH_MBM_DATA`` if set, else
     ``../shared/motionbenchmaker`` beside this source checkout (relative to the repository root)."""
@@ -600,6 +613,7 @@ def iter_mbm_problems(
     data: str | Path | None = None,
     families: Sequence[str] | None = None,
     indices: Sequence[int] | None = None,
+    keep_acm: bool = False,
 ) -> Iterator[MbmProblem]:
     """The problems of ``robot`` in its ``problems.tar.bz2``, by family (in :data:`MBM_FAMILIES`
     order) and index, read from the archive without extracting it.
@@ -609,6 +623,9 @@ def iter_mbm_problems(
         data: The data folder (default: :func:`default_mbm_data_dir`).
         families: Only these families (default: all).
         indices: Only these problem numbers (1-100) of each family (default: all).
+        keep_acm: Keep each scene's ``allowed_collision_matrix``. By default it is cut from
+            the text before parsing: it is most of a scene (and of its reading time), and the
+            robot's SRDF disables the same pairs (the data's README).
 
     Raises:
         SceneError: An unknown robot or family, a missing file, a member that is not valid
@@ -645,6 +662,8 @@ def iter_mbm_problems(
         loaded = {}
         for kind, (member_name, text) in parts.items():
             source = f"{files.archive}:{member_name}"
+            if kind == "scene" and not keep_acm:
+                text = _without_top_level_key(text, b"allowed_collision_matrix")
             try:
                 loaded[kind] = (source, yaml.load(text, Loader=_Loader))
             except yaml.YAMLError as exc:
