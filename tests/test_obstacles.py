@@ -179,3 +179,52 @@ def test_unhashable_shapes_and_astronomical_numbers_are_refused(kwargs, field):
     with pytest.raises(ObstacleError) as info:
         Obstacle("x", **kwargs)
     assert info.value.field == field
+
+
+# -- issue 14: cones and inline meshes ----------------------------------------------------------
+def _touches(o: Obstacle, point) -> bool:
+    probe = pin.SE3(np.eye(3), np.asarray(point, dtype=float))
+    return coal.collide(o.collision_geometry(), coal.Transform3s(o.placement().rotation, o.placement().translation),
+                        coal.Sphere(1e-4), coal.Transform3s(probe.rotation, probe.translation),
+                        coal.CollisionRequest(), coal.CollisionResult()) > 0
+
+
+def test_a_cone_is_centred_half_way_up_with_its_base_at_minus_z():
+    # MoveIt's cone (and FCL's, and coal's): base of radius r at z = -L/2, tip at z = +L/2
+    cone = Obstacle("c", "cone", position=(1.0, 0.0, 0.0), radius=0.1, length=0.4)
+    assert _touches(cone, (1.0, 0.0, 0.199)) and _touches(cone, (1.0, 0.0, -0.199))  # tip and base, on the axis
+    assert _touches(cone, (1.098, 0.0, -0.199)) and not _touches(cone, (1.098, 0.0, 0.199))  # wide base, narrow top
+    assert not _touches(cone, (1.0, 0.0, 0.201)) and not _touches(cone, (1.0, 0.0, -0.201))
+
+
+def test_an_inline_mesh_builds_with_its_scale():
+    tet = Obstacle("t", "mesh", vertices=[[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
+                   triangles=[[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]], scale=(0.5, 0.5, 0.5))
+    assert tet.vertices == ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    g = tet.collision_geometry()
+    g.computeLocalAABB()
+    np.testing.assert_allclose(g.aabb_local.max_, [0.5, 0.5, 0.5])
+    # a mesh is its surface (as in MoveIt's FCL): on the scaled bottom face, and beyond the slanted one
+    assert _touches(tet, (0.1, 0.1, 0.0)) and not _touches(tet, (0.2, 0.2, 0.2))
+
+
+@pytest.mark.parametrize("kwargs,field,words", [
+    ({"vertices": [[0, 0, 0], [1, 0, 0]], "triangles": [[0, 1, 1]]}, "vertices", "at least 3 vertices"),
+    ({"vertices": [[0, 0, 0], [1, 0, 0], [0, float("nan"), 0]], "triangles": [[0, 1, 2]]}, "vertices[2]",
+     "3 finite coordinates"),
+    ({"vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "triangles": [[0, 1, 3]]}, "triangles[0]",
+     "3 whole vertex indices from 0 to 2, got [0, 1, 3]"),
+    ({"vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "triangles": [[0, 1, 1.5]]}, "triangles[0]", "whole"),
+    ({"vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]]}, "triangles", "a mesh needs triangles"),
+    ({"vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "triangles": [[0, 1, 2]], "file": "m.stl"}, "file",
+     "a file or inline vertices and triangles, not both"),
+])
+def test_bad_inline_meshes_are_refused_with_the_field(kwargs, field, words):
+    with pytest.raises(ObstacleError) as info:
+        Obstacle("m", "mesh", **kwargs)
+    assert info.value.field == field and words in str(info.value), str(info.value)
+
+
+def test_only_a_mesh_takes_vertices():
+    with pytest.raises(ObstacleError, match="a box takes no vertices"):
+        Obstacle("b", "box", size=(1, 1, 1), vertices=((0, 0, 0),))

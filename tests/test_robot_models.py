@@ -1,5 +1,7 @@
 """Robots: example-robot-data by name, planar builders, active/locked joints, SpeedUp soundness."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -77,3 +79,21 @@ def test_first_hits_reports_the_first_link():
     labels = [checker.groups[h].label if h >= 0 else None for h in hits]
     assert labels == ["link2 vs obstacles", None, "link1 vs obstacles", None]
     assert [checker.groups[h].axes for h in hits if h >= 0] == [(0, 1), (0,)]
+
+
+# -- issue 14: package:// URIs from the robot's folder and its parents ---------------------------
+def test_package_uris_resolve_in_the_robot_folder_and_its_parents(tmp_path):
+    from nopath.model.robot_models import package_search_dirs, resolve_uri
+
+    mesh = tmp_path / "ws" / "arm_pkg" / "meshes" / "link.stl"
+    mesh.parent.mkdir(parents=True)
+    mesh.write_text("solid x\nendsolid x\n")
+    urdf_dir = tmp_path / "ws" / "arm_pkg" / "urdf"
+    dirs = package_search_dirs(urdf_dir)
+    assert dirs[:3] == [urdf_dir, urdf_dir.parent, urdf_dir.parent.parent]
+    assert resolve_uri("package://arm_pkg/meshes/link.stl", dirs) == mesh  # found from ws/
+    assert resolve_uri("package://meshes/link.stl", package_search_dirs(mesh.parent.parent)) == mesh  # beside
+    assert resolve_uri("package://arm_pkg/meshes/none.stl", dirs) is None
+    assert resolve_uri(f"file://{mesh}", []) == mesh and resolve_uri("rel/x.stl", []) == Path("rel/x.stl")
+    extra = tmp_path / "other"
+    assert package_search_dirs(urdf_dir, [extra])[0] == extra

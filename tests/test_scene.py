@@ -305,3 +305,81 @@ def test_an_unreadable_mesh_is_one_line_naming_the_obstacle_field_and_what_faile
     assert "\n" not in message and "From file" not in message, message
     assert message.startswith("arm.yaml: field 'obstacles[2].file': could not load mesh file ")
     assert "bad.stl" in message and "STL" in message
+
+
+# -- issue 14: orientation quaternions, cones, inline meshes, package:// mesh URIs -----------------
+@pytest.mark.parametrize("q", [[0.0, 0.0, 0.5 ** 0.5, 0.5 ** 0.5], [0, 0, 3, 3]])
+def test_an_orientation_quaternion_is_normalised_and_turns_the_obstacle(q):
+    d = _with("obstacles[0]", {"name": "post", "shape": "box", "size": [0.4, 0.1, 1.0], "position": [0.6, 0.0, 0.0],
+                               "orientation": q})
+    post = scene_from_dict(d).obstacles[0]
+    np.testing.assert_allclose(post.rpy, [0.0, 0.0, math.pi / 2], atol=1e-12)
+    # turned 90 deg about z, its 0.4 m edge lies along y: link 1 at 0 rad (along x) passes beside it
+    np.testing.assert_allclose(post.placement().rotation, [[0, -1, 0], [1, 0, 0], [0, 0, 1]], atol=1e-12)
+
+
+@pytest.mark.parametrize("value,words", [
+    ([0, 0, 1], "must be a quaternion [x, y, z, w] (4 numbers), got [0, 0, 1]"),
+    ([0, 0, 0, 0], "quaternion [0, 0, 0, 0] has norm 0, so it names no rotation"),
+    ([0, 0, "a", 1], "must be a finite number"),
+])
+def test_a_bad_quaternion_is_refused_with_the_field(value, words):
+    d = _with("obstacles[0].orientation", value)
+    with pytest.raises(SceneError) as info:
+        scene_from_dict(d, source="arm.yaml")
+    assert info.value.field.startswith("obstacles[0].orientation") and words in str(info.value), str(info.value)
+
+
+def test_orientation_and_rpy_are_exclusive():
+    d = _with("obstacles[0].orientation", [0, 0, 0, 1])
+    d["obstacles"][0]["rpy"] = [0, 0, 0]
+    with pytest.raises(SceneError, match="give one of rpy, yaw or orientation, not rpy and orientation"):
+        scene_from_dict(d, source="arm.yaml")
+
+
+def test_cones_and_inline_meshes_load():
+    d = copy.deepcopy(ARM)
+    d["obstacles"] += [{"name": "cone", "shape": "cone", "radius": 0.1, "length": 0.3, "position": [2, 2, 0]},
+                       {"name": "tet", "shape": "mesh", "position": [-2, 2, 0],
+                        "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
+                        "triangles": [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]}]
+    scene = scene_from_dict(d)
+    assert [o.shape for o in scene.obstacles[2:]] == ["cone", "mesh"]
+    assert scene.obstacles[3].collision_geometry().num_tris == 4
+    d["obstacles"][3]["file"] = "x.stl"
+    with pytest.raises(SceneError, match=r"field 'obstacles\[3\]': give a mesh file or inline vertices"):
+        scene_from_dict(d)
+    d["obstacles"][3] = {"name": "c", "shape": "cone", "radius": 0.1, "position": [2, 2]}
+    with pytest.raises(SceneError, match=r"field 'obstacles\[3\].length': is missing"):
+        scene_from_dict(d)
+
+
+URDF_ONE_LINK = """<robot name="r">
+  <link name="base"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <link name="l1"><collision><geometry><mesh filename="package://arm_pkg/meshes/cube.obj"/></geometry></collision></link>
+</robot>
+"""
+
+
+def test_package_uris_resolve_from_the_robot_folder_and_its_parents(tmp_path):
+    # a ROS-style package: ws/arm_pkg/{urdf/r.urdf, meshes/cube.obj}; the scene is elsewhere
+    pkg = tmp_path / "ws" / "arm_pkg"
+    (pkg / "urdf").mkdir(parents=True)
+    (pkg / "meshes").mkdir()
+    (pkg / "meshes" / "cube.obj").write_text(
+        "\n".join([f"v {x} {y} {z}" for x in (0, 1) for y in (0, 1) for z in (0, 1)] + ["f 1 2 4 3"]) + "\n")
+    (pkg / "urdf" / "r.urdf").write_text(URDF_ONE_LINK)
+    (tmp_path / "scenes").mkdir()
+    spec = {"robot": {"type": "urdf", "urdf": "../ws/arm_pkg/urdf/r.urdf"},
+            "obstacles": [{"name": "m", "shape": "mesh", "file": "package://arm_pkg/meshes/cube.obj",
+                           "position": [3, 0, 0]}],
+            "start": [0.0], "goal": [1.0]}
+    scene = scene_from_dict(spec, source="s.yaml", base=tmp_path / "scenes")
+    assert Path(scene.obstacles[0].file) == pkg / "meshes" / "cube.obj"
+    assert scene.robot.geometry.ngeoms == 1  # the URDF's own package:// mesh was found too
+    spec["obstacles"][0]["file"] = "package://arm_pkg/meshes/none.obj"
+    with pytest.raises(SceneError, match=r"field 'obstacles\[0\].file': mesh 'package://arm_pkg/meshes/none.obj' "
+                                         r"was found in no package folder \(looked in .*arm_pkg/urdf"):
+        scene_from_dict(spec, source="s.yaml", base=tmp_path / "scenes")

@@ -84,7 +84,7 @@ def package_search_dirs(robot_folder: str | Path, extra: Sequence[str | Path] = 
     package named after the robot's folder, or any folder above it, resolves as ROS would
     find it in a workspace, and ``package://meshes/...`` beside the URDF resolves too.
     """
-    folder = Path(robot_folder).absolute()
+    folder = Path(os.path.abspath(robot_folder))  # "a/../b" -> "b": lexical parents must be real ones
     return [Path(p) for p in extra] + [folder, *folder.parents]
 
 
