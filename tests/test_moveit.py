@@ -238,6 +238,12 @@ def test_cli_round_trip_import_then_check(urdf, tmp_path, capsys, monkeypatch):
      "field 'goal_constraints': is missing or empty; give a joint-space goal"),
     ("request", lambda s, r: r["start_state"]["joint_state"].update(name=["j1", "wrist"], position=[0, 0]),
      "field 'start_state.joint_state.name[1]': joint 'wrist' is not a joint of URDF"),
+    ("request", lambda s, r: (s.pop("robot_state"), r["start_state"]["joint_state"].update(name=["j2"], position=[0])),
+     "field 'start_state.joint_state': gives no position for active joint(s) j1 (nor does the scene's robot_state)"),
+    ("request", lambda s, r: r["goal_constraints"][0]["joint_constraints"][0].update(joint_name=["j1"]),
+     "joint_constraints[0].joint_name': must be a joint name, got ['j1']; valid: j1, j2, j3"),
+    ("request", lambda s, r: r["start_state"]["joint_state"].update(position=[0.1]),
+     "field 'start_state.joint_state': has 4 names but 1 positions"),
     ("request", lambda s, r: r["start_state"].update(multi_dof_joint_state={
         "joint_names": ["virtual_joint"], "transforms": [{"translation": [1, 0, 0], "rotation": [0, 0, 0, 1]}]}),
      "start_state.multi_dof_joint_state.transforms[0]': the robot's base is moved"),

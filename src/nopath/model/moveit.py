@@ -48,7 +48,6 @@ import pinocchio as pin
 import yaml
 
 from nopath.exceptions import RobotError, SceneError, one_line
-from nopath.model import robot_models
 from nopath.model.scene import Scene, scene_from_dict
 
 __all__ = [
@@ -216,6 +215,8 @@ class _Reader:
                                     f"per name")
         out: dict[str, float] = {}
         for i, (n, p) in enumerate(zip(names, positions)):
+            if not isinstance(n, str):
+                raise self.error(f"{field}.name[{i}]", f"must be a joint name, got {n!r}")
             if n in fixed:
                 log.debug("%s: %s.name[%d]: '%s' is a fixed joint in %s: skipped", self.source, field, i, n, urdf)
                 continue
@@ -422,10 +423,10 @@ def moveit_scene_spec(
         rq = _Reader(request_source)
         request = rq.mapping(request, "(top level)")
         start_state = rq.mapping(request.get("start_state", {}) or {}, "start_state")
-        if r_attached := rq.items(start_state.get("attached_collision_objects"),
-                                  "start_state.attached_collision_objects"):
+        attached = rq.items(start_state.get("attached_collision_objects"), "start_state.attached_collision_objects")
+        if attached:
             raise rq.error("start_state.attached_collision_objects",
-                           f"attached objects are not supported ({len(r_attached)} given); give them as collision "
+                           f"attached objects are not supported ({len(attached)} given); give them as collision "
                            f"objects of the world")
         _check_virtual_joint(rq, start_state, "start_state")
         if start_state.get("joint_state") is not None:
@@ -435,8 +436,11 @@ def moveit_scene_spec(
         active = sorted(goal, key=movable.index)
         description = f"imported from MoveIt scene {scene_source} and request {request_source}"
     missing = [j for j in active if j not in state]
+    if missing and request is None:
+        raise rs.error("robot_state.joint_state", f"gives no position for joint(s) {', '.join(missing)}; without a "
+                                                  f"request every movable joint is active and needs one")
     if missing:
-        raise (rs if request is None else _Reader(request_source)).error(
+        raise _Reader(request_source).error(
             "start_state.joint_state", f"gives no position for active joint(s) {', '.join(missing)} (nor does "
                                        f"the scene's robot_state); give one for every joint of the goal")
     start = [state[j] for j in active]
@@ -477,6 +481,8 @@ def _goal(r: _Reader, request: Mapping[str, Any], movable: Sequence[str], fixed:
         f = f"goal_constraints[0].joint_constraints[{i}]"
         c = r.mapping(c, f)
         j = c.get("joint_name")
+        if not isinstance(j, str):
+            raise r.error(f"{f}.joint_name", f"must be a joint name, got {j!r}; valid: {', '.join(movable)}")
         if j in fixed:
             raise r.error(f"{f}.joint_name", f"joint {j!r} is fixed in URDF '{urdf}'; valid: {', '.join(movable)}")
         if j not in movable:
