@@ -19,6 +19,7 @@ import yaml
 from nopath.cli import main
 from nopath.exceptions import SceneError
 from nopath.model import moveit
+from nopath.model.collision import LinkwiseChecker
 from nopath.model.moveit import iter_mbm_problems, moveit_scene_spec, scene_from_moveit
 from nopath.model.robot_models import urdf_robot
 from nopath.model.scene import load_scene, parse_obstacles
@@ -351,7 +352,8 @@ def test_every_motionbenchmaker_start_and_goal_is_valid_in_the_imported_scene(ro
     """Issue 14's acceptance test: the imported scenes give MotionBenchMaker's collision
     answers. Every problem came with a planned solution, so every start and goal is within
     its limits and collision-free (700 problems per robot). The robot is built once; only
-    the obstacles change."""
+    the obstacles change. The first problem of each family also goes through nopath's own
+    checker (the one `check` and `solve` use; it skips the static pairs)."""
     try:
         files = moveit.mbm_robot(robot_name)
     except SceneError as exc:
@@ -380,8 +382,11 @@ def test_every_motionbenchmaker_start_and_goal_is_valid_in_the_imported_scene(ro
         assert spec["joints"] == joints, f"{p.name}: other active/locked joints than the first problem's"
         obstacles = parse_obstacles(spec["obstacles"], source=p.scene_source, package_dirs=[files.folder])
         assert obstacles, f"{p.name}: no obstacles imported"
-        bad += [f"{p.name} {v}" for v in check.violations(obstacles, {"start": np.array(spec["start"]),
-                                                                      "goal": np.array(spec["goal"])})]
+        ends = {"start": np.array(spec["start"]), "goal": np.array(spec["goal"])}
+        bad += [f"{p.name} {v}" for v in check.violations(obstacles, ends)]
+        if p.index == 1:
+            hits = LinkwiseChecker(check.robot, obstacles, threads=1).in_collision(np.array(list(ends.values())))
+            bad += [f"{p.name} {which}: in collision for nopath's checker" for which, hit in zip(ends, hits) if hit]
         count += 1
     assert count == 700
     assert not bad, f"{len(bad)} invalid starts/goals, e.g.:\n" + "\n".join(bad[:20])
