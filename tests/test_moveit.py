@@ -166,6 +166,19 @@ def test_start_goal_and_active_joints(urdf):
     assert scene.robot.q_template[j2.idx_q] == 0.2
 
 
+def test_an_imported_scene_rebuilds_from_its_spec_elsewhere(urdf, tmp_path, monkeypatch):
+    """A worker process rebuilds the scene from ``Scene.rebuild_args()``: the paths in it are absolute."""
+    from nopath.model.scene import rebuild_scene
+
+    monkeypatch.chdir(urdf.parent)
+    scene = scene_from_moveit(_scene(_object("b", {"type": "cone", "dimensions": [0.2, 0.1]})),
+                              _request({"j1": 1.0, "j2": 0.5}), "arm.urdf")
+    monkeypatch.chdir(tmp_path)
+    again = rebuild_scene(*scene.rebuild_args())
+    assert again.robot.joint_names == ("j1", "j2") and again.obstacles == scene.obstacles
+    np.testing.assert_array_equal(again.goal, [1.0, 0.5])
+
+
 def test_the_request_start_state_overrides_the_scene_robot_state(urdf):
     scene = _scene()
     scene["robot_state"]["joint_state"]["position"] = [0.7, 0.8, 0.9]
