@@ -423,3 +423,15 @@ def test_the_reader_cuts_the_allowed_collision_matrix_and_nothing_else(tmp_path)
                                                                 if k != "allowed_collision_matrix"}
     (kept,) = iter_mbm_problems("panda", data=tmp_path, keep_acm=True)
     assert kept.scene == full
+
+
+def test_delta_star_refuses_a_cone_in_one_line(tmp_path, capsys):
+    """A cone's tip has no thickness, so delta* (which scales with it) would be 0 rad: a clear
+    refusal, not "unknown shape 'cone'"."""
+    scene = _write(tmp_path / "cone.yaml", {
+        "robot": {"type": "planar_chain", "links": [{"length": 1.0, "width": 0.1}, {"length": 0.8, "width": 0.1}]},
+        "obstacles": [{"name": "c", "shape": "cone", "radius": 0.2, "length": 1.0, "position": [0.0, 1.2, 0.0]}],
+        "start": [0.0, 0.0], "goal": [3.0, 0.0]})
+    assert main(["resolution", str(scene)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "obstacle 'c' is a cone: its tip has no thickness, so delta*" in err, err

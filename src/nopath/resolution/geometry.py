@@ -66,6 +66,9 @@ def obstacle_thickness(o: Obstacle) -> float:
         return min(2.0 * float(cast(float, o.radius)), float(cast(float, o.length)))
     if o.shape == "capsule":
         return 2.0 * float(cast(float, o.radius))
+    if o.shape == "cone":
+        raise ResolutionError(f"obstacle '{o.name}' is a cone: its tip has no thickness, so delta* (eq. delta_star) "
+                              f"would be 0 rad; give the grid instead (--resolution N or --step DEG)")
     raise ResolutionError(f"obstacle '{o.name}': unknown shape '{o.shape}'; valid: {', '.join(SHAPES)}")
 
 
