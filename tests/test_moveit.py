@@ -367,16 +367,16 @@ def test_every_motionbenchmaker_start_and_goal_is_valid_in_the_imported_scene(ro
     its limits and collision-free (700 problems per robot). The robot is built once; only
     the obstacles change. The first problem of each family also goes through nopath's own
     checker (the one `check` and `solve` use; it skips the static pairs)."""
-    try:
-        files = moveit.mbm_robot(robot_name)
-    except SceneError as exc:
-        pytest.skip(f"the MotionBenchMaker data is not here (set ${moveit.MBM_DATA_ENV}): {exc}")
+    data = moveit.default_mbm_data_dir()
+    if not data.is_dir():
+        pytest.skip(f"the MotionBenchMaker data folder {data} is absent (set ${moveit.MBM_DATA_ENV} to its location)")
+    files = moveit.mbm_robot(robot_name, data)  # a folder with a file missing fails
     model = moveit.urdf_kinematics(files.urdf)
     check: _FullCheck | None = None
     joints = None
     bad: list[str] = []
     count = 0
-    for p in iter_mbm_problems(robot_name, data=files.folder.parent):
+    for p in iter_mbm_problems(robot_name, data=data):
         spec = moveit_scene_spec(p.scene, p.request, files.urdf, files.srdf, model=model, scene_source=p.scene_source,
                                  request_source=p.request_source)
         if check is None:
