@@ -398,7 +398,8 @@ def moveit_scene_spec(
         urdf: The robot's URDF; written into the mapping as given (make it absolute, or
             relative to the folder the mapping will be read from).
         srdf: Its SRDF (disabled self-collision pairs), written likewise.
-        model: The URDF's kinematic model (:func:`urdf_kinematics`), when the caller has it.
+        model: The URDF's kinematic model (:func:`urdf_kinematics`), when the caller has it;
+            otherwise it is read from ``urdf`` (a relative path from the current folder).
         scene_source: The scene's file name, for messages.
         request_source: The request's file name, for messages.
         base: Folder that relative mesh resource paths start from (default: the current one).
