@@ -1,4 +1,4 @@
-"""MoveIt import (nopath.model.moveit, `nopath import moveit`): the field mapping on small
+"""MoveIt import (nopath.model.moveit, nopath.model.mbm, `nopath import moveit`): the field mapping on small
 hand-written messages, the CLI round trip, bad input, and the acceptance test of issue 14:
 every start and goal of the 1,400 MotionBenchMaker problems is within its joint limits and
 collision-free in the imported scene, as in MotionBenchMaker's own model."""
@@ -18,9 +18,10 @@ import yaml
 
 from nopath.cli import main
 from nopath.exceptions import SceneError
-from nopath.model import moveit
+from nopath.model import mbm, moveit
 from nopath.model.collision import LinkwiseChecker
-from nopath.model.moveit import iter_mbm_problems, moveit_scene_spec, scene_from_moveit
+from nopath.model.mbm import iter_mbm_problems
+from nopath.model.moveit import moveit_scene_spec, scene_from_moveit
 from nopath.model.robot_models import urdf_robot
 from nopath.model.scene import load_scene, parse_obstacles
 
@@ -317,10 +318,10 @@ def test_iter_mbm_problems_reads_the_archive_in_order(tmp_path):
 
 
 def test_the_data_folder_comes_from_the_environment(tmp_path, monkeypatch):
-    monkeypatch.setenv(moveit.MBM_DATA_ENV, str(tmp_path))
-    assert moveit.default_mbm_data_dir() == tmp_path
-    monkeypatch.delenv(moveit.MBM_DATA_ENV)
-    assert moveit.default_mbm_data_dir().parts[-2:] == ("shared", "motionbenchmaker")
+    monkeypatch.setenv(mbm.MBM_DATA_ENV, str(tmp_path))
+    assert mbm.default_mbm_data_dir() == tmp_path
+    monkeypatch.delenv(mbm.MBM_DATA_ENV)
+    assert mbm.default_mbm_data_dir().parts[-2:] == ("shared", "motionbenchmaker")
 
 
 # -- the acceptance test: 1,400 MotionBenchMaker problems --------------------------------------
@@ -360,17 +361,17 @@ class _FullCheck:
         return out
 
 
-@pytest.mark.parametrize("robot_name", moveit.MBM_ROBOTS)
+@pytest.mark.parametrize("robot_name", mbm.MBM_ROBOTS)
 def test_every_motionbenchmaker_start_and_goal_is_valid_in_the_imported_scene(robot_name):
     """Issue 14's acceptance test: the imported scenes give MotionBenchMaker's collision
     answers. Every problem came with a planned solution, so every start and goal is within
     its limits and collision-free (700 problems per robot). The robot is built once; only
     the obstacles change. The first problem of each family also goes through nopath's own
     checker (the one `check` and `solve` use; it skips the static pairs)."""
-    data = moveit.default_mbm_data_dir()
+    data = mbm.default_mbm_data_dir()
     if not data.is_dir():
-        pytest.skip(f"the MotionBenchMaker data folder {data} is absent (set ${moveit.MBM_DATA_ENV} to its location)")
-    files = moveit.mbm_robot(robot_name, data)  # a folder with a file missing fails
+        pytest.skip(f"the MotionBenchMaker data folder {data} is absent (set ${mbm.MBM_DATA_ENV} to its location)")
+    files = mbm.mbm_robot(robot_name, data)  # a folder with a file missing fails
     model = moveit.urdf_kinematics(files.urdf)
     check: _FullCheck | None = None
     joints = None
