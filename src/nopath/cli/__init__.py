@@ -58,6 +58,7 @@ COMMANDS = {
     "resolution": ("nopath.cli.resolution", "delta* (paper, Algorithm 4 and eq. delta_star) and the grid it implies"),
     "verify": ("nopath.cli.verify", "re-check a certificate (nopath check --certify --certificate) independently"),
     "bench": ("nopath.bench", "benchmark harness: tables side by side with the paper"),
+    "import": ("nopath.cli.importer", "write a nopath scene from a MoveIt PlanningScene and MotionPlanRequest"),
 }
 
 
