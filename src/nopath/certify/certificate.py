@@ -109,7 +109,7 @@ def _blocked(distances: PairDistances, cert: Certification) -> list[dict[str, An
     assert cert.blocked is not None  # a certified infeasible carries its cells
     robot = distances.robot
     k = len(cert.grid_shape)
-    cells = np.argwhere(cert.blocked)
+    cells = np.asarray(cert.blocked, dtype=np.int64).reshape(-1, len(cert.grid_shape))
     lower, step = np.asarray(cert.grid_lower, dtype=float), np.asarray(cert.finest_width, dtype=float)
     later = [0.5 * (j.lower + j.upper) for j in robot.joints[k:]]
     widths = np.array([*step, *(j.upper - j.lower for j in robot.joints[k:])])  # later joints: anywhere

@@ -11,8 +11,9 @@ such a cell collides.
 level by level (the quotient argument of :mod:`nopath.quotient`): at level ``k`` it
 keeps only the geometries that joints ``1..k`` alone move, projects the bitmap onto
 those joints (a cell of the projection is blocked when every cell above it is), and
-floods from the start's component into the blocked region through every cell that
-is *not* certified blocked, checking cells only as the flood reaches them. If the
+floods from the start's component (or the goal's, when it is the smaller: its border is
+shorter) into the blocked region through every cell that is *not* certified blocked,
+checking cells only as the flood reaches them. If the
 flood cannot reach the goal, the certified-blocked cells it stopped at separate
 start and goal for the sub-chain, and so for the whole robot (a colliding link
 collides whatever the later joints do). SpeedUp carries over: a geometry's answer
@@ -56,8 +57,8 @@ class SeparationCertificate:
         reason: What was proved, or why not.
         lower: Lower corner (rad / m) of that level's cell grid, per joint of the level.
         shape: Cells per joint of that level's grid (the bitmap's, times the splits).
-        blocked: ``shape`` mask of the cells certified blocked (``None`` when not certified):
-            what :mod:`nopath.certify.certificate` writes out for ``nopath verify``.
+        blocked: ``(m, level)`` indices (in ``shape``) of the cells certified blocked (``None`` when
+            not certified): what :mod:`nopath.certify.certificate` writes out for ``nopath verify``.
     """
 
     certified: bool
@@ -70,7 +71,7 @@ class SeparationCertificate:
     reason: str
     lower: tuple[float, ...] = ()
     shape: tuple[int, ...] = ()
-    blocked: BoolArray | None = None
+    blocked: npt.NDArray[np.int64] | None = None
 
 
 def dilate(mask: BoolArray, wraps: Sequence[bool]) -> BoolArray:
@@ -102,7 +103,8 @@ class _LevelClassifier:
     times per axis.
     """
 
-    def __init__(self, distances: PairDistances, grid: Grid, k: int, factor: int, clearance: float):
+    def __init__(self, distances: PairDistances, grid: Grid, k: int, factor: int, clearance: float,
+                 offset: Sequence[int] | None = None):
         robot = distances.robot
         self.distances, self.k, self.clearance = distances, k, clearance
         axes_of = [frozenset(robot.geometry_axes(g)) for g in range(len(robot.geometry.geometryObjects))]
@@ -116,6 +118,9 @@ class _LevelClassifier:
         self.shape = np.asarray(grid.shape[:k], dtype=np.int64) * factor
         self.lower = np.asarray(grid.lower, dtype=float)[:k]
         self.step = np.asarray(grid.step, dtype=float)[:k] / factor
+        # cells are given relative to a band that starts ``offset`` bitmap cells in (see certify_separation)
+        self.origin = self.lower + np.asarray(offset if offset is not None else np.zeros(k), dtype=float) \
+            * np.asarray(grid.step, dtype=float)[:k]
         widths = np.zeros(robot.ndim)
         widths[:k] = self.step
         self.motion = distances.motion(0.5 * widths[None])[0]  # per pair, m
@@ -144,7 +149,7 @@ class _LevelClassifier:
             unseen = np.array([key not in memo for key in new_keys.tolist()], dtype=bool)
             if unseen.any():
                 rows = todo[first[unseen]]
-                centres = np.concatenate([self.lower + (cells[rows] + 0.5) * self.step,
+                centres = np.concatenate([self.origin + (cells[rows] + 0.5) * self.step,
                                           np.broadcast_to(self.padding, (len(rows), len(self.padding)))], axis=1)
                 depth = self.distances.depth(centres, pair_ids)[:, pair_ids]
                 hit = np.any(depth + self.clearance > self.motion[pair_ids], axis=1)
@@ -167,15 +172,20 @@ def _upsample(a: npt.NDArray[Any], factor: int) -> npt.NDArray[Any]:
 
 
 def _flood(level: _LevelClassifier, blocked: BoolArray, labels: npt.NDArray[Any], certified: BoolArray,
-           s: tuple[int, ...], g: tuple[int, ...], wraps: Sequence[bool], deadline: float | None) -> str:
+           s: tuple[int, ...], g: tuple[int, ...] | None, wraps: Sequence[bool], deadline: float | None,
+           escape: BoolArray | None = None) -> str:
     """Flood from the start's component through every cell not certified blocked.
 
-    Returns ``"separated"``, ``"joined"`` (the flood reached the goal) or ``"timeout"``;
-    ``certified`` (cells known certified blocked) gains what the flood measured.
+    Returns ``"separated"``, ``"joined"`` (the flood reached the goal), ``"escaped"`` (it
+    reached a cell of ``escape``: the faces where a band was cut out of the level) or
+    ``"timeout"``; ``certified`` (cells known certified blocked) gains what the flood
+    measured. ``g`` is ``None`` when the goal lies outside the band.
     """
     passable = ~blocked
     region = labels == labels[s]
     settled = certified.copy()  # blocked cells whose class is known
+    if escape is not None and (region & escape).any():
+        return "escaped"
     while True:
         if deadline is not None and time.perf_counter() > deadline:
             return "timeout"
@@ -200,8 +210,10 @@ def _flood(level: _LevelClassifier, blocked: BoolArray, labels: npt.NDArray[Any]
         region |= opened
         touched = np.unique(labels[dilate(opened, wraps) & passable])
         region |= np.isin(labels, touched[touched > 0])
-        if region[g]:
+        if g is not None and region[g]:
             return "joined"
+        if escape is not None and (region & escape).any():
+            return "escaped"
 
 
 #: Seconds of distance queries between two looks at the deadline (the batch of cells is
@@ -210,6 +222,35 @@ BATCH_S = 0.2
 
 #: Largest level array (cells) a refinement may build.
 MAX_REFINED_CELLS = 1 << 26
+
+#: Bitmap cells kept around the flooded side's component when a band is cut out of a level.
+BAND_MARGIN = 3
+
+
+def _band(component: BoolArray, wraps: Sequence[bool], margin: int = BAND_MARGIN) -> tuple[slice, ...]:
+    """Per axis, the bitmap cells within ``margin`` of ``component`` (a wrapping axis: all of it)."""
+    out = []
+    for axis, wrap in enumerate(wraps):
+        size = component.shape[axis]
+        used = np.flatnonzero(component.any(axis=tuple(a for a in range(component.ndim) if a != axis)))
+        lo, hi = max(0, int(used.min()) - margin), min(size, int(used.max()) + 1 + margin)
+        out.append(slice(0, size) if wrap else slice(lo, hi))
+    return tuple(out)
+
+
+def _cut_faces(band: tuple[slice, ...], full: Sequence[int], factor: int) -> BoolArray | None:
+    """The band's fine cells on the faces where it was cut out of the level (``None``: not cut)."""
+    shape = tuple((b.stop - b.start) * factor for b in band)
+    faces = np.zeros(shape, dtype=bool)
+    for axis, (b, n) in enumerate(zip(band, full)):
+        index: list[Any] = [slice(None)] * len(shape)
+        if b.start > 0:
+            index[axis] = 0
+            faces[tuple(index)] = True
+        if b.stop < n:
+            index[axis] = shape[axis] - 1
+            faces[tuple(index)] = True
+    return faces if faces.any() else None
 
 
 def certify_separation(distances: PairDistances, grid: Grid, state: npt.NDArray[np.uint8],
@@ -252,17 +293,31 @@ def certify_separation(distances: PairDistances, grid: Grid, state: npt.NDArray[
         labels, _ = component_labels(~blocked, wraps[:k])
         if labels[s] == labels[g]:
             continue
-        certified = np.zeros(blocked.shape, dtype=bool)
+        if np.count_nonzero(labels == labels[g]) < np.count_nonzero(labels == labels[s]):
+            s, g = g, s  # flood from the smaller side: a closed-in goal has the shorter border to measure
+        swapped = s != tuple(int(c) for c in start_cell[:k])
+        # Refine only a band around the flooded side's component (item 4): the flood must stay
+        # inside it; one that reaches a face where the band was cut proves nothing, like one
+        # that reaches the other side, and the band's cells are split again.
+        band = _band(labels == labels[s], wraps[:k])
+        certified = np.zeros(tuple(b.stop - b.start for b in band), dtype=bool)
         factor = 1
         while True:
-            level = _LevelClassifier(distances, grid, k, factor, clearance)
+            level = _LevelClassifier(distances, grid, k, factor, clearance, offset=[b.start for b in band])
             if not level.pairs:
                 break
-            fine_blocked, fine_labels = _upsample(blocked, factor), _upsample(labels, factor)
-            fs = tuple(c * factor + factor // 2 for c in s)
-            fg = tuple(c * factor + factor // 2 for c in g)
-            outcome = _flood(level, fine_blocked, fine_labels, certified, fs, fg, wraps[:k], deadline)
+            cut = tuple(b.stop - b.start < n for b, n in zip(band, blocked.shape))
+            fine_blocked, fine_labels = _upsample(blocked[band], factor), _upsample(labels[band], factor)
+            fs = tuple((c - b.start) * factor + factor // 2 for c, b in zip(s, band))
+            inside = all(b.start <= c < b.stop for c, b in zip(g, band))
+            fg = tuple((c - b.start) * factor + factor // 2 for c, b in zip(g, band)) if inside else None
+            band_wraps = tuple(w and not c for w, c in zip(wraps[:k], cut))
+            outcome = _flood(level, fine_blocked, fine_labels, certified, fs, fg, band_wraps, deadline,
+                             _cut_faces(band, blocked.shape, factor))
             classified += level.classified
+            log.debug("certify level %d at %d splits per cell (%s cells): %s after %d cells measured, %.2f s",
+                      k, factor, "x".join(str(c) for c in level.shape), outcome, level.classified,
+                      time.perf_counter() - t0)
             if outcome == "separated":
                 widths = tuple(float(w) for w in level.step)
                 what = "no path exists" if clearance == 0 else f"no path keeps {clearance:g} m of clearance"
@@ -272,11 +327,14 @@ def certify_separation(distances: PairDistances, grid: Grid, state: npt.NDArray[
                     f"{int(certified.sum()):,} cells of the first {k} joints (widths "
                     f"{', '.join(f'{w:.3g}' for w in widths)}), each blocked everywhere, separate start and "
                     f"goal: {what}",
-                    tuple(float(x) for x in level.lower), tuple(int(x) for x in level.shape), certified.copy())
+                    tuple(float(x) for x in level.lower), tuple(int(n) * factor for n in blocked.shape),
+                    np.argwhere(certified) + np.array([b.start * factor for b in band], dtype=np.int64))
             if outcome == "timeout":
                 reason = "time ran out"
                 break
-            reason = f"level {k}: mixed cells join start and goal at {factor} splits per cell"
+            reason = (f"level {k}: mixed cells join start and goal at {factor} splits per cell" if outcome == "joined"
+                      else f"level {k}: mixed cells lead out of the band around the "
+                           f"{'goal' if swapped else 'start'}'s component at {factor} splits per cell")
             if factor * 2 > max_factor or certified.size * 2 ** k > MAX_REFINED_CELLS:
                 break
             factor *= 2

@@ -52,8 +52,8 @@ class Certification:
         grid_lower: Lower corner (rad / m) of the cell grid a certified ``infeasible`` holds on,
             per joint of its level.
         grid_shape: Cells per joint of that grid (its cell widths are :attr:`finest_width`).
-        blocked: ``grid_shape`` mask of its certified-blocked cells, which separate start and
-            goal (:mod:`nopath.certify.certificate` writes them out for ``nopath verify``).
+        blocked: ``(m, level)`` indices (in ``grid_shape``) of its certified-blocked cells, which
+            separate start and goal (:mod:`nopath.certify.certificate` writes them out for ``nopath verify``).
     """
 
     certified: bool
@@ -66,7 +66,7 @@ class Certification:
     time_s: float = 0.0
     grid_lower: tuple[float, ...] = ()
     grid_shape: tuple[int, ...] = ()
-    blocked: npt.NDArray[np.bool_] | None = None
+    blocked: npt.NDArray[np.int64] | None = None
 
     def apply(self, result: Result) -> None:
         """Write this certification into ``result``'s certification fields."""
