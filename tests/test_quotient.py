@@ -1,6 +1,7 @@
 """The reduction to the first k joints and the ladder: soundness against brute force, S7, S8, bad input."""
 
 import functools
+import importlib
 from pathlib import Path
 
 import numpy as np
@@ -8,12 +9,14 @@ import pytest
 
 from ground_truth import bfs_labels, brute_force_free, chain_grid, connected, random_obstacle
 from nopath import ConfigurationError, LinkwiseChecker, Obstacle, Options, QuotientError, load_scene
+from nopath.exceptions import GridTooLargeError
 from nopath.quotient import (
     NOT_PROVEN,
     SKIPPED,
     TOO_LARGE,
     LadderOptions,
     can_collide,
+    highest_fitting_level,
     ladder,
     project,
     reduce_robot,
@@ -90,11 +93,19 @@ def _check_against_truth(seed):
     n = robot.ndim
     res = ladder(_scene(robot, obstacles, start, goal),
                  LadderOptions(timeout=60.0, detector=Options(seed=seed, ns=7, d=3)), grid=grid)
-    assert res.verdict == ("feasible" if truth else "infeasible"), (seed, [lv.verdict for lv in res.levels])
+    # a connected grid is feasible only with a witness that is collision-free every half cell;
+    # a grid path that clips the C-obstacle between cell centres is unknown (issue 14)
+    assert res.verdict in (("feasible", "unknown") if truth else ("infeasible",)), \
+        (seed, [lv.verdict for lv in res.levels])
     if truth:
         assert res.proved_at is None
         assert [lv.k for lv in res.levels] == list(range(1, n + 1))
         assert all(lv.verdict in (NOT_PROVEN, SKIPPED) for lv in res.levels[:-1])
+        top = res.levels[-1].result
+        assert top is not None and top.verdict == "feasible"  # level n joined start and goal
+        assert top.path_verified == (res.verdict == "feasible"), (seed, res.reason)
+        if res.verdict == "unknown":
+            assert "clips the C-obstacle between cell centres" in res.reason and "every cell is known" in res.reason
     else:
         k = res.proved_at
         assert 1 <= k <= n
@@ -306,3 +317,61 @@ def test_level_that_does_not_fit_in_memory_ends_the_ladder():
     assert [lv.verdict for lv in res.levels] == [NOT_PROVEN, NOT_PROVEN, TOO_LARGE]
     assert res.verdict == "unknown" and "does not fit in memory" in res.reason
     assert "fewer cells per joint" in res.levels[2].reason
+
+
+# -- issue 14: a ladder's feasible needs a verified witness; the levels that fit are known up front --
+def test_a_feasible_ladder_answer_gives_the_level_n_detectors_reason():
+    """longway3's floods meet at level 3 with most of the grid unchecked: the ladder said
+    "every cell of the full grid is known" all the same (the UR5 case of issue 14)."""
+    res = ladder(load_scene(SCENES / "longway3.yaml"))
+    top = res.levels[-1]
+    assert res.verdict == "feasible" and top.k == 3 and top.result is not None and top.result.path_verified
+    assert 0 < top.result.collision_checks < top.grid.size  # not every cell was checked
+    assert "every cell" not in res.reason and top.result.reason in res.reason
+    assert "collision-free every half cell" in res.reason
+
+
+def test_a_level_n_grid_path_without_a_witness_is_unknown(monkeypatch):
+    """The witness search does not fit in memory (as on the UR5 at 36^6 cells): the grid
+    path is not a verified motion, so the ladder answers unknown, and says why."""
+    grid_module = importlib.import_module("nopath.cspace.grid")
+    real = grid_module.Grid.check_fits
+
+    def no_room_for_the_witness(self, bytes_per_cell, *, what="C-space bitmap"):
+        if what == "witness path search":
+            raise GridTooLargeError(f"{what} of this grid needs about 39.00 GB, but only 21.95 GB is available")
+        real(self, bytes_per_cell, what=what)
+
+    monkeypatch.setattr(grid_module.Grid, "check_fits", no_room_for_the_witness)
+    res = ladder(load_scene(SCENES / "longway3.yaml"))
+    top = res.levels[-1]
+    assert res.verdict == "unknown" and res.decided is False and top.verdict == "unknown"
+    assert top.result is not None and top.result.verdict == "feasible" and top.result.path is None
+    assert "no witness path was searched" in res.reason and "39.00 GB" in res.reason
+    assert "every cell" not in res.reason and "is not a verified motion" in res.reason
+    assert all(lv.verdict != "feasible" for lv in res.levels)
+
+
+def test_highest_fitting_level_is_known_before_any_level_runs(monkeypatch):
+    grid = load_scene(SCENES / "s8_feasible.yaml").grid()
+    monkeypatch.setattr(importlib.import_module("nopath.cspace.grid"), "available_memory_bytes",
+                        lambda: 4_000_000)  # 36^3 x 4 bytes fit, 36^4 x 4 bytes do not
+    top, why = highest_fitting_level(grid, 1, 7)
+    assert top == 3 and why is not None and "level 4 bitmap" in str(why)
+    assert highest_fitting_level(grid, 1, 3) == (3, None)
+    kept = {4: np.zeros(sub_grid(grid, 4).shape[:1] + (1,), np.uint8)}  # wrong shape: not a kept level 4
+    assert highest_fitting_level(grid, 1, 7, kept)[0] == 3
+
+
+def test_a_budget_that_ends_below_a_level_that_cannot_fit_says_so(monkeypatch):
+    """S8_feasible with room for levels up to 3 only: a budget that runs out during level 3
+    names level 4 as too large too, so the answer could never have been feasible."""
+    monkeypatch.setattr(importlib.import_module("nopath.cspace.grid"), "available_memory_bytes", lambda: 4_000_000)
+    scene = load_scene(SCENES / "s8_feasible.yaml")
+    res = ladder(scene, LadderOptions(timeout=0.05))
+    assert res.verdict == "unknown" and "level 4 would not fit in memory" in res.reason
+    assert "could only have proved infeasibility" in res.reason
+    assert all(lv.k <= 3 for lv in res.levels)  # level 4 was never set up
+    full = ladder(scene, LadderOptions(timeout=60.0))
+    assert [lv.verdict for lv in full.levels][-1] == TOO_LARGE and full.levels[-1].k == 4
+    assert "level 4 (36x36x36x36 cells) does not fit in memory (its bitmap needs about" in full.reason

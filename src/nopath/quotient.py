@@ -48,9 +48,16 @@ bounding-sphere test (:func:`can_collide`).
 Each level is one run of :class:`~nopath.proof.detector.Detector` on the level's grid,
 with the level's own memory check. **Memory**: when the first level that can block a
 cell does not fit, nothing can run and the request is refused up front
-(:class:`~nopath.exceptions.GridTooLargeError`, ``nopath check`` exit 2); when a later
-level does not fit, the ladder stops there at once with ``unknown`` ("level k does not
-fit in memory"; exit 3): the levels below it ran and proved nothing. A level below
+(:class:`~nopath.exceptions.GridTooLargeError`, ``nopath check`` exit 2). The levels that
+fit are known before the first one runs (:func:`highest_fitting_level`; each level adds
+a joint's cells, so they are the levels up to some ``top``): when level ``top + 1`` does
+not fit, the ladder can prove infeasibility at best, and it stops with ``unknown`` as
+soon as level ``top`` is done ("level k does not fit in memory", with the GB; exit 3),
+and a budget that runs out first says so too. **A grid path is not a motion**: level
+``n`` answers ``feasible`` only with a witness path that is collision-free every half
+cell (:meth:`Detector.witness <nopath.proof.detector.Detector.witness>`); a path of free
+cells without one (its search does not fit in memory on a 6-D grid, or the repair gave
+up) is ``unknown``, and the reason says which. A level below
 ``n`` builds no witness path (its connection proves nothing). With the ``default`` strategy its floods from
 the start and goal cells (:mod:`nopath.proof.flood`) close a small pocket of free space
 around either end (the goals of S7 and S8 sit in one) after about (pocket +
@@ -78,7 +85,7 @@ from nopath.proof.detector import Detector, Options
 from nopath.proof.ends import check_ends
 from nopath.verdict import Result, Verdict
 from nopath.exceptions import GridTooLargeError, QuotientError
-from nopath.cspace.grid import Grid
+from nopath.cspace.grid import Grid, available_memory_bytes
 from nopath.model.obstacles import Obstacle
 from nopath.model.robot import Robot
 from nopath.model.scene import Resolution, Scene
@@ -94,6 +101,7 @@ __all__ = [
     "TOO_LARGE",
     "can_collide",
     "first_level",
+    "highest_fitting_level",
     "ladder",
     "ladder_problem",
     "project",
@@ -386,7 +394,9 @@ class LadderResult:
 
     Attributes:
         verdict: ``"infeasible"`` (some level proved it), ``"feasible"`` (level ``n``
-            found every cell known and start and goal connected) or ``"unknown"``.
+            joined start and goal and its witness path is collision-free every half
+            cell) or ``"unknown"`` (a level above the last that fits in memory, the
+            budget, a stop, or a level-``n`` grid path without a verified witness).
         reason: One sentence saying why.
         proved_at: The level that proved infeasibility, else ``None``.
         levels: Every level tried, in order.
@@ -610,6 +620,7 @@ class _Ladder:
     t0: float
     levels: list[LevelReport] = field(default_factory=list)
     prev_state: np.ndarray | None = None  # the state of the last level that ran
+    too_large: Grid | None = None  # the grid of the first level that does not fit in memory, if any
 
     @property
     def n(self) -> int:
@@ -620,11 +631,28 @@ class _Ladder:
         return self.options.timeout - (time.perf_counter() - self.t0)
 
     def climb(self, max_k: int) -> LadderResult:
-        """Levels ``min_k..max_k`` in order, up to the first that decides."""
-        for k in range(self.options.min_k, max_k + 1):
+        """Levels ``min_k..max_k`` in order, up to the first that decides.
+
+        The levels that fit in memory are known before the first one runs
+        (:func:`highest_fitting_level`): when level ``top + 1`` does not fit, the ladder
+        can at best prove infeasibility, and it stops as soon as level ``top`` is done
+        instead of climbing on to find out.
+        """
+        top, too_large = highest_fitting_level(self.full_grid, self.options.min_k, max_k, self.states)
+        self.too_large = None if too_large is None else sub_grid(self.full_grid, top + 1)
+        if too_large is not None:
+            log.info("ladder: level %d does not fit in memory, so levels up to %d can run and only prove "
+                     "infeasibility: %s", top + 1, top, too_large)
+        for k in range(self.options.min_k, top + 1):
             done = self.level(k)
             if done is not None:
                 return done
+        if too_large is not None:
+            lv = _Level(top + 1, time.perf_counter(), reduce_robot(self.robot, top + 1),
+                        sub_grid(self.full_grid, top + 1))
+            self.report(lv.report(TOO_LARGE, str(too_large), seeded=False))
+            return self.finish(Verdict.UNKNOWN, f"level {top + 1} ({lv.dims} cells) does not fit in memory "
+                               f"({_gb(lv.grid)})" + _not_proven_suffix(self.levels))
         return self.finish(Verdict.UNKNOWN, f"no level up to k = {max_k} proved infeasibility"
                            + ("" if max_k == self.n else f" (levels above {max_k} were not tried)"))
 
@@ -634,8 +662,13 @@ class _Ladder:
         return res
 
     def stopped(self, reason: str) -> LadderResult:
-        """``unknown``, for ``reason``, naming the levels that did not prove it."""
-        return self.finish(Verdict.UNKNOWN, reason + _not_proven_suffix(self.levels))
+        """``unknown``, for ``reason``, naming the levels that did not prove it (and the
+        first level that would not have fitted in memory, when one would not)."""
+        tail = ""
+        if self.too_large is not None:
+            tail = (f"; level {self.too_large.ndim} would not fit in memory ({_gb(self.too_large)}), "
+                    "so the ladder could only have proved infeasibility")
+        return self.finish(Verdict.UNKNOWN, reason + _not_proven_suffix(self.levels) + tail)
 
     def report(self, report: LevelReport) -> None:
         _report(self.levels, report, self.progress)
@@ -730,26 +763,66 @@ class _Ladder:
             return self.stopped(f"time budget of {timeout:g} s ran out at level {lv.k}")
         result = det.run(progress=self.iteration, stop=self.stop, timeout=left)
         self.prev_state = lv.state  # its blocked cells seed the next level, once that level fits
-        return self.level_done(lv, result)
+        return self.level_done(lv, result, det)
 
-    def level_done(self, lv: _Level, result: Result) -> LadderResult | None:
-        """Report the level's result; the ladder's result when it decides, else ``None``."""
+    def level_done(self, lv: _Level, result: Result, det: Detector | None = None) -> LadderResult | None:
+        """Report the level's result; the ladder's result when it decides, else ``None``.
+
+        At ``k = n`` a ``feasible`` detector result stands only with a witness path that is
+        collision-free every half cell (``det.witness_note`` says why there is none);
+        without one the ladder answers ``unknown``.
+        """
         k, n = lv.k, self.n
         verdict: Verdict | LevelVerdict = result.verdict
         reason = result.reason
         if verdict == Verdict.FEASIBLE and k < n:
             verdict = NOT_PROVEN
             reason = f"joints 1..{k}: {reason}; that proves nothing about the full robot"
+        elif verdict == Verdict.FEASIBLE and not (result.path is not None and result.path_verified):
+            # a grid path is not a motion: without a verified witness the ladder does not say feasible
+            verdict = Verdict.UNKNOWN
+            why = getattr(det, "witness_note", "") or "no witness path was verified"
+            reason = f"{reason}, but {why}"
         self.report(lv.report(verdict, reason, result.collision_checks, result))
         if verdict == Verdict.INFEASIBLE:
             return self.finish(Verdict.INFEASIBLE, f"joints 1..{k} alone cannot join start and goal ({lv.dims} "
                                f"cells): the {n}-joint problem is infeasible at this resolution", k)
         if verdict == Verdict.FEASIBLE:
-            return self.finish(Verdict.FEASIBLE, f"every cell of the full {lv.dims} grid is known and a path of "
-                               "free cells joins start and goal")
+            return self.finish(Verdict.FEASIBLE, f"the full {lv.dims} grid: {reason}; its witness path is "
+                               "collision-free every half cell")
+        if verdict == Verdict.UNKNOWN and k == n and result.verdict == Verdict.FEASIBLE:
+            return self.finish(Verdict.UNKNOWN, f"the full {lv.dims} grid: {reason}; a grid path is not a "
+                               "verified motion, so the answer is unknown")
         if verdict == Verdict.UNKNOWN:
             return self.stopped(f"level {k}: {reason}")
         return None
+
+
+def highest_fitting_level(full_grid: Grid, min_k: int, max_k: int, states: dict[int, np.ndarray] | None = None
+                          ) -> tuple[int, GridTooLargeError | None]:
+    """The highest level from ``min_k`` up to ``max_k`` whose bitmap fits in memory, and why
+    the next one does not (``None`` when every level up to ``max_k`` fits).
+
+    Levels grow with ``k`` (each adds a joint's cells), so every level up to the one
+    returned fits. A level kept in ``states`` fits. Returns ``min_k - 1`` when not even
+    level ``min_k`` fits (:func:`first_level` refuses that case up front).
+    """
+    for k in range(min_k, max_k + 1):
+        grid = sub_grid(full_grid, k)
+        kept = None if states is None else states.get(k)
+        if kept is not None and kept.shape == grid.shape:
+            continue
+        try:
+            grid.check_fits(LEVEL_BYTES_PER_CELL, what=f"level {k} bitmap")
+        except GridTooLargeError as exc:
+            return k - 1, exc
+    return max_k, None
+
+
+def _gb(grid: Grid) -> str:
+    """``"its bitmap needs about 313.46 GB, 21.95 GB is available"``: a level's memory."""
+    return (f"its bitmap needs about {grid.memory_bytes(LEVEL_BYTES_PER_CELL) / 1e9:.2f} GB, "
+            f"{available_memory_bytes() / 1e9:.2f} GB is available")
 
 
 def _not_proven_suffix(levels: list[LevelReport]) -> str:

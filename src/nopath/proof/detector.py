@@ -153,6 +153,8 @@ class Detector:
                                         remember=cls.remember)
         self.strategy: Strategy = cls(self)
         self.witness_limits = RepairLimits()
+        #: Why the last :meth:`witness` left ``res.path`` missing or unverified (``""``: it is verified).
+        self.witness_note = ""
 
     def __setattr__(self, name: str, value: object) -> None:
         if name in _MOVED_TO_TUNING:
@@ -291,6 +293,7 @@ class Detector:
             self.grid.check_fits(Bitmap.BYTES_PER_CELL + 17, what="witness path search")
         except GridTooLargeError as exc:
             log.warning("feasible, but no witness path: %s", exc)
+            self.witness_note = f"no witness path was searched: {exc}"
             return
         if free is None:
             free = self.passable()
@@ -301,8 +304,12 @@ class Detector:
                              proof_checks=res.collision_checks)
         if found is None:  # pragma: no cover - a feasible verdict always has a path of free cells
             log.warning("feasible, but no path of free cells was found for the witness")
+            self.witness_note = "no path of free cells was found for the witness"
             return
         res.path, res.path_verified = found.path, found.verified
+        self.witness_note = "" if found.verified else (
+            f"its grid path of {len(found.path)} configurations clips the C-obstacle between cell centres, and the "
+            f"repair found no collision-free detour within its bounds ({found.checks:,} checks)")
         log.info("witness path: %d configurations, %s (%d checks, %d detours, %d re-plans)", len(found.path),
                  "collision-free every half cell" if found.verified else "NOT verified between cell centres",
                  found.checks, found.detours, found.replans)
