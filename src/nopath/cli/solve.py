@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, add_grid_args, proof_grid
 from nopath.exceptions import NopathError
@@ -14,7 +14,7 @@ from nopath.proof.detector import Options
 if TYPE_CHECKING:
     from nopath.planning.race import RaceResult
 
-__all__ = ["add_arguments", "render", "run"]
+__all__ = ["add_arguments", "ladder_fields", "render", "run"]
 
 
 def add_arguments(so: argparse.ArgumentParser) -> None:
@@ -47,17 +47,29 @@ def run(args: argparse.Namespace) -> int:
     from nopath.prove import uses_ladder
 
     # a robot with more than five joints races the quotient ladder: its full grid is never allocated
-    grid = proof_grid(scene, args, options, ladder=uses_ladder(scene.robot.ndim))
+    ladder = uses_ladder(scene.robot.ndim)
+    grid = proof_grid(scene, args, options, ladder=ladder)
     try:
         res = race(scene, args.time_limit, grid=grid, options=options, seed=args.seed)
     except WorkerError as exc:  # a bug in the detector process (a death is an unknown answer)
         print(f"nopath: internal error: {exc}", file=sys.stderr)
         return EXIT_INTERNAL
     if args.json:
-        print(json.dumps({"scene": args.scene, **res.to_dict()}))
+        print(json.dumps({"scene": args.scene, **res.to_dict(), **(ladder_fields(res) if ladder else {})}))
     else:
         print("\n".join(render(args.scene, res)))
     return EXIT_DECIDED if res.winner is not None else EXIT_UNKNOWN
+
+
+def ladder_fields(res: RaceResult) -> dict[str, Any]:
+    """The detector's quotient-ladder fields for ``solve --json``, as ``check --json`` has them:
+    ``proved_at`` (the level that proved infeasibility, else ``None``) and ``levels`` (each
+    level's report; ``None`` when the detector gave no result, e.g. it was still at work
+    when RRT-Connect won and did not stop in time)."""
+    det = res.detector
+    if det is None or det.levels is None:
+        return {"proved_at": None, "levels": None}
+    return {"proved_at": det.proved_at, "levels": [lv.to_dict() for lv in det.levels]}
 
 
 def render(scene: str, res: RaceResult) -> list[str]:
@@ -72,5 +84,9 @@ def render(scene: str, res: RaceResult) -> list[str]:
         d = res.detector
         lines.append(f"  detector:      {d.verdict} after {d.iterations} iterations, {d.collision_checks:,} checks "
                      f"on {'x'.join(map(str, d.resolution))} cells")
+        if d.levels is not None:
+            steps = ", ".join(f"k = {lv.k} {lv.verdict}" for lv in d.levels)
+            lines.append(f"  ladder:        {steps or 'no level ran'}"
+                         + ("" if d.proved_at is None else f" (proved at k = {d.proved_at})"))
     lines.append(f"  RRT-Connect collisions sent to the detector: {res.hints:,}")
     return lines
