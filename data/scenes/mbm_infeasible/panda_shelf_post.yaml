@@ -1,3 +1,11 @@
+# Panda between a bookshelf in front and a low side table behind-left (MotionBenchMaker
+# bookshelf style), with a thin post (2 cm square, z 0.15-0.31 m) at (0.105, 0) m beside
+# the shoulder. Infeasible because of link 1, as in panda_table_post: the joint-2
+# housing of link 1 (0.129 m from joint 1's axis) points at the post at q1 = pi/2
+# (link 1 alone collides for q1 in [0.92, 2.22] rad), and joint 1's limits (+-2.897 rad)
+# keep it from going round the other way. Start q1 = 0 (hand in the shelf's lower
+# compartment), goal q1 = 2.6 (hand over the side table): every path passes q1 = pi/2.
+# The ladder proves it at k = 1.
 name: panda_shelf_post
 robot: {type: example_robot_data, name: panda}
 joints:

@@ -1,3 +1,11 @@
+# Panda at a table (MotionBenchMaker table_pick style) with a thin post (2 cm square,
+# z 0.15-0.45 m) at (0, -0.105) m, beside the shoulder. Infeasible because of link 1,
+# which joint 1 alone moves: it carries the joint-2 housing, which sticks out 0.129 m
+# from joint 1's axis on its -y side, so at q1 = 0 the housing overlaps the post (link 1
+# alone collides for |q1| <= 0.67 rad), whatever the other joints do. Joint 1's limits
+# (+-2.897 rad) do not let it turn the other way round, so every path from q1 = -1.5
+# (start: the arm over the floor on the -y side) to q1 = +1.5 (goal: over the table on
+# the +y side) passes q1 = 0 (intermediate value theorem). The ladder proves it at k = 1.
 name: panda_table_post
 robot: {type: example_robot_data, name: panda}
 joints:
