@@ -1,7 +1,8 @@
 # UR5 mounted in the doorway of a partition wall (2 cm thick), tables on either side.
-# The UR5's shoulder-lift axis passes through P = (-0.136 sin q1, 0.136 cos q1, 0.089) m,
-# and the upper arm (moved by the pan and lift joints only) swings in the vertical plane
-# through P perpendicular to the 0.136 m offset: at pan q1 = 0 that is the plane
+# Infeasible because of the upper arm. The UR5's shoulder-lift axis passes through
+# P = (-0.136 sin q1, 0.136 cos q1, 0.089) m, and the upper arm (moved by the pan and
+# lift joints only) swings in the vertical plane through P perpendicular to the 0.136 m
+# offset: at pan q1 = 0 that is the plane
 # y = 0.136 m, where the wall stands, with a doorway x in [-0.25, 0.12] m below a lintel
 # at z = 0.35 m. The upper arm covers its axis from P out to 0.43 m, and every ray in
 # that plane from P = (0, 0.136, 0.089) leaves the doorway within 0.37 m (its farthest
