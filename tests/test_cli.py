@@ -137,3 +137,22 @@ def test_errors_about_the_scene_name_its_file(tmp_path, capsys):
     assert code == 2 and err.startswith(f"nopath: error: {TORUS}: the C-space bitmap at --resolution 10000000 ")
     code, _, err = run(capsys, "check", TORUS, "--step", "1e-300")
     assert code == 2 and err.startswith(f"nopath: error: {TORUS}: field '--step': a step of 1e-300 deg")
+
+
+def test_solve_json_reports_the_ladders_proved_at_and_levels(capsys):
+    """Issue 14: `solve --json` carries the detector's `proved_at` and `levels` at the top,
+    as `check --json` does (a 7-DOF Panda variant that link 1 alone proves infeasible)."""
+    scene = str(ROOT / "data" / "scenes" / "mbm_infeasible" / "panda_table_post.yaml")
+    code, out, _ = run(capsys, "solve", scene, "--json", "--time-limit", "30")
+    data = json.loads(out)
+    assert code == 0 and data["verdict"] == "infeasible" and data["winner"] == "nopath"
+    assert data["proved_at"] == 1 and [lv["k"] for lv in data["levels"]] == [1]
+    assert data["levels"][0]["verdict"] == "infeasible" and data["levels"][0]["checks"] > 0
+    code, out, _ = run(capsys, "solve", scene, "--time-limit", "30")
+    assert code == 0 and "ladder:        k = 1 infeasible (proved at k = 1)" in out
+
+
+def test_solve_json_has_no_ladder_fields_without_the_ladder(capsys):
+    code, out, _ = run(capsys, "solve", TORUS, "--json", "--time-limit", "10")
+    data = json.loads(out)
+    assert code == 0 and "proved_at" not in data and "levels" not in data

@@ -15,7 +15,8 @@ prints; :mod:`nopath.bench.harness` renders.
   :mod:`nopath.bench.budgets` (``budgets``: ``--timeout`` kept, cold) and
   :mod:`nopath.bench.cold` (``cold``: a fresh ``nopath solve`` against a fresh ``nopath check``);
 * long oracle runs: :mod:`nopath.bench.soak` (``soak``: memory curve and fresh re-checks, issue 13);
-* certified verdicts: :mod:`nopath.bench.certified` (``certified``: proof against certified proof, issue 12).
+* certified verdicts: :mod:`nopath.bench.certified` (``certified``: proof against certified proof, issue 12);
+* infeasible MotionBenchMaker-like variants: :mod:`nopath.bench.variants_mbm` (``mbm-infeasible``, issue 14).
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ from nopath.bench.plan import Plan, SuiteResult
 from nopath.bench.scaling import suite_scaling
 from nopath.bench.soak import suite_soak
 from nopath.bench.targets import suite_oracle, suite_speed, suite_strategies
+from nopath.bench.variants_mbm import suite_mbm_infeasible
 
 __all__ = ["SUITES", "Suite"]
 
@@ -57,4 +59,5 @@ SUITES: dict[str, Suite] = {
     "cold": suite_cold,
     "soak": suite_soak,
     "certified": suite_certified,
+    "mbm-infeasible": suite_mbm_infeasible,
 }
