@@ -78,3 +78,17 @@ def test_variants_are_found_by_name_and_do_not_join_the_bundled_list():
     path = bundled_scene("mbm_infeasible/ur5_partition")
     assert path.is_file() and path.parent.name == "mbm_infeasible"
     assert not any(p.parent.name == "mbm_infeasible" for p in scenes_dir().glob("*.yaml"))
+
+
+def test_a_delta_star_finer_than_any_grid_is_still_estimated_and_cached():
+    """ur5_table_hole's delta* (about 0.14 deg) asks for more cells than a grid can index; the
+    estimate used to fail there and was never cached, so every `nopath check` of the scene
+    spent the rest of its budget estimating it again (issue 14's 5 s target)."""
+    from nopath.resolution.check import compare
+
+    scene = _scene("ur5_table_hole")
+    first = compare(scene, scene.grid())
+    assert first is not None and first.delta_deg is not None and 0 < first.delta_deg < 1.0
+    assert first.too_coarse
+    again = compare(scene, scene.grid(), deadline=0.0)  # a deadline already past reads the cache only
+    assert again is not None and again.cached and again.delta_deg == first.delta_deg

@@ -227,5 +227,7 @@ def build_report(scene: Scene, method: str, per: list[ObstacleDelta], samples: i
     report = DeltaReport(method, float(cast(float, lim.delta)), lim.name, tuple(per), samples,
                          time.perf_counter() - t0, options.safety)
     report.cells = auto_cells(scene, report, options.safety)
-    report.memory_bytes = scene.grid(report.cells).memory_bytes()
+    # one byte per cell, counted without building the grid: a tiny delta* on a 6- or 7-DOF arm asks for
+    # more cells than a grid can index, and the estimate must still be returned (and cached)
+    report.memory_bytes = math.prod(report.cells)
     return report
