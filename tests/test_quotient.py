@@ -375,3 +375,17 @@ def test_a_budget_that_ends_below_a_level_that_cannot_fit_says_so(monkeypatch):
     full = ladder(scene, LadderOptions(timeout=60.0))
     assert [lv.verdict for lv in full.levels][-1] == TOO_LARGE and full.levels[-1].k == 4
     assert "level 4 (36x36x36x36 cells) does not fit in memory (its bitmap needs about" in full.reason
+
+
+def test_levels_below_n_do_not_even_build_the_witness_mask(monkeypatch):
+    """The floods meeting at a level below n built a mask of the level's free cells (2 GB on a
+    36^6 level, seconds) for a witness that level never builds."""
+    from nopath import quotient
+
+    def no_witness_here(self, res, free=None, *, should_stop=None):
+        pytest.fail("a level below n was handed a witness search")
+
+    monkeypatch.setattr(quotient._LevelDetector, "witness", no_witness_here)
+    res = ladder(load_scene(SCENES / "s8_feasible.yaml"), LadderOptions(max_k=3))
+    assert res.levels[-1].k == 3 and res.levels[-1].verdict == NOT_PROVEN
+    assert "floods from start and goal met" in res.levels[-1].reason

@@ -549,7 +549,10 @@ def _checked_levels(robot: Robot, full_grid: Grid, options: LadderOptions) -> in
 class _LevelDetector(Detector):
     """The detector of a level ``k < n``: start and goal joined there prove nothing about
     the full robot, so it builds no witness path (a search over the whole level bitmap,
-    seconds on a 6-D level that no deadline can interrupt)."""
+    seconds on a 6-D level that no deadline can interrupt), nor the mask of free cells
+    that search would take (2 GB on a 36^6 level)."""
+
+    BUILDS_WITNESS = False
 
     def witness(self, res: Result, free: np.ndarray | None = None, *,
                 should_stop: Callable[[], bool] | None = None) -> None:

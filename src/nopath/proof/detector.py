@@ -135,6 +135,11 @@ class Detector:
         GridTooLargeError: The bitmap and the strategy's structures would not fit in memory.
     """
 
+    #: Whether a ``feasible`` verdict gets a witness path (:meth:`witness`). ``False`` for
+    #: a quotient-ladder level below ``n``, whose connection proves nothing: then no
+    #: strategy builds the mask of free cells a witness search takes (gigabytes on a 6-D level).
+    BUILDS_WITNESS = True
+
     def __init__(self, checker: LinkwiseChecker, grid: Grid, start: npt.ArrayLike, goal: npt.ArrayLike,
                  options: Options = Options(), *, state: np.ndarray | None = None,
                  hints: Callable[[], np.ndarray] | None = None) -> None:

@@ -288,7 +288,8 @@ class DefaultStrategy(Strategy):
             return det.finish(run, Verdict.INFEASIBLE,
                               "every cell checked: start and goal lie in different free components")
         res.collision_checks = det.checker.checks - run.checks0
-        det.witness(res, state.reshape(det.grid.shape) == FREE, should_stop=run.should_stop)
+        if det.BUILDS_WITNESS:  # the mask of a 6-D level is gigabytes: not built for a level with no witness
+            det.witness(res, state.reshape(det.grid.shape) == FREE, should_stop=run.should_stop)
         return det.finish(run, Verdict.FEASIBLE, "every cell is known and a path of free cells joins start and goal")
 
     def _check_all_unknown(self, run: RunState) -> str | None:
@@ -365,7 +366,8 @@ class DefaultStrategy(Strategy):
         det, floods = self.det, self.floods
         if floods.met:
             run.res.collision_checks = det.checker.checks - run.checks0
-            det.witness(run.res, det.bitmap.state == FREE, should_stop=run.should_stop)
+            if det.BUILDS_WITNESS:  # the mask of a 6-D level is gigabytes: not built for a level with no witness
+                det.witness(run.res, det.bitmap.state == FREE, should_stop=run.should_stop)
             return det.finish(run, Verdict.FEASIBLE,
                               "the floods from start and goal met: a path of cells checked free joins them")
         if floods.separated:
