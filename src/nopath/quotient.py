@@ -357,7 +357,8 @@ class LevelReport:
             connected at this level, through cells checked free or with every cell
             known: nothing follows for the full robot), ``"feasible"`` (only ``k = n``), ``"skipped"`` (the sub-chain cannot touch any obstacle),
             ``"too_large"`` (the bitmap would not fit in memory) or ``"unknown"``
-            (time ran out or a stop was requested).
+            (time ran out, a stop was requested, or at ``k = n`` start and goal are
+            joined by a grid path without a witness verified every half cell).
         reason: One sentence saying why.
         time_s: Wall time of the level, checker construction included (s).
         checks: Configurations checked for collision.
