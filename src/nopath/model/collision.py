@@ -361,6 +361,43 @@ class LinkwiseChecker:
         For callers that check one state at a time (OMPL's validity checker); batches
         should use :meth:`first_hits`.
         """
+        gm, data, gdata = self._single_model()
+        self.checks += 1
+        q = self.robot.to_q(np.asarray(config, dtype=float)[None])[:, 0]
+        return not bool(pin.computeCollisions(self.robot.model, data, gm, gdata, q, True))
+
+    def collision_pairs(self) -> tuple[tuple[str, int, int], ...]:
+        """Every pair the checker tests, in a fixed order (the ``pairs`` of
+        :meth:`pairs_collide`): ``("obstacle", robot geometry, obstacle index)`` or
+        ``("self", robot geometry, robot geometry)``, group by group."""
+        return tuple(("self" if g.kind == "self" else "obstacle", a, b) for g in self.groups for a, b in g.pairs)
+
+    def pairs_collide(self, config: npt.ArrayLike, pairs: Iterable[int]) -> bool:
+        """Whether one configuration collides in any of the given pairs (exact geometry).
+
+        Args:
+            config: ``(n,)`` configuration (rad / m, active-joint order).
+            pairs: Indices into :meth:`collision_pairs`.
+
+        With every pair, this is ``not is_free(config)``; a caller that knows the other
+        pairs are free (a conservative cover, :mod:`nopath.planning.sphere_cover`) checks
+        only the rest.
+        """
+        return self.pairs_collide_q(self.robot.to_q(np.asarray(config, dtype=float)[None])[:, 0], pairs)
+
+    def pairs_collide_q(self, q: FloatArray, pairs: Iterable[int]) -> bool:
+        """:meth:`pairs_collide` of one Pinocchio configuration ``q`` (``(nq,)``)."""
+        gm, data, gdata = self._single_model()
+        self.checks += 1
+        pin.updateGeometryPlacements(self.robot.model, data, gm, gdata, q)
+        for k in pairs:
+            if pin.computeCollision(gm, gdata, int(k)):
+                return True
+        return False
+
+    def _single_model(self) -> tuple[Any, Any, Any]:
+        """The serial checker's geometry model (pairs in :meth:`collision_pairs` order), its
+        model data and geometry data, built on first use."""
         if self._single is None:
             gm = pin.GeometryModel()
             for group in self.groups:
@@ -369,10 +406,7 @@ class LinkwiseChecker:
                     ib = self._single_index(gm, "r" if group.kind == "self" else "o", b)
                     gm.addCollisionPair(pin.CollisionPair(ia, ib))
             self._single = (gm, self.robot.model.createData(), pin.GeometryData(gm))
-        gm, data, gdata = self._single
-        self.checks += 1
-        q = self.robot.to_q(np.asarray(config, dtype=float)[None])[:, 0]
-        return not bool(pin.computeCollisions(self.robot.model, data, gm, gdata, q, True))
+        return self._single
 
     def _single_index(self, gm: pin.GeometryModel, kind: str, i: int) -> int:
         """Index in ``gm`` of robot geometry (``kind == "r"``) or obstacle ``i``, added on first use."""

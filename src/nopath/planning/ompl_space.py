@@ -3,8 +3,12 @@
 Each active joint becomes one subspace of a ``CompoundStateSpace``: ``SO2`` for a
 joint without limits (it wraps over ``[-pi, pi)``, as the bitmap does) and a
 one-dimensional ``RealVector`` with the joint's bounds otherwise. The motion
-validator checks segments every half cell (the smallest cell width over the joints),
-so RRT-Connect never steps over a cell the bitmap would see.
+validator checks segments every half cell: OMPL's own at a fraction of the space's
+extent (half the smallest cell width over the joints, and in practice several times
+finer, as OMPL sums extents over subspaces), or, given a sphere cover, a
+:class:`~nopath.planning.motion_validator.BatchMotionValidator` at half a cell on every
+joint, the points of the race's final check; either way RRT-Connect never steps over a
+cell the bitmap would see.
 
 :class:`BitmapValidityChecker` checks states with the scene's Pinocchio/coal model.
 A state is rarely a cell centre, so its result never enters the bitmap as the
@@ -24,6 +28,8 @@ from ompl import geometric as og
 
 from nopath.model.collision import LinkwiseChecker
 from nopath.cspace.grid import Grid
+from nopath.planning.motion_validator import BatchMotionValidator
+from nopath.planning.sphere_cover import SphereCover
 
 __all__ = ["BitmapValidityChecker", "JointSpace"]
 
@@ -79,22 +85,31 @@ class JointSpace:
 
     # -- OMPL objects -------------------------------------------------------------------------
     def space_information(self, checker: LinkwiseChecker,
-                          on_collision: Callable[[int], None] | None = None,
+                          on_collision: Callable[[int], None] | None = None, cover: SphereCover | None = None,
                           ) -> tuple[ob.SpaceInformation, "BitmapValidityChecker"]:
         """A set-up ``SpaceInformation`` with a :class:`BitmapValidityChecker`.
 
         Args:
             checker: Collision checker of the scene.
             on_collision: Called with the flat cell index of every state found in collision.
+            cover: The checker's sphere cover: motions are then checked by a
+                :class:`~nopath.planning.motion_validator.BatchMotionValidator` (every half
+                cell, one call per motion); without it, by OMPL's own validator, one
+                callback per state at :meth:`motion_resolution`.
 
         Returns:
             ``(si, validity)``. Keep ``validity`` referenced as long as ``si`` is used:
-            OMPL holds the C++ side only.
+            OMPL holds the C++ side only (``validity.motions`` holds the motion validator).
         """
         si = ob.SpaceInformation(self.space)
         validity = BitmapValidityChecker(si, self, checker, on_collision)
         si.setStateValidityChecker(validity)
         si.setStateValidityCheckingResolution(self.motion_resolution())
+        if cover is not None:
+            validity.motions = BatchMotionValidator(si, self.to_array, self.cell_index, checker, cover,
+                                                    0.5 * np.asarray(self._step, dtype=float),
+                                                    np.asarray(self._wraps, dtype=bool), on_collision)
+            si.setMotionValidator(validity.motions)
         si.setup()
         return si, validity
 
@@ -147,14 +162,30 @@ class BitmapValidityChecker(ob.StateValidityChecker):  # type: ignore[misc]  # O
         super().__init__(si)
         self.joint_space = space
         self.checker = checker
-        self.on_collision = on_collision
+        self._on_collision = on_collision
         self.calls = 0
+        #: The batch motion validator of the same space information, if any.
+        self.motions: BatchMotionValidator | None = None
+
+    @property
+    def on_collision(self) -> Callable[[int], None] | None:
+        """Called with the flat cell of each colliding state (of the motion validator's too)."""
+        return self._on_collision
+
+    @on_collision.setter
+    def on_collision(self, value: Callable[[int], None] | None) -> None:
+        self._on_collision = value
+        if self.motions is not None:
+            self.motions.on_collision = value
 
     def isValid(self, state: ob.State) -> bool:  # noqa: N802 - OMPL's name
         self.calls += 1
         q = self.joint_space.to_array(state)
-        if self.checker.is_free(q):
+        if self.motions is not None:  # the sphere cover first, then the exact check of what it flags
+            if self.motions.check_points(q[None]) < 0:
+                return True
+        elif self.checker.is_free(q):
             return True
-        if self.on_collision is not None:
-            self.on_collision(self.joint_space.cell_index(q))
+        if self._on_collision is not None:
+            self._on_collision(self.joint_space.cell_index(q))
         return False

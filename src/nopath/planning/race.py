@@ -43,6 +43,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import time
+import weakref
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
@@ -55,6 +56,7 @@ from nopath.cspace.grid import Grid
 from nopath.model.scene import Scene
 from nopath.planning.ompl_planner import quiet_ompl
 from nopath.planning.ompl_space import JointSpace
+from nopath.planning.sphere_cover import SphereCover, sphere_cover
 from nopath.planning.worker import DetectorWorker, WorkerError, check_bitmap_fits, is_decisive
 from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import Options
@@ -154,6 +156,17 @@ def _seed_ompl(seed: int) -> None:
         quiet_ompl()
 
 
+#: Sphere covers already built, per checker (building one takes a few tenths of a second).
+_COVERS: "weakref.WeakKeyDictionary[LinkwiseChecker, SphereCover | None]" = weakref.WeakKeyDictionary()
+
+
+def _cover(checker: LinkwiseChecker) -> SphereCover | None:
+    """The checker's sphere cover (built once per checker), or ``None`` for a robot without one."""
+    if checker not in _COVERS:
+        _COVERS[checker] = sphere_cover(checker)
+    return _COVERS[checker]
+
+
 def _verified(joint_space: JointSpace, checker: LinkwiseChecker, configs: np.ndarray) -> bool:
     """Whether a path is collision-free at every half cell along it."""
     return not checker.in_collision(joint_space.densify(configs)).any()
@@ -174,6 +187,11 @@ def _termination(time_limit: float, stop: Callable[[], bool] | None) -> ob.Plann
 class _RRTConnect:
     """OMPL's RRT-Connect on one query, run in slices: its trees grow on across :meth:`solve` calls.
 
+    With ``batch_motions`` (the default), motions are checked by a
+    :class:`~nopath.planning.motion_validator.BatchMotionValidator` (one call per motion,
+    a sphere-cover pre-check, the exact check on what it flags) when the robot has a
+    sphere cover; otherwise by OMPL's validator, one Python callback per state.
+
     Attributes:
         status: The latest status name (``EXACT_SOLUTION`` only with a checked :attr:`path`;
             ``INVALID_PATH`` when its path failed the half-cell check, after which it stops).
@@ -182,13 +200,14 @@ class _RRTConnect:
     """
 
     def __init__(self, scene: Scene, grid: Grid, checker: LinkwiseChecker, start: np.ndarray, goal: np.ndarray,
-                 on_collision: Callable[[int], None] | None, seed: int | None):
+                 on_collision: Callable[[int], None] | None, seed: int | None, batch_motions: bool = True):
         quiet_ompl()
         if seed is not None:
             _seed_ompl(seed)
         self.checker = checker
         self.joint_space = JointSpace(grid)
-        self.si, self._validity = self.joint_space.space_information(checker, on_collision)
+        cover = _cover(checker) if batch_motions else None
+        self.si, self._validity = self.joint_space.space_information(checker, on_collision, cover)
         self.ss = self.joint_space.simple_setup(self.si, start, goal)
         self.ss.setPlanner(og.RRTConnect(self.si))
         self.status = "TIMEOUT"
@@ -226,7 +245,7 @@ class _RRTConnect:
 def rrt_connect(scene: Scene, time_limit: float, *, grid: Grid | None = None, checker: LinkwiseChecker | None = None,
                 goal: Sequence[float] | np.ndarray | None = None, start: Sequence[float] | np.ndarray | None = None,
                 stop: Callable[[], bool] | None = None, on_collision: Callable[[int], None] | None = None,
-                seed: int | None = None) -> tuple[str, np.ndarray | None, float]:
+                seed: int | None = None, batch_motions: bool = True) -> tuple[str, np.ndarray | None, float]:
     """RRT-Connect alone on a scene's query.
 
     Args:
@@ -238,6 +257,8 @@ def rrt_connect(scene: Scene, time_limit: float, *, grid: Grid | None = None, ch
         stop: Extra termination condition, polled by RRT-Connect.
         on_collision: Called with the flat cell index of every colliding state.
         seed: The run's random seed (the same seed gives the same run; ``None``: OMPL's own).
+        batch_motions: Check motions in one call each, with the sphere-cover pre-check
+            (:class:`_RRTConnect`); ``False``: OMPL's validator, one callback per state.
 
     Returns:
         ``(status name, path or None, seconds)``; a path only for ``EXACT_SOLUTION``,
@@ -246,7 +267,8 @@ def rrt_connect(scene: Scene, time_limit: float, *, grid: Grid | None = None, ch
     grid = grid or scene.grid()
     planner = _RRTConnect(scene, grid, checker or scene.checker(),
                           np.asarray(scene.start if start is None else start, dtype=float),
-                          np.asarray(scene.goal if goal is None else goal, dtype=float), on_collision, seed)
+                          np.asarray(scene.goal if goal is None else goal, dtype=float), on_collision, seed,
+                          batch_motions)
     planner.solve(time_limit, stop)
     return planner.status, planner.path, planner.elapsed
 

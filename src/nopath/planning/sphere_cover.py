@@ -1,0 +1,529 @@
+"""A conservative sphere cover of a robot: which collision pairs a configuration *may* hit.
+
+RRT-Connect on an arm with meshes spends its time in the exact narrow phase (mesh
+against box, about 2 us a pair, 100 pairs on a Panda in a cage). Most of its states
+are far from most obstacles, and a few spheres per link show that at once. A
+:class:`SphereCover` replaces each robot geometry by spheres that enclose it and each
+obstacle by its primitive (a mesh obstacle by its bounding box), and computes, for a
+batch of configurations in one compiled call (forward kinematics included), every
+collision pair whose covers touch.
+
+**Conservative.** Each sphere holds every vertex of the triangles assigned to it, so
+(a ball being convex) the whole triangles; a primitive is cut into slabs, each inside
+its sphere. So when no cover of a pair touches, the exact geometry of that pair does
+not touch either: a configuration with no flagged pair is collision-free, and the
+exact check of any other needs only its flagged pairs
+(:meth:`~nopath.model.collision.LinkwiseChecker.pairs_collide`). A flagged pair proves
+nothing: the exact check decides. Radii are padded by :data:`PAD` (m) against
+rounding.
+
+Joints: revolute and prismatic joints of any axis (bounded or continuous), which
+covers every arm and planar robot nopath loads; :func:`sphere_cover` returns ``None``
+for a model with any other joint (a free-flyer, a mimic joint), and a robot geometry
+with no cover (a shape other than mesh, box, sphere, cylinder, capsule) flags each of
+its pairs always.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numba
+import numpy as np
+import numpy.typing as npt
+import pinocchio as pin
+
+from nopath.model.collision import LinkwiseChecker
+
+__all__ = ["MAX_SPHERES", "PAD", "SphereCover", "mesh_spheres", "primitive_spheres", "sphere_cover"]
+
+log = logging.getLogger(__name__)
+
+#: Padding added to every cover radius (m), against rounding in the exact check.
+PAD = 1e-4
+#: Most spheres per robot geometry.
+MAX_SPHERES = 16
+#: Joint kinds of the compiled forward kinematics.
+_FIXED, _REVOLUTE, _REVOLUTE_UNBOUNDED, _PRISMATIC = 0, 1, 2, 3
+#: Obstacle kinds of the compiled tests.
+_BOX, _SPHERE, _CYLINDER, _CAPSULE = 0, 1, 2, 3
+#: Pair kinds: robot geometry against obstacle, against robot geometry, or always flagged.
+_OBSTACLE_PAIR, _SELF_PAIR, _ALWAYS = 0, 1, 2
+
+FloatArray = npt.NDArray[np.float64]
+Spheres = tuple[FloatArray, FloatArray]  # (k, 3) centres (m), (k,) radii (m)
+
+
+def _kmeans_spheres(points: FloatArray, triangles: npt.NDArray[np.int64], k: int, seed: int = 0) -> Spheres:
+    """``k`` spheres that each hold every vertex of the triangles assigned to them."""
+    centroids = points[triangles].mean(axis=1)
+    rng = np.random.default_rng(seed)
+    k = min(k, len(centroids))
+    sample = centroids[rng.choice(len(centroids), size=min(len(centroids), 4000), replace=False)]
+    centres = sample[rng.choice(len(sample), size=k, replace=False)]
+    for _ in range(12):  # Lloyd's iterations on (a sample of) the triangle centroids
+        label = np.argmin(((sample[:, None, :] - centres[None]) ** 2).sum(axis=2), axis=1)
+        sums = np.zeros_like(centres)
+        np.add.at(sums, label, sample)
+        counts = np.bincount(label, minlength=k)
+        centres = np.where(counts[:, None] > 0, sums / np.maximum(counts, 1)[:, None], centres)
+    label = np.argmin(((centroids[:, None, :] - centres[None]) ** 2).sum(axis=2), axis=1)
+    out_c, out_r = [], []
+    for c in range(k):
+        verts = points[np.unique(triangles[label == c])]
+        if len(verts) == 0:
+            continue
+        centre = 0.5 * (verts.min(axis=0) + verts.max(axis=0))
+        out_c.append(centre)
+        out_r.append(float(np.sqrt(((verts - centre) ** 2).sum(axis=1).max())))
+    return np.array(out_c, dtype=float), np.array(out_r, dtype=float) + PAD
+
+
+def _subdivide(vertices: FloatArray, triangles: npt.NDArray[np.int64], edge: float
+               ) -> tuple[FloatArray, npt.NDArray[np.int64]]:
+    """The same surface with every triangle split (in four, repeatedly) until no edge is longer
+    than ``edge`` (m): the small triangles cover exactly the big ones."""
+    verts = [np.asarray(vertices, dtype=float)]
+    count = len(verts[0])
+    tris = np.asarray(triangles, dtype=np.int64)
+    for _ in range(8):
+        p = np.vstack(verts)
+        e = np.stack([np.linalg.norm(p[tris[:, i]] - p[tris[:, (i + 1) % 3]], axis=1) for i in range(3)], axis=1)
+        long = e.max(axis=1) > edge
+        if not long.any():
+            break
+        big = tris[long]
+        mids = [0.5 * (p[big[:, i]] + p[big[:, (i + 1) % 3]]) for i in range(3)]  # edges 01, 12, 20
+        ids = [count + np.arange(len(big)) + i * len(big) for i in range(3)]
+        verts.extend(mids)
+        count += 3 * len(big)
+        a, b, c = big[:, 0], big[:, 1], big[:, 2]
+        m01, m12, m20 = ids
+        tris = np.vstack([tris[~long], np.column_stack([a, m01, m20]), np.column_stack([m01, b, m12]),
+                          np.column_stack([m20, m12, c]), np.column_stack([m01, m12, m20])])
+    return np.vstack(verts), tris
+
+
+def mesh_spheres(vertices: FloatArray, triangles: npt.NDArray[np.int64], max_spheres: int = MAX_SPHERES) -> Spheres:
+    """Spheres (geometry frame, m) that enclose every triangle of a mesh.
+
+    Long triangles are split first (no edge longer than a tenth of the mesh's middle
+    bounding-box side), so that no sphere has to hold a long sliver. The small triangles
+    are clustered (k-means on their centroids, ``max_spheres`` clusters), and each
+    cluster gets the sphere about its bounding box's centre that holds its vertices.
+    """
+    vertices = np.asarray(vertices, dtype=float)
+    triangles = np.asarray(triangles, dtype=np.int64)
+    if len(triangles) == 0:
+        return np.zeros((0, 3)), np.zeros(0)
+    sides = np.sort(vertices.max(axis=0) - vertices.min(axis=0))
+    points, small = _subdivide(vertices, triangles, max(0.2 * sides[1], 1e-4))
+    return _kmeans_spheres(points, small, max_spheres)
+
+
+def _slabs(half: float, radius: float, extra_along: float) -> Spheres:
+    """Spheres along z that cover a solid of cross-section radius ``radius`` and half-length ``half``."""
+    k = int(np.clip(math.ceil(half / max(radius, 1e-9)), 1, MAX_SPHERES))
+    a = half / k
+    z = -half + a * (2 * np.arange(k) + 1)
+    centres = np.column_stack([np.zeros(k), np.zeros(k), z])
+    return centres, np.full(k, math.hypot(radius, a) + extra_along + PAD)
+
+
+def primitive_spheres(geometry: Any) -> Spheres | None:
+    """Spheres (geometry frame, m) enclosing a coal primitive, or ``None`` for another shape.
+
+    A sphere is itself; a cylinder or a box is cut into slabs along its longest axis,
+    each inside the sphere about its centre; a capsule into slabs of its segment,
+    whose spheres grow by its radius.
+    """
+    name = type(geometry).__name__
+    if name == "Sphere":
+        return np.zeros((1, 3)), np.array([float(geometry.radius) + PAD])
+    if name == "Cylinder":
+        return _slabs(float(geometry.halfLength), float(geometry.radius), 0.0)
+    if name == "Capsule":
+        centres, radii = _slabs(float(geometry.halfLength), 0.0, 0.0)
+        k = len(radii)
+        return centres, np.full(k, float(geometry.radius) + float(geometry.halfLength) / k + PAD)
+    if name == "Box":
+        half = np.asarray(geometry.halfSide, dtype=float)
+        axis = int(np.argmax(half))
+        others = np.delete(half, axis)
+        centres, radii = _slabs(float(half[axis]), float(np.hypot(*others)), 0.0)
+        perm = np.roll(np.arange(3), axis - 2)  # put the slab axis (z) onto ``axis``
+        return centres[:, perm], radii
+    return None
+
+
+def _geometry_spheres(geometry: Any) -> Spheres | None:
+    """Spheres enclosing a robot geometry: a mesh's triangles, or a primitive."""
+    if hasattr(geometry, "tri_indices") and hasattr(geometry, "num_tris"):
+        tri = geometry.tri_indices
+        triangles = np.array([[t[0], t[1], t[2]] for t in (tri(i) for i in range(int(geometry.num_tris)))],
+                             dtype=np.int64).reshape(-1, 3)
+        return mesh_spheres(np.asarray(geometry.vertices(), dtype=float), triangles)
+    return primitive_spheres(geometry)
+
+
+def _obstacle_primitive(geometry: Any, placement: pin.SE3) -> tuple[int, FloatArray, FloatArray, FloatArray]:
+    """``(kind, rotation, translation, parameters)`` of an obstacle for the compiled tests: a box,
+    sphere, cylinder or capsule as it is, any other shape as its bounding box."""
+    rot, trans = np.array(placement.rotation), np.array(placement.translation)
+    name = type(geometry).__name__
+    if name == "Box":
+        return _BOX, rot, trans, np.asarray(geometry.halfSide, dtype=float)
+    if name == "Sphere":
+        return _SPHERE, rot, trans, np.array([float(geometry.radius), 0.0, 0.0])
+    if name in ("Cylinder", "Capsule"):
+        kind = _CYLINDER if name == "Cylinder" else _CAPSULE
+        return kind, rot, trans, np.array([float(geometry.radius), float(geometry.halfLength), 0.0])
+    if hasattr(geometry, "vertices"):
+        verts = np.asarray(geometry.vertices(), dtype=float)
+        lo, hi = verts.min(axis=0), verts.max(axis=0)
+    else:  # any other coal shape: its local bounding box
+        geometry.computeLocalAABB()
+        box = geometry.aabb_local
+        lo, hi = np.asarray(box.min_, dtype=float), np.asarray(box.max_, dtype=float)
+    return _BOX, rot, rot @ (0.5 * (lo + hi)) + trans, 0.5 * (hi - lo)
+
+
+def _bounding(centres: FloatArray, radii: FloatArray) -> tuple[FloatArray, float]:
+    """A sphere holding every given sphere."""
+    if len(radii) == 0:
+        return np.zeros(3), 0.0
+    c = 0.5 * (centres.min(axis=0) + centres.max(axis=0))
+    return c, float((np.sqrt(((centres - c) ** 2).sum(axis=1)) + radii).max())
+
+
+@dataclass(frozen=True)
+class _Joints:
+    """The compiled forward kinematics' view of a Pinocchio model."""
+
+    parents: npt.NDArray[np.int64]
+    rotation: FloatArray  # (nj, 3, 3) joint placement in the parent joint's frame
+    translation: FloatArray  # (nj, 3) (m)
+    kind: npt.NDArray[np.int64]
+    axis: FloatArray  # (nj, 3) unit axis in the joint frame
+    idx_q: npt.NDArray[np.int64]
+
+
+def _joints(model: Any) -> _Joints | None:
+    """Joint data of ``model``, or ``None`` when a joint is neither revolute nor prismatic."""
+    nj = int(model.njoints)
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    kind = np.zeros(nj, dtype=np.int64)
+    axis = np.zeros((nj, 3))
+    for i in range(1, nj):
+        jm = model.joints[i]
+        if jm.nv != 1 or jm.nq not in (1, 2) or "Mimic" in jm.shortname():
+            return None
+        s = np.asarray(data.joints[i].S, dtype=float).reshape(6)
+        lin, ang = s[:3], s[3:]
+        if np.linalg.norm(lin) < 1e-12 and abs(np.linalg.norm(ang) - 1.0) < 1e-9:
+            kind[i], axis[i] = (_REVOLUTE if jm.nq == 1 else _REVOLUTE_UNBOUNDED), ang
+        elif np.linalg.norm(ang) < 1e-12 and abs(np.linalg.norm(lin) - 1.0) < 1e-9 and jm.nq == 1:
+            kind[i], axis[i] = _PRISMATIC, lin
+        else:
+            return None
+    rot = np.array([np.array(model.jointPlacements[i].rotation) for i in range(nj)])
+    trans = np.array([np.array(model.jointPlacements[i].translation) for i in range(nj)])
+    return _Joints(np.array([int(p) for p in model.parents], dtype=np.int64), rot, trans, kind, axis,
+                   np.array([int(model.joints[i].idx_q) if i else 0 for i in range(nj)], dtype=np.int64))
+
+
+class SphereCover:
+    """Sphere covers of a robot's geometries and the primitives of its obstacles, over the
+    collision pairs of a :class:`~nopath.model.collision.LinkwiseChecker` (in the order of
+    :meth:`~nopath.model.collision.LinkwiseChecker.collision_pairs`).
+
+    Build one with :func:`sphere_cover`.
+
+    Attributes:
+        checker: The exact checker whose pairs the cover flags.
+        sphere_count: Spheres over every robot geometry.
+    """
+
+    def __init__(self, checker: LinkwiseChecker, joints: _Joints):
+        robot = checker.robot
+        geoms = robot.geometry.geometryObjects
+        self.checker = checker
+        self._j = joints
+        pairs = checker.collision_pairs()
+        used = sorted({a for _, a, _ in pairs} | {b for kind, _, b in pairs if kind == "self"})
+        slot: dict[int, int] = {}
+        s_joint: list[int] = []
+        s_centre: list[FloatArray] = []
+        s_radius: list[float] = []
+        g_range, g_joint, g_centre, g_radius, g_ok = [], [], [], [], []
+        for g in used:
+            obj = geoms[g]
+            spheres = _geometry_spheres(obj.geometry)
+            slot[g] = len(g_range)
+            start = len(s_radius)
+            if spheres is not None:
+                rot, trans = np.array(obj.placement.rotation), np.array(obj.placement.translation)
+                centres = spheres[0] @ rot.T + trans  # into the parent joint's frame
+                s_centre.extend(centres)
+                s_radius.extend(spheres[1])
+                s_joint.extend([int(obj.parentJoint)] * len(spheres[1]))
+                c, r = _bounding(centres, spheres[1])
+            else:
+                log.debug("no sphere cover for %s (%s): its pairs are always checked exactly", obj.name,
+                          type(obj.geometry).__name__)
+                c, r = np.zeros(3), 0.0
+            g_range.append((start, len(s_radius)))
+            g_joint.append(int(obj.parentJoint))
+            g_centre.append(c)
+            g_radius.append(r)
+            g_ok.append(spheres is not None)
+        obstacles = [_obstacle_primitive(o.collision_geometry(), o.placement()) for o in checker.obstacles]
+        o_centre, o_radius = [], []
+        for kind, rot, trans, param in obstacles:
+            reach = {_BOX: float(np.linalg.norm(param)), _SPHERE: param[0], _CYLINDER: math.hypot(param[0], param[1]),
+                     _CAPSULE: param[0] + param[1]}[kind]
+            o_centre.append(trans)
+            o_radius.append(reach)
+        p_kind, p_a, p_b = [], [], []
+        for kind, a, b in pairs:
+            ok = g_ok[slot[a]] and (kind != "self" or g_ok[slot[b]])
+            p_kind.append(_ALWAYS if not ok else (_SELF_PAIR if kind == "self" else _OBSTACLE_PAIR))
+            p_a.append(slot[a])
+            p_b.append(slot[b] if kind == "self" else b)
+        self._s = (np.array(s_joint, dtype=np.int64), np.array(s_centre, dtype=float).reshape(-1, 3),
+                   np.array(s_radius, dtype=float))
+        self._g = (np.array(g_range, dtype=np.int64).reshape(-1, 2), np.array(g_joint, dtype=np.int64),
+                   np.array(g_centre, dtype=float).reshape(-1, 3), np.array(g_radius, dtype=float))
+        self._o = (np.array([o[0] for o in obstacles], dtype=np.int64),
+                   np.array([o[1] for o in obstacles], dtype=float).reshape(-1, 3, 3),
+                   np.array([o[2] for o in obstacles], dtype=float).reshape(-1, 3),
+                   np.array([o[3] for o in obstacles], dtype=float).reshape(-1, 3),
+                   np.array(o_centre, dtype=float).reshape(-1, 3), np.array(o_radius, dtype=float))
+        self._p = (np.array(p_kind, dtype=np.int64), np.array(p_a, dtype=np.int64), np.array(p_b, dtype=np.int64))
+        self.sphere_count = len(s_radius)
+
+    @property
+    def pair_count(self) -> int:
+        """Collision pairs the cover flags (those of the checker)."""
+        return len(self._p[0])
+
+    def flags(self, configs: npt.ArrayLike) -> npt.NDArray[np.bool_]:
+        """``(m, pairs)`` bool: the collision pairs each configuration's covers touch.
+
+        Args:
+            configs: ``(m, n)`` configurations (rad / m, active-joint order).
+
+        A row without a flag is collision-free for the exact geometry (see the module docstring).
+        """
+        configs = np.atleast_2d(np.asarray(configs, dtype=float))
+        return self.flags_q(self.checker.robot.to_q(configs))
+
+    def flags_q(self, q: FloatArray) -> npt.NDArray[np.bool_]:
+        """:meth:`flags` of Pinocchio configurations ``q`` (``(nq, m)``, as
+        :meth:`~nopath.model.robot.Robot.to_q` gives them)."""
+        q = np.ascontiguousarray(q)
+        out = np.zeros((q.shape[1], self.pair_count), dtype=np.bool_)
+        j = self._j
+        _flag_pairs(q, j.parents, j.rotation, j.translation, j.kind, j.axis, j.idx_q, *self._s, *self._g, *self._o,
+                    *self._p, out)
+        return out
+
+    def sphere_centres(self, configs: npt.ArrayLike) -> FloatArray:
+        """``(m, spheres, 3)`` world centres of the cover's spheres (m), for tests and plots."""
+        configs = np.atleast_2d(np.asarray(configs, dtype=float))
+        q = np.ascontiguousarray(self.checker.robot.to_q(configs))
+        j = self._j
+        out = np.zeros((configs.shape[0], self.sphere_count, 3))
+        _sphere_centres(q, j.parents, j.rotation, j.translation, j.kind, j.axis, j.idx_q, self._s[0], self._s[1], out)
+        return out
+
+    @property
+    def radii(self) -> FloatArray:
+        """``(spheres,)`` radii of the cover's spheres (m)."""
+        return self._s[2]
+
+
+def sphere_cover(checker: LinkwiseChecker) -> SphereCover | None:
+    """The sphere cover of a checker's robot and obstacles, or ``None`` when the robot has a
+    joint that is neither revolute nor prismatic (see the module docstring)."""
+    joints = _joints(checker.robot.model)
+    if joints is None:
+        log.info("%s: a joint is neither revolute nor prismatic: no sphere cover", checker.robot.name)
+        return None
+    return SphereCover(checker, joints)
+
+
+# -- compiled kernels ---------------------------------------------------------------------------
+@numba.njit(cache=True)
+def _forward(q: Any, k: int, parents: Any, jrot: Any, jtrans: Any, jkind: Any, jaxis: Any, jidx: Any,
+             rot: Any, trans: Any, pr: Any, pt: Any, m: Any) -> None:  # pragma: no cover - compiled
+    """World rotation and translation of every joint frame at configuration column ``k`` of ``q``
+    (``pr``, ``pt``, ``m``: scratch, 3x3, 3 and 3x3)."""
+    nj = parents.shape[0]
+    for a in range(3):
+        for b in range(3):
+            rot[0, a, b] = 1.0 if a == b else 0.0
+        trans[0, a] = 0.0
+    for i in range(1, nj):
+        p = parents[i]
+        for a in range(3):
+            pt[a] = trans[p, a]
+            for b in range(3):
+                acc = 0.0
+                for c in range(3):
+                    acc += rot[p, a, c] * jrot[i, c, b]
+                pr[a, b] = acc
+            for c in range(3):
+                pt[a] += rot[p, a, c] * jtrans[i, c]
+        kind = jkind[i]
+        if kind == 1 or kind == 2:
+            ang = q[jidx[i], k] if kind == 1 else math.atan2(q[jidx[i] + 1, k], q[jidx[i], k])
+            x, y, z = jaxis[i, 0], jaxis[i, 1], jaxis[i, 2]
+            cs, sn = math.cos(ang), math.sin(ang)
+            t = 1.0 - cs
+            m[0, 0], m[0, 1], m[0, 2] = t * x * x + cs, t * x * y - sn * z, t * x * z + sn * y
+            m[1, 0], m[1, 1], m[1, 2] = t * x * y + sn * z, t * y * y + cs, t * y * z - sn * x
+            m[2, 0], m[2, 1], m[2, 2] = t * x * z - sn * y, t * y * z + sn * x, t * z * z + cs
+            for a in range(3):
+                for b in range(3):
+                    s2 = 0.0
+                    for c2 in range(3):
+                        s2 += pr[a, c2] * m[c2, b]
+                    rot[i, a, b] = s2
+                trans[i, a] = pt[a]
+        else:
+            d = q[jidx[i], k] if kind == 3 else 0.0
+            for a in range(3):
+                for b in range(3):
+                    rot[i, a, b] = pr[a, b]
+                s3 = pt[a]
+                for c in range(3):
+                    s3 += pr[a, c] * jaxis[i, c] * d
+                trans[i, a] = s3
+
+
+@numba.njit(cache=True, inline="always")
+def _to_world(rot: Any, trans: Any, joint: int, local: Any, i: int, out: Any, o: int) -> None:  # pragma: no cover
+    """``out[o] = rot[joint] @ local[i] + trans[joint]``."""
+    for a in range(3):
+        out[o, a] = (trans[joint, a] + rot[joint, a, 0] * local[i, 0] + rot[joint, a, 1] * local[i, 1]
+                     + rot[joint, a, 2] * local[i, 2])
+
+
+@numba.njit(cache=True, inline="always")
+def _obstacle_gap(kind: int, orot: Any, otrans: Any, param: Any, b: int, p: Any, s: int) -> float:  # pragma: no cover
+    """Distance (m) from world point ``p[s]`` to primitive obstacle ``b`` (0 inside)."""
+    x = y = z = 0.0
+    for c in range(3):
+        d = p[s, c] - otrans[b, c]
+        x += orot[b, c, 0] * d
+        y += orot[b, c, 1] * d
+        z += orot[b, c, 2] * d
+    if kind == 0:
+        dx = max(abs(x) - param[b, 0], 0.0)
+        dy = max(abs(y) - param[b, 1], 0.0)
+        dz = max(abs(z) - param[b, 2], 0.0)
+        return math.sqrt(dx * dx + dy * dy + dz * dz)
+    if kind == 1:
+        return max(math.sqrt(x * x + y * y + z * z) - param[b, 0], 0.0)
+    dz = max(abs(z) - param[b, 1], 0.0)
+    if kind == 2:
+        dr = max(math.sqrt(x * x + y * y) - param[b, 0], 0.0)
+        return math.sqrt(dr * dr + dz * dz)
+    return max(math.sqrt(x * x + y * y + dz * dz) - param[b, 0], 0.0)
+
+
+@numba.njit(cache=True)
+def _flag_pairs(q: Any, parents: Any, jrot: Any, jtrans: Any, jkind: Any, jaxis: Any, jidx: Any,
+                s_joint: Any, s_centre: Any, s_radius: Any, g_range: Any, g_joint: Any, g_centre: Any, g_radius: Any,
+                o_kind: Any, o_rot: Any, o_trans: Any, o_param: Any, o_centre: Any, o_radius: Any,
+                p_kind: Any, p_a: Any, p_b: Any, out: Any) -> None:  # pragma: no cover - compiled
+    """``out[k, p]``: whether the covers of pair ``p`` touch at configuration column ``k``."""
+    nj = parents.shape[0]
+    rot = np.empty((nj, 3, 3))
+    trans = np.empty((nj, 3))
+    pr = np.empty((3, 3))
+    pt = np.empty(3)
+    m3 = np.empty((3, 3))
+    ns = s_radius.shape[0]
+    ng = g_radius.shape[0]
+    sw = np.empty((ns, 3))
+    gw = np.empty((ng, 3))
+    for k in range(q.shape[1]):
+        _forward(q, k, parents, jrot, jtrans, jkind, jaxis, jidx, rot, trans, pr, pt, m3)
+        for s in range(ns):
+            _to_world(rot, trans, s_joint[s], s_centre, s, sw, s)
+        for g in range(ng):
+            _to_world(rot, trans, g_joint[g], g_centre, g, gw, g)
+        for p in range(p_kind.shape[0]):
+            kind = p_kind[p]
+            if kind == 2:
+                out[k, p] = True
+                continue
+            a = p_a[p]
+            b = p_b[p]
+            if kind == 0:
+                dd = 0.0
+                for c in range(3):
+                    e = gw[a, c] - o_centre[b, c]
+                    dd += e * e
+                if math.sqrt(dd) > g_radius[a] + o_radius[b]:
+                    continue
+                for s in range(g_range[a, 0], g_range[a, 1]):
+                    dd = 0.0
+                    for c in range(3):
+                        e = sw[s, c] - o_centre[b, c]
+                        dd += e * e
+                    r = s_radius[s] + o_radius[b]
+                    if dd > r * r:
+                        continue
+                    if _obstacle_gap(o_kind[b], o_rot, o_trans, o_param, b, sw, s) <= s_radius[s]:
+                        out[k, p] = True
+                        break
+            else:
+                dd = 0.0
+                for c in range(3):
+                    e = gw[a, c] - gw[b, c]
+                    dd += e * e
+                if math.sqrt(dd) > g_radius[a] + g_radius[b]:
+                    continue
+                hit = False
+                for s in range(g_range[a, 0], g_range[a, 1]):
+                    dd = 0.0
+                    for c in range(3):
+                        e = sw[s, c] - gw[b, c]
+                        dd += e * e
+                    r = s_radius[s] + g_radius[b]
+                    if dd > r * r:  # this sphere is clear of all of b's
+                        continue
+                    for t in range(g_range[b, 0], g_range[b, 1]):
+                        dd = 0.0
+                        for c in range(3):
+                            e = sw[s, c] - sw[t, c]
+                            dd += e * e
+                        r = s_radius[s] + s_radius[t]
+                        if dd <= r * r:
+                            hit = True
+                            break
+                    if hit:
+                        break
+                out[k, p] = hit
+
+
+@numba.njit(cache=True)
+def _sphere_centres(q: Any, parents: Any, jrot: Any, jtrans: Any, jkind: Any, jaxis: Any, jidx: Any,
+                    s_joint: Any, s_centre: Any, out: Any) -> None:  # pragma: no cover - compiled
+    nj = parents.shape[0]
+    rot = np.empty((nj, 3, 3))
+    trans = np.empty((nj, 3))
+    pr = np.empty((3, 3))
+    pt = np.empty(3)
+    m3 = np.empty((3, 3))
+    for k in range(q.shape[1]):
+        _forward(q, k, parents, jrot, jtrans, jkind, jaxis, jidx, rot, trans, pr, pt, m3)
+        for s in range(s_joint.shape[0]):
+            _to_world(rot, trans, s_joint[s], s_centre, s, out[k], s)
