@@ -1,0 +1,221 @@
+"""RRT-Connect's batch motion validator and its sphere cover (issue 14): never more
+permissive than the exact per-state check, and equal to it on whole motions."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from nopath import load_scene
+from nopath.planning.motion_validator import BatchMotionValidator, bisection_order, motion_points
+from nopath.planning.ompl_space import JointSpace
+from nopath.planning.race import rrt_connect
+from nopath.planning.sphere_cover import _joints, mesh_spheres, primitive_spheres, sphere_cover
+
+from bundled import ROOT, TORUS
+
+S7F = ROOT / "data" / "scenes" / "s7_feasible.yaml"
+S8F = ROOT / "data" / "scenes" / "s8_feasible.yaml"
+S3 = ROOT / "data" / "scenes" / "s3.yaml"
+SCENES = [S7F, S8F, S3, TORUS]
+
+
+def _random(grid, rng, m):
+    return grid.lower + rng.random((m, grid.ndim)) * (np.asarray(grid.upper) - grid.lower)
+
+
+@pytest.fixture(scope="module", params=SCENES, ids=lambda p: p.stem)
+def scene_checker_cover(request):
+    scene = load_scene(request.param)
+    checker = scene.checker()
+    cover = sphere_cover(checker)
+    assert cover is not None
+    return scene, checker, cover
+
+
+def test_the_cover_flags_every_pair_the_exact_geometry_finds_in_collision(scene_checker_cover):
+    scene, checker, cover = scene_checker_cover
+    rng = np.random.default_rng(1)
+    configs = _random(scene.grid(), rng, 400)
+    flags = cover.flags(configs)
+    gm, data, gdata = checker._single_model()
+    hits = 0
+    for i, c in enumerate(configs):
+        q = checker.robot.to_q(c[None])[:, 0]
+        pin.updateGeometryPlacements(checker.robot.model, data, gm, gdata, q)
+        for k in range(cover.pair_count):
+            if pin.computeCollision(gm, gdata, k):
+                hits += 1
+                assert flags[i, k], f"pair {checker.collision_pairs()[k]} collides at {c} but is not flagged"
+    assert hits > 0  # the random states do collide: the test tests something
+    assert not flags.all()  # and the cover does clear pairs
+
+
+def test_every_vertex_of_every_robot_geometry_lies_in_its_spheres(scene_checker_cover):
+    """The compiled forward kinematics agree with Pinocchio's, and the spheres hold the
+    geometry (a mesh's vertices; a primitive's are sampled on its surface)."""
+    scene, checker, cover = scene_checker_cover
+    robot = checker.robot
+    rng = np.random.default_rng(2)
+    configs = _random(scene.grid(), rng, 5)
+    centres = cover.sphere_centres(configs)
+    radii = cover.radii
+    used = sorted({a for _, a, _ in checker.collision_pairs()} | {b for k, _, b in checker.collision_pairs()
+                                                                   if k == "self"})
+    data, gdata = robot.model.createData(), pin.GeometryData(robot.geometry)
+    for i, c in enumerate(configs):
+        pin.updateGeometryPlacements(robot.model, data, robot.geometry, gdata, robot.to_q(c[None])[:, 0])
+        for g in used:
+            obj = robot.geometry.geometryObjects[g]
+            geo = obj.geometry
+            if hasattr(geo, "vertices"):
+                local = np.asarray(geo.vertices())
+            else:
+                local = _surface_samples(geo, rng)
+            world = local @ np.asarray(gdata.oMg[g].rotation).T + np.asarray(gdata.oMg[g].translation)
+            mine = _spheres_of(cover, g, used)
+            d = np.linalg.norm(world[:, None, :] - centres[i, mine][None], axis=2)
+            assert (d <= radii[mine][None] + 1e-9).any(axis=1).all(), obj.name
+
+
+def _spheres_of(cover, g, used):
+    lo, hi = cover._g[0][used.index(g)]
+    return np.arange(lo, hi)
+
+
+def _surface_samples(geo, rng):
+    name = type(geo).__name__
+    u = rng.normal(size=(500, 3))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    if name == "Box":
+        h = np.asarray(geo.halfSide)
+        return u / np.max(np.abs(u) / h, axis=1, keepdims=True)  # onto the box's surface
+    if name == "Sphere":
+        return u * geo.radius
+    z = rng.uniform(-geo.halfLength, geo.halfLength, size=(500, 1))
+    ring = u[:, :2] / np.linalg.norm(u[:, :2], axis=1, keepdims=True) * geo.radius
+    return np.hstack([ring, z])
+
+
+def _in_ball(rng, m, radius):
+    u = rng.normal(size=(m, 3))
+    return u / np.linalg.norm(u, axis=1, keepdims=True) * radius * rng.random((m, 1)) ** (1 / 3)
+
+
+def test_a_primitive_cover_holds_the_solid():
+    """Points inside each primitive (and on its surface) lie in its spheres."""
+    import coal
+
+    rng = np.random.default_rng(3)
+    m = 2000
+    box = coal.Box(0.4, 0.1, 0.05)
+    cyl = coal.Cylinder(0.05, 0.6)
+    cap = coal.Capsule(0.03, 0.5)
+    ball = coal.Sphere(0.2)
+    solids = {
+        "box": (box, rng.uniform(-1, 1, (m, 3)) * np.asarray(box.halfSide)),
+        "box surface": (box, _surface_samples(box, rng)),
+        "cylinder": (cyl, np.hstack([_in_ball(rng, m, cyl.radius)[:, :2],
+                                     rng.uniform(-cyl.halfLength, cyl.halfLength, (m, 1))])),
+        "cylinder surface": (cyl, _surface_samples(cyl, rng)),
+        "capsule": (cap, np.column_stack([np.zeros(m), np.zeros(m), rng.uniform(-cap.halfLength, cap.halfLength, m)])
+                    + _in_ball(rng, m, cap.radius)),
+        "sphere": (ball, _surface_samples(ball, rng)),
+    }
+    for name, (geo, pts) in solids.items():
+        centres, radii = primitive_spheres(geo)
+        d = np.linalg.norm(pts[:, None, :] - centres[None], axis=2)
+        assert (d <= radii[None]).any(axis=1).all(), name
+
+
+def test_a_mesh_cover_holds_long_triangles():
+    """A sliver 1 m long: split before clustering, every point of it is covered."""
+    verts = np.array([[0, 0, 0], [1.0, 0, 0], [0, 0.02, 0], [1.0, 0.02, 0.01]])
+    tris = np.array([[0, 1, 2], [1, 3, 2]])
+    centres, radii = mesh_spheres(verts, tris)
+    rng = np.random.default_rng(4)
+    for a, b, c in tris:
+        w = rng.dirichlet(np.ones(3), size=300)
+        pts = w @ verts[[a, b, c]]
+        d = np.linalg.norm(pts[:, None, :] - centres[None], axis=2)
+        assert (d <= radii[None]).any(axis=1).all()
+    assert radii.max() < 0.2  # not one sphere around the whole sliver
+
+
+def test_motion_points_are_the_final_checks_points():
+    grid = load_scene(S3).grid()
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        a, b = _random(grid, rng, 2)
+        pts = motion_points(a, b, 0.5 * grid.step, np.asarray(grid.wraps))
+        assert np.allclose(pts, grid.densify(np.array([a, b]))[1:])
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 7, 8, 33])
+def test_bisection_order_visits_every_point_once_end_first(n):
+    order = bisection_order(n)
+    assert order[0] == n - 1 and sorted(order) == list(range(n))
+
+
+def test_the_validator_agrees_with_the_exact_check_on_whole_motions(scene_checker_cover):
+    """A motion is valid exactly when the exact checker finds every one of its points free,
+    and a colliding motion reports the cell of a colliding point."""
+    scene, checker, cover = scene_checker_cover
+    grid = scene.grid()
+    js = JointSpace(grid)
+    cells = []
+    si, validity = js.space_information(checker, cells.append, cover)
+    mv = validity.motions
+    assert isinstance(mv, BatchMotionValidator) and si.getMotionValidator() is mv
+    rng = np.random.default_rng(6)
+    s1, s2 = si.allocState(), si.allocState()
+    outcomes = set()
+    for _ in range(150):
+        a = _random(grid, rng, 1)[0]
+        b = np.clip(a + rng.normal(0.0, 0.4, grid.ndim), grid.lower, np.asarray(grid.upper) - 1e-9)
+        js.fill(s1, a)
+        js.fill(s2, b)
+        pts = motion_points(js.to_array(s1), js.to_array(s2), 0.5 * grid.step, np.asarray(grid.wraps))
+        truth = not checker.in_collision(pts).any()
+        before = len(cells)
+        assert mv.checkMotion(s1, s2) == truth
+        if not truth:
+            assert len(cells) == before + 1
+            colliding = {js.cell_index(p) for p in pts[checker.in_collision(pts)]}
+            assert cells[-1] in colliding
+        outcomes.add(truth)
+        state_truth = checker.is_free(b)
+        assert si.isValid(s2) == state_truth
+    assert outcomes == {True, False}
+
+
+def test_the_validator_refuses_the_last_valid_form():
+    scene = load_scene(TORUS)
+    checker = scene.checker()
+    js = JointSpace(scene.grid())
+    si, validity = js.space_information(checker, None, sphere_cover(checker))
+    with pytest.raises(TypeError, match="last-valid"):
+        validity.motions.checkMotion(si.allocState(), si.allocState(), object())
+
+
+def test_rrt_connect_with_batch_motions_finds_a_checked_path_on_a_seven_joint_arm():
+    scene = load_scene(S8F)
+    checker = scene.checker()
+    status, path, _ = rrt_connect(scene, 30.0, checker=checker, seed=3)
+    assert status == "EXACT_SOLUTION"
+    assert not checker.in_collision(scene.grid().densify(path)).any()
+
+
+def test_rrt_connect_reports_colliding_motions_as_hints():
+    scene = load_scene(ROOT / "data" / "scenes" / "wall4.yaml")
+    cells: list[int] = []
+    rrt_connect(scene, 1.0, grid=scene.grid(72), on_collision=cells.append, seed=1)
+    assert cells and all(0 <= c < 72 ** 4 for c in cells)
+
+
+def test_a_free_flyer_has_no_sphere_cover():
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "base")
+    assert _joints(model) is None
+    model2 = pin.Model()
+    model2.addJoint(0, pin.JointModelRY(), pin.SE3.Identity(), "j")
+    assert _joints(model2) is not None
