@@ -15,7 +15,8 @@ prints; :mod:`nopath.bench.harness` renders.
   :mod:`nopath.bench.budgets` (``budgets``: ``--timeout`` kept, cold) and
   :mod:`nopath.bench.cold` (``cold``: a fresh ``nopath solve`` against a fresh ``nopath check``);
 * long oracle runs: :mod:`nopath.bench.soak` (``soak``: memory curve and fresh re-checks, issue 13);
-* certified verdicts: :mod:`nopath.bench.certified` (``certified``: proof against certified proof, issue 12).
+* certified verdicts: :mod:`nopath.bench.certified` (``certified``: proof against certified proof, issue 12);
+* RRT-Connect's validators: :mod:`nopath.bench.rrt` (``rrt``: per-state against batch motion validator, issue 14).
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from nopath.bench.comparisons import suite_baselines, suite_ompl
 from nopath.bench.paper_figures import suite_parallel, suite_thin_thick
 from nopath.bench.paper_tables import suite_sweeps, suite_table1, suite_table4, suite_table5
 from nopath.bench.plan import Plan, SuiteResult
+from nopath.bench.rrt import suite_rrt
 from nopath.bench.scaling import suite_scaling
 from nopath.bench.soak import suite_soak
 from nopath.bench.targets import suite_oracle, suite_speed, suite_strategies
@@ -57,4 +59,5 @@ SUITES: dict[str, Suite] = {
     "cold": suite_cold,
     "soak": suite_soak,
     "certified": suite_certified,
+    "rrt": suite_rrt,
 }

@@ -395,6 +395,16 @@ class LinkwiseChecker:
                 return True
         return False
 
+    def pair_groups(self) -> IntArray:
+        """``(pairs,)``: the index in :attr:`groups` of each pair of :meth:`collision_pairs`."""
+        return np.repeat(np.arange(len(self.groups), dtype=np.int64), [len(g.pairs) for g in self.groups])
+
+    def group_hits_q(self, group: int, q: FloatArray) -> npt.NDArray[np.bool_]:
+        """Whether each Pinocchio configuration (a column of ``q``, ``(nq, m)``) collides in
+        group ``group`` (exact geometry, every pair of the group; one C++ batch call)."""
+        self.checks += q.shape[1]
+        return self._run(self._pools[group], q)
+
     def _single_model(self) -> tuple[Any, Any, Any]:
         """The serial checker's geometry model (pairs in :meth:`collision_pairs` order), its
         model data and geometry data, built on first use."""

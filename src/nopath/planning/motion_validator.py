@@ -14,9 +14,12 @@ cell the bitmap needs (``nopath bench --suite rrt`` prints both counts).
 2. computes, for all of them in one compiled call, which collision pairs their sphere
    covers touch (:class:`~nopath.planning.sphere_cover.SphereCover`, conservative: a
    point with no flagged pair is collision-free for the exact geometry);
-3. checks the flagged points with the exact geometry, on their flagged pairs only
-   (:meth:`~nopath.model.collision.LinkwiseChecker.pairs_collide`), the end point
-   first and then the others in bisection order, until one collides.
+3. checks the flagged points with the exact geometry, group by group: each collision
+   group of the :class:`~nopath.model.collision.LinkwiseChecker` that holds a flagged
+   pair checks the points that flag it, in one C++ batch call
+   (:meth:`~nopath.model.collision.LinkwiseChecker.group_hits_q`), until one collides.
+   Groups that hit more often so far go first. (A single state, OMPL's ``isValid``,
+   checks its flagged pairs only: :meth:`~nopath.model.collision.LinkwiseChecker.pairs_collide`.)
 
 So a motion is valid only if the exact geometry finds every one of its points free:
 the validator never accepts a state that the exact check rejects. The first point
@@ -132,20 +135,37 @@ class BatchMotionValidator(ob.MotionValidator):  # type: ignore[misc]  # OMPL sh
         self._wraps = np.asarray(wraps, dtype=bool)
         self.on_collision = on_collision
         self.motions = self.points = self.exact = 0
+        self._group_of = checker.pair_groups()
+        groups = len(checker.groups)
+        self._tries = np.zeros(groups, dtype=np.int64)  # per group: batch checks, and those that hit
+        self._hits = np.zeros(groups, dtype=np.int64)
 
     def check_points(self, points: npt.NDArray[np.float64]) -> int:
-        """Index of the first point found in collision (in :func:`bisection_order`), or ``-1``."""
+        """Index of a point found in collision (the first in :func:`bisection_order` among those
+        of the first group that hits), or ``-1`` when every point is collision-free."""
         q = self.checker.robot.to_q(points)
         flags = self.cover.flags_q(q)
         self.points += len(points)
-        flagged = flags.any(axis=1)
-        if not flagged.any():
+        rows, cols = np.nonzero(flags)
+        if rows.size == 0:
             return -1
-        for i in bisection_order(len(points)):
-            if flagged[i]:
-                self.exact += 1
-                if self.checker.pairs_collide_q(q[:, i], np.flatnonzero(flags[i])):
-                    return i
+        if len(points) == 1:
+            self.exact += 1
+            return 0 if self.checker.pairs_collide_q(q[:, 0], cols) else -1
+        groups = self._group_of[cols]
+        flagged = np.zeros((len(points), len(self._tries)), dtype=bool)
+        flagged[rows, groups] = True
+        present = np.unique(groups)
+        rate = (self._hits[present] + 1) / (self._tries[present] + 2)
+        for g in present[np.argsort(-rate, kind="stable")]:
+            idx = np.flatnonzero(flagged[:, g])
+            self.exact += idx.size
+            self._tries[g] += 1
+            hit = self.checker.group_hits_q(int(g), q[:, idx])
+            if hit.any():
+                self._hits[g] += 1
+                colliding = set(idx[hit].tolist())
+                return next(i for i in bisection_order(len(points)) if i in colliding)
         return -1
 
     def checkMotion(self, s1: ob.State, s2: ob.State, *last_valid: object) -> bool:  # noqa: N802 - OMPL's name

@@ -1,0 +1,138 @@
+"""The ``rrt`` suite: RRT-Connect alone, OMPL's per-state validator against the batch motion validator (issue 14).
+
+For each scene and seed, RRT-Connect runs twice in one child process, the old way and
+the new way, on the same checker, with the same seed and budget:
+
+* ``states``: OMPL's ``DiscreteMotionValidator``, one Python callback per state, each
+  checking every collision pair with the exact geometry (the race before issue 14);
+* ``batch``: :class:`~nopath.planning.motion_validator.BatchMotionValidator`: one call per
+  motion at half a cell per joint, a sphere-cover pre-check, the exact check of what it
+  flags (the race since).
+
+The table gives, per scene and validator: paths found, median time of RRT-Connect's
+``solve`` (an unsolved run counts at its budget, so the median is then a lower bound,
+marked ``≥``), the ratio old / new, and the states checked per motion. The one-off
+set-up of the new validator (building the sphere cover, loading its compiled kernels)
+is its own column: it is paid once per checker. Every path found is re-checked every
+half cell with the exact geometry (both ways; a failure would be status
+``INVALID_PATH``).
+
+Scenes: the bundled ``s7_feasible`` (UR5) and ``s8_feasible`` (Panda), plus any scene
+files named in the environment variable :data:`SCENES_ENV` (paths separated by ``:``),
+for example MotionBenchMaker problems converted to scene files.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import time
+from pathlib import Path
+
+from nopath.bench import tables as tb
+from nopath.bench.plan import Plan, SuiteResult
+from nopath.bench.trials import tag, trial
+
+__all__ = ["RRT_SCENES", "SCENES_ENV", "suite_rrt", "task_rrt"]
+
+#: Bundled scenes of the suite.
+RRT_SCENES = ("s7_feasible", "s8_feasible")
+#: Environment variable with more scene files for the suite (``:``-separated paths).
+SCENES_ENV = "NOPATH_BENCH_RRT_SCENES"
+#: Mode -> (bundled scenes, seeds, budget of one RRT-Connect run in s).
+_PLAN = {
+    "tiny": (("s8_feasible",), (1,), 5.0),
+    "quick": (RRT_SCENES, (1, 2, 3), 30.0),
+    "full": (RRT_SCENES, tuple(range(1, 11)), 30.0),
+}
+
+
+def task_rrt(path: str, seeds: tuple[int, ...], budget: float) -> list[dict]:
+    """RRT-Connect on the scene file ``path``, per seed: the per-state validator, then the batch one."""
+    import numpy as np
+
+    from nopath.model.scene import load_scene
+    from nopath.planning.race import _cover, _RRTConnect
+
+    scene = load_scene(path)
+    checker = scene.checker()
+    grid = scene.grid()
+    start, goal = np.asarray(scene.start, dtype=float), np.asarray(scene.goal, dtype=float)
+    t0 = time.perf_counter()
+    cover = _cover(checker)
+    if cover is not None:
+        cover.flags(start[None])  # loads the compiled kernel
+    setup_s = time.perf_counter() - t0
+    runs = []
+    for seed in seeds:
+        for mode in ("states", "batch"):
+            planner = _RRTConnect(scene, grid, checker, start, goal, None, seed, batch_motions=mode == "batch")
+            planner.solve(budget)
+            mv = planner._validity.motions
+            if mv is not None:
+                motions, states = mv.motions, mv.points + planner._validity.calls
+            else:
+                motions = int(planner.si.getMotionValidator().getCheckedMotionCount())
+                states = planner._validity.calls
+            runs.append({"scene": Path(path).stem, "seed": seed, "validator": mode, "status": planner.status,
+                         "solved": planner.path is not None, "rrt_s": planner.elapsed, "budget_s": budget,
+                         "motions": motions, "states": states, "setup_s": setup_s if mode == "batch" else 0.0,
+                         "spheres": None if cover is None else cover.sphere_count})
+    return runs
+
+
+def _scene_paths(names: tuple[str, ...]) -> list[str]:
+    from nopath.model.scenes import bundled_scene
+
+    paths = [str(bundled_scene(n)) for n in names]
+    extra = os.environ.get(SCENES_ENV, "")
+    return paths + [p for p in extra.split(":") if p]
+
+
+def _median_s(runs: list[dict]) -> float | None:
+    vals = [r["rrt_s"] if r["solved"] else r["budget_s"] for r in runs]
+    return statistics.median(vals) if vals else None
+
+
+def suite_rrt(plan: Plan, out: Path | None) -> SuiteResult:
+    """RRT-Connect alone, per-state validator against batch validator, same seeds (issue 14)."""
+    names, seeds, budget = _PLAN[plan.mode]
+    runs: list[dict] = []
+    rows = []
+    ratios = []
+    for path in _scene_paths(names):
+        stem = Path(path).stem
+        rs = tag(trial(task_rrt, path, seeds, budget, limit=2 * len(seeds) * budget + 120.0), suite="rrt",
+                 scene=stem)
+        runs += rs
+        if rs[0].get("verdict") == "error":
+            rows.append([stem] + ["-"] * 9 + [rs[0].get("error", "")[:80]])
+            continue
+        old = [r for r in rs if r["validator"] == "states"]
+        new = [r for r in rs if r["validator"] == "batch"]
+        m_old, m_new = _median_s(old), _median_s(new)
+        old_lb = statistics.median([0 if r["solved"] else 1 for r in old]) > 0
+        new_lb = statistics.median([0 if r["solved"] else 1 for r in new]) > 0
+        if m_old is not None and m_new:
+            ratios.append(m_old / m_new)
+        per_motion = [tb.fmt(statistics.median([r["states"] / max(1, r["motions"]) for r in group]), 1)
+                      for group in (old, new)]
+        per_state = [tb.fmt(1e6 * statistics.median([r["rrt_s"] / max(1, r["states"]) for r in group]), 1)
+                     for group in (old, new)]
+        rows.append([stem, f"{sum(r['solved'] for r in old)}/{len(old)}", ("≥ " if old_lb else "") + tb.fmt(m_old),
+                     f"{sum(r['solved'] for r in new)}/{len(new)}", ("≥ " if new_lb else "") + tb.fmt(m_new),
+                     tb.ratio(m_old, m_new, lower_bound=old_lb and not new_lb),
+                     f"{per_motion[0]} / {per_motion[1]}", f"{per_state[0]} / {per_state[1]}",
+                     tb.fmt(new[0]["setup_s"]), str(new[0]["spheres"]), ""])
+    md = tb.table(["scene", "old: paths", "old: median (s)", "new: paths", "new: median (s)", "old / new",
+                   "states per motion (old / new)", "us per state (old / new)", "new set-up (s)", "spheres",
+                   "error"], rows)
+    if ratios:
+        md += f"\nMedian of the per-scene ratios: {statistics.median(ratios):,.1f}x.\n"
+    md += (f"\nSeeds {', '.join(map(str, seeds))}; budget {budget:g} s per run; an unsolved run counts at its "
+           "budget. *old*: OMPL's per-state validator (one Python callback per state, every pair, exact meshes); "
+           "*new*: one call per motion, half a cell per joint, sphere-cover pre-check, exact check of the flagged "
+           "groups. *new set-up*: building the sphere cover and loading its kernel, once per checker, not in the "
+           f"medians. More scene files: `{SCENES_ENV}=a.yaml:b.yaml nopath bench --suite rrt`.\n")
+    return SuiteResult("rrt", "RRT-Connect alone: per-state validator against batch motion validator (issue 14)",
+                       ", ".join(f"seed {s}" for s in seeds), md, runs)
