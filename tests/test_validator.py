@@ -219,3 +219,19 @@ def test_a_free_flyer_has_no_sphere_cover():
     model2 = pin.Model()
     model2.addJoint(0, pin.JointModelRY(), pin.SE3.Identity(), "j")
     assert _joints(model2) is not None
+
+
+def test_a_cached_mesh_cover_is_the_cover_and_a_damaged_entry_is_rebuilt(tmp_path, monkeypatch):
+    monkeypatch.setenv("NOPATH_CACHE_DIR", str(tmp_path))
+    scene = load_scene(S8F)
+    fresh = sphere_cover(scene.checker())
+    files = sorted((tmp_path / "covers").glob("*.json"))
+    assert files  # one per mesh
+    cached = sphere_cover(scene.checker())
+    assert np.array_equal(cached.radii, fresh.radii)
+    for f in files:
+        f.write_text('{"centres": "oops"}')
+    rebuilt = sphere_cover(scene.checker())
+    assert np.array_equal(rebuilt.radii, fresh.radii)
+    configs = _random(scene.grid(), np.random.default_rng(7), 50)
+    assert np.array_equal(rebuilt.flags(configs), fresh.flags(configs))

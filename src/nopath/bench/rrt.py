@@ -28,6 +28,7 @@ import os
 import statistics
 import time
 from pathlib import Path
+from typing import Any
 
 from nopath.bench import tables as tb
 from nopath.bench.plan import Plan, SuiteResult
@@ -47,7 +48,7 @@ _PLAN = {
 }
 
 
-def task_rrt(path: str, seeds: tuple[int, ...], budget: float) -> list[dict]:
+def task_rrt(path: str, seeds: tuple[int, ...], budget: float) -> list[dict[str, Any]]:
     """RRT-Connect on the scene file ``path``, per seed: the per-state validator, then the batch one."""
     import numpy as np
 
@@ -89,7 +90,7 @@ def _scene_paths(names: tuple[str, ...]) -> list[str]:
     return paths + [p for p in extra.split(":") if p]
 
 
-def _median_s(runs: list[dict]) -> float | None:
+def _median_s(runs: list[dict[str, Any]]) -> float | None:
     vals = [r["rrt_s"] if r["solved"] else r["budget_s"] for r in runs]
     return statistics.median(vals) if vals else None
 
@@ -97,7 +98,7 @@ def _median_s(runs: list[dict]) -> float | None:
 def suite_rrt(plan: Plan, out: Path | None) -> SuiteResult:
     """RRT-Connect alone, per-state validator against batch validator, same seeds (issue 14)."""
     names, seeds, budget = _PLAN[plan.mode]
-    runs: list[dict] = []
+    runs: list[dict[str, Any]] = []
     rows = []
     ratios = []
     for path in _scene_paths(names):

@@ -26,10 +26,13 @@ its pairs always.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import logging
 import math
 from dataclasses import dataclass
-from typing import Any, Sequence
+from pathlib import Path
+from typing import Any
 
 import numba
 import numpy as np
@@ -37,15 +40,16 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from nopath.model.collision import LinkwiseChecker
+from nopath.resolution.check import cached_json
 
-__all__ = ["MAX_SPHERES", "PAD", "SphereCover", "mesh_spheres", "primitive_spheres", "sphere_cover"]
+__all__ = ["COVER_FORMAT", "MAX_SPHERES", "PAD", "SphereCover", "mesh_spheres", "primitive_spheres", "sphere_cover"]
 
 log = logging.getLogger(__name__)
 
 #: Padding added to every cover radius (m), against rounding in the exact check.
 PAD = 1e-4
 #: Most spheres per robot geometry.
-MAX_SPHERES = 16
+MAX_SPHERES = 8
 #: Joint kinds of the compiled forward kinematics.
 _FIXED, _REVOLUTE, _REVOLUTE_UNBOUNDED, _PRISMATIC = 0, 1, 2, 3
 #: Obstacle kinds of the compiled tests.
@@ -57,29 +61,38 @@ FloatArray = npt.NDArray[np.float64]
 Spheres = tuple[FloatArray, FloatArray]  # (k, 3) centres (m), (k,) radii (m)
 
 
+def _nearest(points: FloatArray, centres: FloatArray) -> npt.NDArray[np.int64]:
+    """Index of the nearest centre of each point."""
+    d = (centres ** 2).sum(axis=1)[None, :] - 2.0 * points @ centres.T
+    out: npt.NDArray[np.int64] = np.argmin(d, axis=1).astype(np.int64)
+    return out
+
+
 def _kmeans_spheres(points: FloatArray, triangles: npt.NDArray[np.int64], k: int, seed: int = 0) -> Spheres:
     """``k`` spheres that each hold every vertex of the triangles assigned to them."""
-    centroids = points[triangles].mean(axis=1)
+    corners = points[triangles]  # (t, 3, 3)
+    centroids = corners.mean(axis=1)
     rng = np.random.default_rng(seed)
     k = min(k, len(centroids))
-    sample = centroids[rng.choice(len(centroids), size=min(len(centroids), 4000), replace=False)]
+    sample = centroids[rng.choice(len(centroids), size=min(len(centroids), 1500), replace=False)]
     centres = sample[rng.choice(len(sample), size=k, replace=False)]
-    for _ in range(12):  # Lloyd's iterations on (a sample of) the triangle centroids
-        label = np.argmin(((sample[:, None, :] - centres[None]) ** 2).sum(axis=2), axis=1)
+    for _ in range(10):  # Lloyd's iterations on a sample of the triangle centroids
+        label = _nearest(sample, centres)
         sums = np.zeros_like(centres)
         np.add.at(sums, label, sample)
         counts = np.bincount(label, minlength=k)
         centres = np.where(counts[:, None] > 0, sums / np.maximum(counts, 1)[:, None], centres)
-    label = np.argmin(((centroids[:, None, :] - centres[None]) ** 2).sum(axis=2), axis=1)
-    out_c, out_r = [], []
-    for c in range(k):
-        verts = points[np.unique(triangles[label == c])]
-        if len(verts) == 0:
-            continue
-        centre = 0.5 * (verts.min(axis=0) + verts.max(axis=0))
-        out_c.append(centre)
-        out_r.append(float(np.sqrt(((verts - centre) ** 2).sum(axis=1).max())))
-    return np.array(out_c, dtype=float), np.array(out_r, dtype=float) + PAD
+    label = _nearest(centroids, centres)
+    lo = np.full((k, 3), np.inf)
+    hi = np.full((k, 3), -np.inf)
+    np.minimum.at(lo, label, corners.min(axis=1))
+    np.maximum.at(hi, label, corners.max(axis=1))
+    used = np.isfinite(lo[:, 0])
+    centre = np.where(used[:, None], 0.5 * (lo + hi), 0.0)
+    far = np.sqrt(((corners - centre[label][:, None, :]) ** 2).sum(axis=2)).max(axis=1)
+    radius = np.zeros(k)
+    np.maximum.at(radius, label, far)
+    return centre[used], radius[used] + PAD
 
 
 def _subdivide(vertices: FloatArray, triangles: npt.NDArray[np.int64], edge: float
@@ -110,18 +123,25 @@ def _subdivide(vertices: FloatArray, triangles: npt.NDArray[np.int64], edge: flo
 def mesh_spheres(vertices: FloatArray, triangles: npt.NDArray[np.int64], max_spheres: int = MAX_SPHERES) -> Spheres:
     """Spheres (geometry frame, m) that enclose every triangle of a mesh.
 
-    Long triangles are split first (no edge longer than a tenth of the mesh's middle
+    Long triangles are split first (no edge longer than a fifth of the mesh's middle
     bounding-box side), so that no sphere has to hold a long sliver. The small triangles
-    are clustered (k-means on their centroids, ``max_spheres`` clusters), and each
-    cluster gets the sphere about its bounding box's centre that holds its vertices.
+    are clustered (k-means on their centroids; ``k`` is twice the ratio of the mesh's
+    longest to its middle bounding-box side, at most ``max_spheres``), and each cluster
+    gets the sphere about its bounding box's centre that holds its vertices.
+
+    More spheres hardly help: on the Panda in a MotionBenchMaker cage, 4 spheres per
+    link leave as many pairs flagged in vain as 64 do (0.26 against 0.18 robot/obstacle
+    pairs per random state; most of the rest are self-collision pairs of links that
+    are always within a few centimetres), and each sphere costs time in every check.
     """
     vertices = np.asarray(vertices, dtype=float)
     triangles = np.asarray(triangles, dtype=np.int64)
     if len(triangles) == 0:
         return np.zeros((0, 3)), np.zeros(0)
     sides = np.sort(vertices.max(axis=0) - vertices.min(axis=0))
+    k = int(np.clip(math.ceil(2.0 * sides[2] / max(sides[1], 1e-9)), 2, max_spheres))
     points, small = _subdivide(vertices, triangles, max(0.2 * sides[1], 1e-4))
-    return _kmeans_spheres(points, small, max_spheres)
+    return _kmeans_spheres(points, small, k)
 
 
 def _slabs(half: float, radius: float, extra_along: float) -> Spheres:
@@ -159,13 +179,49 @@ def primitive_spheres(geometry: Any) -> Spheres | None:
     return None
 
 
-def _geometry_spheres(geometry: Any) -> Spheres | None:
-    """Spheres enclosing a robot geometry: a mesh's triangles, or a primitive."""
+#: Bumped whenever the covers' construction changes, so that no cached cover outlives it.
+COVER_FORMAT = 1
+
+
+def _mesh_key(obj: Any) -> str | None:
+    """Cache key of a robot mesh's cover: its file (path, size, modification time), scale,
+    vertices and triangle count, and the cover's method; ``None`` for a mesh from no file."""
+    path = Path(str(getattr(obj, "meshPath", "")))
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    if not path.is_file():
+        return None
+    geometry = obj.geometry
+    h = hashlib.sha256()
+    h.update(json.dumps([str(path.resolve()), st.st_size, st.st_mtime_ns, np.asarray(obj.meshScale).tolist(),
+                         int(geometry.num_tris), COVER_FORMAT, MAX_SPHERES, PAD]).encode())
+    h.update(np.ascontiguousarray(geometry.vertices(), dtype=float).tobytes())
+    return h.hexdigest()[:32]
+
+
+def _mesh_cover(geometry: Any) -> dict[str, Any]:
+    tri = geometry.tri_indices
+    triangles = np.array([(t[0], t[1], t[2]) for t in map(tri, range(int(geometry.num_tris)))],
+                         dtype=np.int64).reshape(-1, 3)
+    centres, radii = mesh_spheres(np.asarray(geometry.vertices(), dtype=float), triangles)
+    return {"centres": centres.tolist(), "radii": radii.tolist()}
+
+
+def _geometry_spheres(obj: Any) -> Spheres | None:
+    """Spheres enclosing a robot geometry object's shape: a mesh's triangles (its cover is
+    kept in nopath's cache, :func:`nopath.resolution.check.cache_dir`, keyed by
+    :func:`_mesh_key`: reading a triangle list from coal costs about 10 us a triangle),
+    or a primitive."""
+    geometry = obj.geometry
     if hasattr(geometry, "tri_indices") and hasattr(geometry, "num_tris"):
-        tri = geometry.tri_indices
-        triangles = np.array([[t[0], t[1], t[2]] for t in (tri(i) for i in range(int(geometry.num_tris)))],
-                             dtype=np.int64).reshape(-1, 3)
-        return mesh_spheres(np.asarray(geometry.vertices(), dtype=float), triangles)
+        value, _ = cached_json("covers", _mesh_key(obj), lambda: _mesh_cover(geometry))
+        try:
+            return np.asarray(value["centres"], dtype=float).reshape(-1, 3), np.asarray(value["radii"], dtype=float)
+        except (KeyError, TypeError, ValueError):  # a damaged cache entry: build afresh
+            value = _mesh_cover(geometry)
+            return np.asarray(value["centres"], dtype=float).reshape(-1, 3), np.asarray(value["radii"], dtype=float)
     return primitive_spheres(geometry)
 
 
@@ -259,10 +315,14 @@ class SphereCover:
         s_joint: list[int] = []
         s_centre: list[FloatArray] = []
         s_radius: list[float] = []
-        g_range, g_joint, g_centre, g_radius, g_ok = [], [], [], [], []
+        g_range: list[tuple[int, int]] = []
+        g_joint: list[int] = []
+        g_centre: list[FloatArray] = []
+        g_radius: list[float] = []
+        g_ok: list[bool] = []
         for g in used:
             obj = geoms[g]
-            spheres = _geometry_spheres(obj.geometry)
+            spheres = _geometry_spheres(obj)
             slot[g] = len(g_range)
             start = len(s_radius)
             if spheres is not None:
@@ -282,13 +342,16 @@ class SphereCover:
             g_radius.append(r)
             g_ok.append(spheres is not None)
         obstacles = [_obstacle_primitive(o.collision_geometry(), o.placement()) for o in checker.obstacles]
-        o_centre, o_radius = [], []
-        for kind, rot, trans, param in obstacles:
-            reach = {_BOX: float(np.linalg.norm(param)), _SPHERE: param[0], _CYLINDER: math.hypot(param[0], param[1]),
-                     _CAPSULE: param[0] + param[1]}[kind]
+        o_centre: list[FloatArray] = []
+        o_radius: list[float] = []
+        for shape, _rot, trans, param in obstacles:
+            reach = {_BOX: float(np.linalg.norm(param)), _SPHERE: float(param[0]),
+                     _CYLINDER: math.hypot(param[0], param[1]), _CAPSULE: float(param[0] + param[1])}[shape]
             o_centre.append(trans)
             o_radius.append(reach)
-        p_kind, p_a, p_b = [], [], []
+        p_kind: list[int] = []
+        p_a: list[int] = []
+        p_b: list[int] = []
         for kind, a, b in pairs:
             ok = g_ok[slot[a]] and (kind != "self" or g_ok[slot[b]])
             p_kind.append(_ALWAYS if not ok else (_SELF_PAIR if kind == "self" else _OBSTACLE_PAIR))
@@ -415,7 +478,7 @@ def _to_world(rot: Any, trans: Any, joint: int, local: Any, i: int, out: Any, o:
 
 
 @numba.njit(cache=True, inline="always")
-def _obstacle_gap(kind: int, orot: Any, otrans: Any, param: Any, b: int, p: Any, s: int) -> float:  # pragma: no cover
+def _obstacle_gap(kind: int, orot: Any, otrans: Any, param: Any, b: int, p: Any, s: int) -> Any:  # pragma: no cover
     """Distance (m) from world point ``p[s]`` to primitive obstacle ``b`` (0 inside)."""
     x = y = z = 0.0
     for c in range(3):
