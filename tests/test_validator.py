@@ -235,3 +235,27 @@ def test_a_cached_mesh_cover_is_the_cover_and_a_damaged_entry_is_rebuilt(tmp_pat
     assert np.array_equal(rebuilt.radii, fresh.radii)
     configs = _random(scene.grid(), np.random.default_rng(7), 50)
     assert np.array_equal(rebuilt.flags(configs), fresh.flags(configs))
+
+
+@pytest.mark.parametrize("pooled", [True, False])
+def test_pair_checks_agree_with_the_full_exact_check(pooled, monkeypatch):
+    """``pairs_collide`` over every pair is ``not is_free``; ``pairs_hits_q`` (a pool with some
+    pairs active, or one configuration at a time) equals ``pairs_collide`` on the same pairs."""
+    import nopath.model.collision as collision
+
+    if not pooled:
+        monkeypatch.setattr(collision, "PAIR_POOL_MAX_BYTES", 0)
+    scene = load_scene(S8F)
+    checker = scene.checker()
+    rng = np.random.default_rng(8)
+    configs = _random(scene.grid(), rng, 120)
+    every = range(len(checker.collision_pairs()))
+    full = np.array([checker.pairs_collide(c, every) for c in configs])
+    assert np.array_equal(full, ~np.array([checker.is_free(c) for c in configs]))
+    assert full.any() and not full.all()
+    q = checker.robot.to_q(configs)
+    for _ in range(5):
+        some = rng.choice(len(every), size=10, replace=False)
+        expected = [checker.pairs_collide(c, some) for c in configs]
+        assert np.array_equal(checker.pairs_hits_q(q, some), expected)
+    assert (checker._pair_pool() is not None) == pooled

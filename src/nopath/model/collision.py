@@ -50,7 +50,8 @@ from nopath.cspace.grid import Grid, available_memory_bytes
 from nopath.model.obstacles import Obstacle
 from nopath.model.robot import FloatArray, Robot
 
-__all__ = ["BROADPHASE_MIN_PAIRS", "MEMO_GRIDS", "MEMO_MAX_ENTRIES", "POOL_MEMORY_SHARE", "POOL_OVERHEAD_BYTES",
+__all__ = ["BROADPHASE_MIN_PAIRS", "MEMO_GRIDS", "MEMO_MAX_ENTRIES", "PAIR_POOL_MAX_BYTES", "POOL_MEMORY_SHARE",
+           "POOL_OVERHEAD_BYTES",
            "CheckGroup", "LinkwiseChecker", "default_threads", "pool_bytes_per_thread"]
 
 log = logging.getLogger(__name__)
@@ -65,6 +66,10 @@ MEMO_MAX_ENTRIES = 1 << 26
 MEMO_GRIDS = 8
 #: The collision pools may take at most this share of the available memory.
 POOL_MEMORY_SHARE = 0.5
+#: :meth:`LinkwiseChecker.pairs_hits_q` copies the robot's geometry into one more pool
+#: only when the pools take at most this much per thread (bytes): a Panda's or a UR5's
+#: meshes (4-13 MB), not a Kinova's (240 MB).
+PAIR_POOL_MAX_BYTES = 64 * 1024 * 1024
 #: Memory of one pool per thread beyond its geometry (Pinocchio's data; bytes). Measured:
 #: 0.2-0.3 MB per pool and thread on the UR5 and the Panda (RSS, 8 threads against 1).
 POOL_OVERHEAD_BYTES = 512 * 1024
@@ -156,6 +161,7 @@ class LinkwiseChecker:
         self._pools: list[Any] = [self._make_pool(g) for g in self.groups]
         self._single: tuple[Any, Any, Any] | None = None  # is_free's geometry model, data, geometry data
         self._single_ids: dict[tuple[str, int], int] = {}
+        self._pairs_pool: Any = None  # pairs_hits_q's pool; False: too big to copy
         # per grid, least recently used first: remembered group answers (at most MEMO_GRIDS grids)
         self._memos: OrderedDict[tuple[Any, ...], list[_Memo | None]] = OrderedDict()
         self.checks = 0  # configurations checked so far
@@ -395,15 +401,34 @@ class LinkwiseChecker:
                 return True
         return False
 
-    def pair_groups(self) -> IntArray:
-        """``(pairs,)``: the index in :attr:`groups` of each pair of :meth:`collision_pairs`."""
-        return np.repeat(np.arange(len(self.groups), dtype=np.int64), [len(g.pairs) for g in self.groups])
+    def pairs_hits_q(self, q: FloatArray, pairs: Iterable[int]) -> npt.NDArray[np.bool_]:
+        """Whether each Pinocchio configuration (a column of ``q``, ``(nq, m)``) collides in any
+        of ``pairs`` (indices into :meth:`collision_pairs`; exact geometry).
 
-    def group_hits_q(self, group: int, q: FloatArray) -> npt.NDArray[np.bool_]:
-        """Whether each Pinocchio configuration (a column of ``q``, ``(nq, m)``) collides in
-        group ``group`` (exact geometry, every pair of the group; one C++ batch call)."""
+        One C++ batch call on a one-thread pool of every pair with only ``pairs`` active,
+        when that pool's geometry takes at most :data:`PAIR_POOL_MAX_BYTES` (it is a copy);
+        otherwise :meth:`pairs_collide_q` per configuration.
+        """
+        pairs = [int(k) for k in pairs]
+        pool = self._pair_pool()
+        if pool is None:
+            return np.array([self.pairs_collide_q(q[:, i], pairs) for i in range(q.shape[1])], dtype=bool)
         self.checks += q.shape[1]
-        return self._run(self._pools[group], q)
+        gdata = pool.getGeometryData(0)
+        gdata.deactivateAllCollisionPairs()
+        for k in pairs:
+            gdata.activateCollisionPair(k)
+        return np.asarray(pin.computeCollisionsInParallel(1, pool, np.asfortranarray(q), True), dtype=bool)
+
+    def _pair_pool(self) -> Any:
+        """The one-thread pool of :meth:`pairs_hits_q` (built on first use), or ``None`` when too big."""
+        if self._pairs_pool is None:
+            if self.pool_bytes_per_thread > PAIR_POOL_MAX_BYTES:
+                self._pairs_pool = False
+            else:
+                gm, _, _ = self._single_model()
+                self._pairs_pool = pin.GeometryPool(self.robot.model, gm, 1)
+        return self._pairs_pool or None
 
     def _single_model(self) -> tuple[Any, Any, Any]:
         """The serial checker's geometry model (pairs in :meth:`collision_pairs` order), its

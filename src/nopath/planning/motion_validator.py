@@ -14,12 +14,11 @@ cell the bitmap needs (``nopath bench --suite rrt`` prints both counts).
 2. computes, for all of them in one compiled call, which collision pairs their sphere
    covers touch (:class:`~nopath.planning.sphere_cover.SphereCover`, conservative: a
    point with no flagged pair is collision-free for the exact geometry);
-3. checks the flagged points with the exact geometry, group by group: each collision
-   group of the :class:`~nopath.model.collision.LinkwiseChecker` that holds a flagged
-   pair checks the points that flag it, in one C++ batch call
-   (:meth:`~nopath.model.collision.LinkwiseChecker.group_hits_q`), until one collides.
-   Groups that hit more often so far go first. (A single state, OMPL's ``isValid``,
-   checks its flagged pairs only: :meth:`~nopath.model.collision.LinkwiseChecker.pairs_collide`.)
+3. checks the flagged points with the exact geometry on their flagged pairs: the first
+   :data:`PROBES` of them in bisection order (the end point first) one by one
+   (:meth:`~nopath.model.collision.LinkwiseChecker.pairs_collide`), since a colliding
+   motion usually collides there; then all the others in one C++ batch call, on the
+   pairs any of them flags (:meth:`~nopath.model.collision.LinkwiseChecker.pairs_hits_q`).
 
 So a motion is valid only if the exact geometry finds every one of its points free:
 the validator never accepts a state that the exact check rejects. The first point
@@ -40,7 +39,10 @@ from ompl import base as ob
 from nopath.model.collision import LinkwiseChecker
 from nopath.planning.sphere_cover import SphereCover
 
-__all__ = ["BatchMotionValidator", "bisection_order", "motion_points"]
+__all__ = ["PROBES", "BatchMotionValidator", "bisection_order", "motion_points"]
+
+#: Flagged points of a motion checked one by one before the rest go in one batch.
+PROBES = 3
 
 
 def motion_points(a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], half: npt.NDArray[np.float64],
@@ -135,38 +137,26 @@ class BatchMotionValidator(ob.MotionValidator):  # type: ignore[misc]  # OMPL sh
         self._wraps = np.asarray(wraps, dtype=bool)
         self.on_collision = on_collision
         self.motions = self.points = self.exact = 0
-        self._group_of = checker.pair_groups()
-        groups = len(checker.groups)
-        self._tries = np.zeros(groups, dtype=np.int64)  # per group: batch checks, and those that hit
-        self._hits = np.zeros(groups, dtype=np.int64)
 
     def check_points(self, points: npt.NDArray[np.float64]) -> int:
-        """Index of a point found in collision (the first in :func:`bisection_order` among those
-        of the first group that hits), or ``-1`` when every point is collision-free."""
+        """Index of a point found in collision, or ``-1`` when every point is collision-free."""
         q = self.checker.robot.to_q(points)
         flags = self.cover.flags_q(q)
         self.points += len(points)
-        rows, cols = np.nonzero(flags)
-        if rows.size == 0:
+        flagged: npt.NDArray[np.bool_] = np.asarray(flags.any(axis=1))
+        if not flagged.any():
             return -1
-        if len(points) == 1:
+        order = [i for i in bisection_order(len(points)) if flagged[i]]
+        for i in order[:PROBES]:
             self.exact += 1
-            return 0 if self.checker.pairs_collide_q(q[:, 0], cols) else -1
-        groups = self._group_of[cols]
-        flagged = np.zeros((len(points), len(self._tries)), dtype=bool)
-        flagged[rows, groups] = True
-        present = np.unique(groups)
-        rate = (self._hits[present] + 1) / (self._tries[present] + 2)
-        for g in present[np.argsort(-rate, kind="stable")]:
-            idx = np.flatnonzero(flagged[:, g])
-            self.exact += idx.size
-            self._tries[g] += 1
-            hit = self.checker.group_hits_q(int(g), q[:, idx])
-            if hit.any():
-                self._hits[g] += 1
-                colliding = set(idx[hit].tolist())
-                return next(i for i in bisection_order(len(points)) if i in colliding)
-        return -1
+            if self.checker.pairs_collide_q(q[:, i], np.flatnonzero(flags[i])):
+                return i
+        rest = np.array(order[PROBES:], dtype=np.int64)
+        if rest.size == 0:
+            return -1
+        self.exact += rest.size
+        hit = self.checker.pairs_hits_q(q[:, rest], np.flatnonzero(flags[rest].any(axis=0)))
+        return int(rest[np.argmax(hit)]) if hit.any() else -1
 
     def checkMotion(self, s1: ob.State, s2: ob.State, *last_valid: object) -> bool:  # noqa: N802 - OMPL's name
         """Whether the motion from ``s1`` to ``s2`` is collision-free at every half cell.
