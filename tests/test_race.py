@@ -61,8 +61,32 @@ def test_feasible_scene_is_won_by_rrt_connect_with_a_checked_path():
 
 def test_rrt_collisions_reach_the_detector_as_hints():
     scene = load_scene(WALL4)
-    res = race(scene, 3.0, grid=scene.grid(72))  # undecided in 3 s: RRT-Connect runs and collides
+    # undecided in 5 s: RRT-Connect runs and collides (the first race of a process spends about
+    # 2.5 s of a loaded 2-core machine starting up: detector slice, worker, compiled kernels)
+    res = race(scene, 5.0, grid=scene.grid(72))
     assert res.hints > 0
+
+
+def test_the_race_checks_rrt_connects_motions_in_batches(monkeypatch):
+    """Issue 14: the race's RRT-Connect checks each motion in one call (sphere cover, then the
+    exact geometry), and its path still passes the half-cell check."""
+    from nopath.planning.motion_validator import BatchMotionValidator
+
+    calls = []
+    real = BatchMotionValidator.check_points
+
+    def counted(self, points):
+        calls.append(len(points))
+        return real(self, points)
+
+    monkeypatch.setattr(BatchMotionValidator, "check_points", counted)
+    scene = load_scene(TORUS)
+    checker = scene.checker()
+    grid = scene.grid(3000)
+    res = race(scene, 20.0, goal=SAME_COMPONENT_GOAL, grid=grid, checker=checker)
+    assert res.verdict is Verdict.FEASIBLE and res.winner == "rrt_connect"
+    assert calls and max(calls) > 1
+    assert not checker.in_collision(grid.densify(res.path)).any()
 
 
 def test_no_process_or_shared_memory_left_after_a_race():
