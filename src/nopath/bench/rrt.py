@@ -1,17 +1,19 @@
 """The ``rrt`` suite: RRT-Connect alone, OMPL's per-state validator against the batch motion validator (issue 14).
 
-For each scene and seed, RRT-Connect runs twice in one child process, the old way and
-the new way, on the same checker, with the same seed and budget:
+For each scene and seed, RRT-Connect runs three times in one child process, on the
+same checker, with the same seed and budget:
 
-* ``states``: OMPL's ``DiscreteMotionValidator``, one Python callback per state, each
-  checking every collision pair with the exact geometry (the race before issue 14);
-* ``batch``: :class:`~nopath.planning.motion_validator.BatchMotionValidator`: one call per
+* ``old``: OMPL's ``DiscreteMotionValidator``, one Python callback per state, each
+  checking every collision pair with the exact geometry, and OMPL's default range (the
+  race before issue 14);
+* ``batch``: :class:`~nopath.planning.motion_validator.BatchMotionValidator` (one call per
   motion at half a cell per joint, a sphere-cover pre-check, the exact check of what it
-  flags (the race since).
+  flags), OMPL's default range;
+* ``new``: the batch validator and :func:`~nopath.planning.race.rrt_range` (the race since).
 
-The table gives, per scene and validator: paths found, median time of RRT-Connect's
+The table gives, per scene and run: paths found, median time of RRT-Connect's
 ``solve`` (an unsolved run counts at its budget, so the median is then a lower bound,
-marked ``≥``), the ratio old / new, and the states checked per motion. The one-off
+marked ``≥``), the ratios old / batch and old / new, and the states checked per motion. The one-off
 set-up of the new validator (building the sphere cover, loading its compiled kernels)
 is its own column: it is paid once per checker. Every path found is re-checked every
 half cell with the exact geometry (both ways; a failure would be status
@@ -66,8 +68,8 @@ def task_rrt(path: str, seeds: tuple[int, ...], budget: float) -> list[dict[str,
     setup_s = time.perf_counter() - t0
     runs = []
     for seed in seeds:
-        for mode in ("states", "batch"):
-            planner = _RRTConnect(scene, grid, checker, start, goal, None, seed, batch_motions=mode == "batch")
+        for mode, batch, step in (("old", False, 0.0), ("batch", True, 0.0), ("new", True, None)):
+            planner = _RRTConnect(scene, grid, checker, start, goal, None, seed, batch_motions=batch, range_rad=step)
             planner.solve(budget)
             mv = planner._validity.motions
             if mv is not None:
@@ -77,7 +79,7 @@ def task_rrt(path: str, seeds: tuple[int, ...], budget: float) -> list[dict[str,
                 states = planner._validity.calls
             runs.append({"scene": Path(path).stem, "seed": seed, "validator": mode, "status": planner.status,
                          "solved": planner.path is not None, "rrt_s": planner.elapsed, "budget_s": budget,
-                         "motions": motions, "states": states, "setup_s": setup_s if mode == "batch" else 0.0,
+                         "motions": motions, "states": states, "setup_s": setup_s if batch else 0.0,
                          "spheres": None if cover is None else cover.sphere_count})
     return runs
 
@@ -103,37 +105,39 @@ def suite_rrt(plan: Plan, out: Path | None) -> SuiteResult:
     ratios = []
     for path in _scene_paths(names):
         stem = Path(path).stem
-        rs = tag(trial(task_rrt, path, seeds, budget, limit=2 * len(seeds) * budget + 120.0), suite="rrt",
+        rs = tag(trial(task_rrt, path, seeds, budget, limit=3 * len(seeds) * budget + 120.0), suite="rrt",
                  scene=stem)
         runs += rs
         if rs[0].get("verdict") == "error":
-            rows.append([stem] + ["-"] * 9 + [rs[0].get("error", "")[:80]])
+            rows.append([stem] + ["-"] * 11 + [rs[0].get("error", "")[:80]])
             continue
-        old = [r for r in rs if r["validator"] == "states"]
-        new = [r for r in rs if r["validator"] == "batch"]
-        m_old, m_new = _median_s(old), _median_s(new)
-        old_lb = statistics.median([0 if r["solved"] else 1 for r in old]) > 0
-        new_lb = statistics.median([0 if r["solved"] else 1 for r in new]) > 0
-        if m_old is not None and m_new:
-            ratios.append(m_old / m_new)
-        per_motion = [tb.fmt(statistics.median([r["states"] / max(1, r["motions"]) for r in group]), 1)
-                      for group in (old, new)]
-        per_state = [tb.fmt(1e6 * statistics.median([r["rrt_s"] / max(1, r["states"]) for r in group]), 1)
-                     for group in (old, new)]
-        rows.append([stem, f"{sum(r['solved'] for r in old)}/{len(old)}", ("≥ " if old_lb else "") + tb.fmt(m_old),
-                     f"{sum(r['solved'] for r in new)}/{len(new)}", ("≥ " if new_lb else "") + tb.fmt(m_new),
-                     tb.ratio(m_old, m_new, lower_bound=old_lb and not new_lb),
-                     f"{per_motion[0]} / {per_motion[1]}", f"{per_state[0]} / {per_state[1]}",
-                     tb.fmt(new[0]["setup_s"]), str(new[0]["spheres"]), ""])
-    md = tb.table(["scene", "old: paths", "old: median (s)", "new: paths", "new: median (s)", "old / new",
-                   "states per motion (old / new)", "us per state (old / new)", "new set-up (s)", "spheres",
-                   "error"], rows)
+        by = {m: [r for r in rs if r["validator"] == m] for m in ("old", "batch", "new")}
+        med = {m: _median_s(g) for m, g in by.items()}
+        unsolved = {m: statistics.median([0 if r["solved"] else 1 for r in g]) > 0 for m, g in by.items()}
+        if med["old"] is not None and med["new"]:
+            ratios.append(med["old"] / med["new"])
+        cells = [stem]
+        for m in ("old", "batch", "new"):
+            cells += [f"{sum(r['solved'] for r in by[m])}/{len(by[m])}", ("≥ " if unsolved[m] else "") + tb.fmt(med[m])]
+        cells += [tb.ratio(med["old"], med["batch"], lower_bound=unsolved["old"] and not unsolved["batch"]),
+                  tb.ratio(med["old"], med["new"], lower_bound=unsolved["old"] and not unsolved["new"])]
+        cells.append(" / ".join(tb.fmt(statistics.median([r["states"] / max(1, r["motions"]) for r in by[m]]), 1)
+                                for m in ("old", "new")))
+        cells.append(" / ".join(tb.fmt(1e6 * statistics.median([r["rrt_s"] / max(1, r["states"]) for r in by[m]]), 1)
+                                for m in ("old", "new")))
+        cells += [tb.fmt(by["new"][0]["setup_s"]), str(by["new"][0]["spheres"])]
+        rows.append(cells)
+    md = tb.table(["scene", "old: paths", "old: median (s)", "batch: paths", "batch: median (s)", "new: paths",
+                   "new: median (s)", "old / batch", "old / new", "states per motion (old / new)",
+                   "us per state (old / new)", "new set-up (s)", "spheres"], rows)
     if ratios:
-        md += f"\nMedian of the per-scene ratios: {statistics.median(ratios):,.1f}x.\n"
+        md += f"\nMedian over the scenes of old / new: {statistics.median(ratios):,.1f}x.\n"
     md += (f"\nSeeds {', '.join(map(str, seeds))}; budget {budget:g} s per run; an unsolved run counts at its "
-           "budget. *old*: OMPL's per-state validator (one Python callback per state, every pair, exact meshes); "
-           "*new*: one call per motion, half a cell per joint, sphere-cover pre-check, exact check of the flagged "
-           "groups. *new set-up*: building the sphere cover and loading its kernel, once per checker, not in the "
-           f"medians. More scene files: `{SCENES_ENV}=a.yaml:b.yaml nopath bench --suite rrt`.\n")
+           "budget. *old*: OMPL's per-state validator (one Python callback per state, every pair, exact meshes) "
+           "and OMPL's default range; *batch*: one call per motion, half a cell per joint, sphere-cover pre-check, "
+           "exact check of the flagged pairs, OMPL's default range; *new*: the batch validator and nopath's range "
+           "(a fifth of the mean joint range). *new set-up*: building the sphere cover (or reading it from the "
+           "cache) and loading its kernel, once per checker, not in the medians. More scene files: "
+           f"`{SCENES_ENV}=a.yaml:b.yaml nopath bench --suite rrt`.\n")
     return SuiteResult("rrt", "RRT-Connect alone: per-state validator against batch motion validator (issue 14)",
                        ", ".join(f"seed {s}" for s in seeds), md, runs)

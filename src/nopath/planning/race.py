@@ -66,9 +66,12 @@ from nopath.proof.ends import check_ends
 from nopath.prove import prove_problem, uses_ladder
 from nopath.verdict import Result, Verdict
 
-__all__ = ["NOPATH", "RRT", "RaceResult", "race", "rrt_connect"]
+__all__ = ["NOPATH", "RANGE_FRACTION", "RRT", "RaceResult", "race", "rrt_connect", "rrt_range"]
 
 log = logging.getLogger(__name__)
+
+#: RRT-Connect's range (its longest step) as a fraction of the mean joint range; see :func:`rrt_range`.
+RANGE_FRACTION = 0.2
 
 #: Longest time limit handed to OMPL's timer (s); longer ones (``inf`` too) are clamped.
 OMPL_MAX_TIME = 1e9
@@ -169,6 +172,18 @@ def _cover(checker: LinkwiseChecker) -> SphereCover | None:
     return _COVERS[checker]
 
 
+def rrt_range(grid: Grid) -> float:
+    """RRT-Connect's range (its longest step, in OMPL's distance: the sum over the joints, rad / m):
+    :data:`RANGE_FRACTION` of the mean joint range.
+
+    OMPL's default is the same fraction of the space's extent, which on a compound space
+    is the *sum* of the joints' ranges: a step of up to 1 rad on every joint of a 7-DOF
+    arm, which in clutter nearly always collides. On the MotionBenchMaker Panda cages
+    this range makes RRT-Connect several times faster (``nopath bench --suite rrt``).
+    """
+    return float(RANGE_FRACTION * np.mean(np.asarray(grid.upper) - np.asarray(grid.lower)))
+
+
 def _verified(joint_space: JointSpace, checker: LinkwiseChecker, configs: np.ndarray) -> bool:
     """Whether a path is collision-free at every half cell along it."""
     return not checker.in_collision(joint_space.densify(configs)).any()
@@ -189,6 +204,7 @@ def _termination(time_limit: float, stop: Callable[[], bool] | None) -> ob.Plann
 class _RRTConnect:
     """OMPL's RRT-Connect on one query, run in slices: its trees grow on across :meth:`solve` calls.
 
+    Its range is :func:`rrt_range` (``range_rad``: another; ``0``: OMPL's default).
     With ``batch_motions`` (the default), motions are checked by a
     :class:`~nopath.planning.motion_validator.BatchMotionValidator` (one call per motion,
     a sphere-cover pre-check, the exact check on what it flags) when the robot has a
@@ -202,7 +218,8 @@ class _RRTConnect:
     """
 
     def __init__(self, scene: Scene, grid: Grid, checker: LinkwiseChecker, start: np.ndarray, goal: np.ndarray,
-                 on_collision: Callable[[int], None] | None, seed: int | None, batch_motions: bool = True):
+                 on_collision: Callable[[int], None] | None, seed: int | None, batch_motions: bool = True,
+                 range_rad: float | None = None):
         quiet_ompl()
         if seed is not None:
             _seed_ompl(seed)
@@ -211,7 +228,11 @@ class _RRTConnect:
         cover = _cover(checker) if batch_motions else None
         self.si, self._validity = self.joint_space.space_information(checker, on_collision, cover)
         self.ss = self.joint_space.simple_setup(self.si, start, goal)
-        self.ss.setPlanner(og.RRTConnect(self.si))
+        planner = og.RRTConnect(self.si)
+        step = rrt_range(grid) if range_rad is None else float(range_rad)
+        if step > 0.0:
+            planner.setRange(step)
+        self.ss.setPlanner(planner)
         self.status = "TIMEOUT"
         self.path: np.ndarray | None = None
         self.elapsed = 0.0
