@@ -259,3 +259,29 @@ def test_pair_checks_agree_with_the_full_exact_check(pooled, monkeypatch):
         expected = [checker.pairs_collide(c, some) for c in configs]
         assert np.array_equal(checker.pairs_hits_q(q, some), expected)
     assert (checker._pair_pool() is not None) == pooled
+
+
+def test_rrt_connects_range_is_a_fifth_of_the_mean_joint_range():
+    """Not OMPL's default, a fifth of the *sum* of the joint ranges (7 times as long on a Panda)."""
+    from nopath.planning.race import _RRTConnect, rrt_range
+
+    scene = load_scene(S8F)
+    grid = scene.grid()
+    checker = scene.checker()
+    spans = np.asarray(grid.upper) - np.asarray(grid.lower)
+    assert rrt_range(grid) == pytest.approx(0.2 * spans.mean())
+    planner = _RRTConnect(scene, grid, checker, np.asarray(scene.start), np.asarray(scene.goal), None, 1)
+    planner.solve(0.01)
+    assert planner.ss.getPlanner().getRange() == pytest.approx(rrt_range(grid))
+    default = _RRTConnect(scene, grid, checker, np.asarray(scene.start), np.asarray(scene.goal), None, 1,
+                          range_rad=0.0)
+    default.solve(0.01)
+    assert default.ss.getPlanner().getRange() == pytest.approx(0.2 * spans.sum())
+
+
+def test_the_per_state_validator_still_plans():
+    scene = load_scene(TORUS)
+    checker = scene.checker()
+    status, path, _ = rrt_connect(scene, 10.0, goal=[1.2, -0.5], checker=checker, seed=2, batch_motions=False)
+    assert status == "EXACT_SOLUTION"
+    assert not checker.in_collision(scene.grid().densify(path)).any()

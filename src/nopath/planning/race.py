@@ -11,10 +11,11 @@ first decisive answer:
 
 RRT-Connect checks each motion in one call (a sphere-cover pre-check, then the exact
 geometry where it flags: :class:`~nopath.planning.motion_validator.BatchMotionValidator`),
-and its collision checks feed the detector: the first state of a motion found in
-collision (and each single state found so) sends its cell to the worker, which checks
-that cell's centre ahead of random samples. RRT-Connect stops within about a millisecond once the detector answers
-(its termination condition polls a pipe); the detector stops between two batches of
+with a range of a fifth of the mean joint range (:func:`rrt_range`), and its collision
+checks feed the detector: the first state of a motion found in collision (and each
+single state found so) sends its cell to the worker, which checks that cell's centre
+ahead of random samples. RRT-Connect stops within about a millisecond once the
+detector answers (its termination condition polls a pipe); the detector stops between two batches of
 checks (about 40 ms) once RRT-Connect wins, and is killed if it has not stopped
 within 100 ms. Every process and shared-memory block is released on every exit path.
 
