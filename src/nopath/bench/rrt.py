@@ -44,7 +44,7 @@ RRT_SCENES = ("s7_feasible", "s8_feasible")
 SCENES_ENV = "NOPATH_BENCH_RRT_SCENES"
 #: Mode -> (bundled scenes, seeds, budget of one RRT-Connect run in s).
 _PLAN = {
-    "tiny": (("s8_feasible",), (1,), 5.0),
+    "tiny": (("s8_feasible",), (1,), 3.0),
     "quick": (RRT_SCENES, (1, 2, 3), 30.0),
     "full": (RRT_SCENES, tuple(range(1, 11)), 30.0),
 }
