@@ -17,6 +17,7 @@ prints; :mod:`nopath.bench.harness` renders.
 * long oracle runs: :mod:`nopath.bench.soak` (``soak``: memory curve and fresh re-checks, issue 13);
 * certified verdicts: :mod:`nopath.bench.certified` (``certified``: proof against certified proof, issue 12);
 * infeasible MotionBenchMaker-like variants: :mod:`nopath.bench.variants_mbm` (``mbm-infeasible``, issue 14).
+* RRT-Connect's validators: :mod:`nopath.bench.rrt` (``rrt``: per-state against batch motion validator, issue 14).
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from nopath.bench.comparisons import suite_baselines, suite_ompl
 from nopath.bench.paper_figures import suite_parallel, suite_thin_thick
 from nopath.bench.paper_tables import suite_sweeps, suite_table1, suite_table4, suite_table5
 from nopath.bench.plan import Plan, SuiteResult
+from nopath.bench.rrt import suite_rrt
 from nopath.bench.scaling import suite_scaling
 from nopath.bench.soak import suite_soak
 from nopath.bench.targets import suite_oracle, suite_speed, suite_strategies
@@ -60,4 +62,5 @@ SUITES: dict[str, Suite] = {
     "soak": suite_soak,
     "certified": suite_certified,
     "mbm-infeasible": suite_mbm_infeasible,
+    "rrt": suite_rrt,
 }

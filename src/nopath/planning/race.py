@@ -9,10 +9,13 @@ first decisive answer:
 * the detector's ``infeasible`` verdict, or its ``feasible`` grid witness when that
   path passes the same check.
 
-RRT-Connect's collision checks feed the detector: each state it finds in collision
-sends its cell to the worker, which checks that cell's centre ahead of random
-samples. RRT-Connect stops within about a millisecond once the detector answers
-(its termination condition polls a pipe); the detector stops between two batches of
+RRT-Connect checks each motion in one call (a sphere-cover pre-check, then the exact
+geometry where it flags: :class:`~nopath.planning.motion_validator.BatchMotionValidator`),
+with a range of a fifth of the mean joint range (:func:`rrt_range`), and its collision
+checks feed the detector: the first state of a motion found in collision (and each
+single state found so) sends its cell to the worker, which checks that cell's centre
+ahead of random samples. RRT-Connect stops within about a millisecond once the
+detector answers (its termination condition polls a pipe); the detector stops between two batches of
 checks (about 40 ms) once RRT-Connect wins, and is killed if it has not stopped
 within 100 ms. Every process and shared-memory block is released on every exit path.
 
@@ -43,6 +46,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import time
+import weakref
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
@@ -55,6 +59,7 @@ from nopath.cspace.grid import Grid
 from nopath.model.scene import Scene
 from nopath.planning.ompl_planner import quiet_ompl
 from nopath.planning.ompl_space import JointSpace
+from nopath.planning.sphere_cover import SphereCover, sphere_cover
 from nopath.planning.worker import DetectorWorker, WorkerError, check_bitmap_fits, is_decisive
 from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import Options
@@ -62,9 +67,12 @@ from nopath.proof.ends import check_ends
 from nopath.prove import prove_problem, uses_ladder
 from nopath.verdict import Result, Verdict
 
-__all__ = ["NOPATH", "RRT", "RaceResult", "race", "rrt_connect"]
+__all__ = ["NOPATH", "RANGE_FRACTION", "RRT", "RaceResult", "race", "rrt_connect", "rrt_range"]
 
 log = logging.getLogger(__name__)
+
+#: RRT-Connect's range (its longest step) as a fraction of the mean joint range; see :func:`rrt_range`.
+RANGE_FRACTION = 0.2
 
 #: Longest time limit handed to OMPL's timer (s); longer ones (``inf`` too) are clamped.
 OMPL_MAX_TIME = 1e9
@@ -154,6 +162,29 @@ def _seed_ompl(seed: int) -> None:
         quiet_ompl()
 
 
+#: Sphere covers already built, per checker (building one takes a few tenths of a second).
+_COVERS: "weakref.WeakKeyDictionary[LinkwiseChecker, SphereCover | None]" = weakref.WeakKeyDictionary()
+
+
+def _cover(checker: LinkwiseChecker) -> SphereCover | None:
+    """The checker's sphere cover (built once per checker), or ``None`` for a robot without one."""
+    if checker not in _COVERS:
+        _COVERS[checker] = sphere_cover(checker)
+    return _COVERS[checker]
+
+
+def rrt_range(grid: Grid) -> float:
+    """RRT-Connect's range (its longest step, in OMPL's distance: the sum over the joints, rad / m):
+    :data:`RANGE_FRACTION` of the mean joint range.
+
+    OMPL's default is the same fraction of the space's extent, which on a compound space
+    is the *sum* of the joints' ranges: a step of up to 1 rad on every joint of a 7-DOF
+    arm, which in clutter nearly always collides. On the MotionBenchMaker Panda cages
+    this range makes RRT-Connect several times faster (``nopath bench --suite rrt``).
+    """
+    return float(RANGE_FRACTION * np.mean(np.asarray(grid.upper) - np.asarray(grid.lower)))
+
+
 def _verified(joint_space: JointSpace, checker: LinkwiseChecker, configs: np.ndarray) -> bool:
     """Whether a path is collision-free at every half cell along it."""
     return not checker.in_collision(joint_space.densify(configs)).any()
@@ -174,6 +205,12 @@ def _termination(time_limit: float, stop: Callable[[], bool] | None) -> ob.Plann
 class _RRTConnect:
     """OMPL's RRT-Connect on one query, run in slices: its trees grow on across :meth:`solve` calls.
 
+    Its range is :func:`rrt_range` (``range_rad``: another; ``0``: OMPL's default).
+    With ``batch_motions`` (the default), motions are checked by a
+    :class:`~nopath.planning.motion_validator.BatchMotionValidator` (one call per motion,
+    a sphere-cover pre-check, the exact check on what it flags) when the robot has a
+    sphere cover; otherwise by OMPL's validator, one Python callback per state.
+
     Attributes:
         status: The latest status name (``EXACT_SOLUTION`` only with a checked :attr:`path`;
             ``INVALID_PATH`` when its path failed the half-cell check, after which it stops).
@@ -182,15 +219,21 @@ class _RRTConnect:
     """
 
     def __init__(self, scene: Scene, grid: Grid, checker: LinkwiseChecker, start: np.ndarray, goal: np.ndarray,
-                 on_collision: Callable[[int], None] | None, seed: int | None):
+                 on_collision: Callable[[int], None] | None, seed: int | None, batch_motions: bool = True,
+                 range_rad: float | None = None):
         quiet_ompl()
         if seed is not None:
             _seed_ompl(seed)
         self.checker = checker
         self.joint_space = JointSpace(grid)
-        self.si, self._validity = self.joint_space.space_information(checker, on_collision)
+        cover = _cover(checker) if batch_motions else None
+        self.si, self._validity = self.joint_space.space_information(checker, on_collision, cover)
         self.ss = self.joint_space.simple_setup(self.si, start, goal)
-        self.ss.setPlanner(og.RRTConnect(self.si))
+        planner = og.RRTConnect(self.si)
+        step = rrt_range(grid) if range_rad is None else float(range_rad)
+        if step > 0.0:
+            planner.setRange(step)
+        self.ss.setPlanner(planner)
         self.status = "TIMEOUT"
         self.path: np.ndarray | None = None
         self.elapsed = 0.0
@@ -226,7 +269,7 @@ class _RRTConnect:
 def rrt_connect(scene: Scene, time_limit: float, *, grid: Grid | None = None, checker: LinkwiseChecker | None = None,
                 goal: Sequence[float] | np.ndarray | None = None, start: Sequence[float] | np.ndarray | None = None,
                 stop: Callable[[], bool] | None = None, on_collision: Callable[[int], None] | None = None,
-                seed: int | None = None) -> tuple[str, np.ndarray | None, float]:
+                seed: int | None = None, batch_motions: bool = True) -> tuple[str, np.ndarray | None, float]:
     """RRT-Connect alone on a scene's query.
 
     Args:
@@ -238,6 +281,8 @@ def rrt_connect(scene: Scene, time_limit: float, *, grid: Grid | None = None, ch
         stop: Extra termination condition, polled by RRT-Connect.
         on_collision: Called with the flat cell index of every colliding state.
         seed: The run's random seed (the same seed gives the same run; ``None``: OMPL's own).
+        batch_motions: Check motions in one call each, with the sphere-cover pre-check
+            (:class:`_RRTConnect`); ``False``: OMPL's validator, one callback per state.
 
     Returns:
         ``(status name, path or None, seconds)``; a path only for ``EXACT_SOLUTION``,
@@ -246,7 +291,8 @@ def rrt_connect(scene: Scene, time_limit: float, *, grid: Grid | None = None, ch
     grid = grid or scene.grid()
     planner = _RRTConnect(scene, grid, checker or scene.checker(),
                           np.asarray(scene.start if start is None else start, dtype=float),
-                          np.asarray(scene.goal if goal is None else goal, dtype=float), on_collision, seed)
+                          np.asarray(scene.goal if goal is None else goal, dtype=float), on_collision, seed,
+                          batch_motions)
     planner.solve(time_limit, stop)
     return planner.status, planner.path, planner.elapsed
 
