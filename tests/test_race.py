@@ -291,3 +291,21 @@ def test_solve_races_a_seven_joint_arm_whose_full_grid_would_not_fit(capsys):
     code = main(["solve", str(ROOT / "data/scenes/s8_feasible.yaml"), "--time-limit", "30", "--json"])
     d = json.loads(capsys.readouterr().out)
     assert code == 0 and d["verdict"] == "feasible"
+
+
+def test_an_undecided_race_says_why_the_detector_gave_up():
+    """The detector's own reason (a ladder level too large, time ran out at level k, ...) is part of
+    the race's reason when neither side decided."""
+    from types import SimpleNamespace
+
+    from nopath.planning.race import _undecided_reason
+    from nopath.verdict import Result
+
+    q = SimpleNamespace(time_limit=5.0)
+    planner = SimpleNamespace(status="TIMEOUT")
+    res = Result(verdict=Verdict.UNKNOWN, reason="level 7 (36^7 cells) does not fit in memory", resolution=(36,) * 7,
+                 cells=36 ** 7)
+    why = _undecided_reason(q, planner, res)
+    assert why.startswith("neither side decided within the 5 s time limit")
+    assert "(the detector: level 7 (36^7 cells) does not fit in memory)" in why
+    assert "the detector" not in _undecided_reason(q, planner, None)

@@ -356,6 +356,8 @@ def _undecided_reason(q: _Query, planner: _RRTConnect, res: Result | None) -> st
         why = "the detector's grid path failed the half-cell check"
     else:
         why = f"neither side decided within the {q.time_limit:g} s time limit"
+        if res is not None and res.verdict == Verdict.UNKNOWN and res.reason:
+            why += f" (the detector: {res.reason})"
     if planner.status == "INVALID_PATH":
         why += " (RRT-Connect's path failed the half-cell check)"
     return why
