@@ -19,14 +19,17 @@ is its own column: it is paid once per checker. Every path found is re-checked e
 half cell with the exact geometry (both ways; a failure would be status
 ``INVALID_PATH``).
 
-Scenes: the bundled ``s7_feasible`` (UR5) and ``s8_feasible`` (Panda), plus any scene
-files named in the environment variable :data:`SCENES_ENV` (paths separated by ``:``),
-for example MotionBenchMaker problems converted to scene files.
+Scenes: the bundled ``s7_feasible`` (UR5) and ``s8_feasible`` (Panda); the first
+MotionBenchMaker Panda ``cage`` problems (:data:`MBM_CAGE`, imported with
+:mod:`nopath.model.moveit` into scene files in a temporary folder) when the data folder
+is there (:func:`~nopath.model.mbm.default_mbm_data_dir`); and any scene files named in
+the environment variable :data:`SCENES_ENV` (paths separated by ``:``).
 """
 
 from __future__ import annotations
 
 import os
+import shutil
 import statistics
 import time
 from pathlib import Path
@@ -36,12 +39,14 @@ from nopath.bench import tables as tb
 from nopath.bench.plan import Plan, SuiteResult
 from nopath.bench.trials import tag, trial
 
-__all__ = ["RRT_SCENES", "SCENES_ENV", "suite_rrt", "task_rrt"]
+__all__ = ["MBM_CAGE", "RRT_SCENES", "SCENES_ENV", "suite_rrt", "task_rrt"]
 
 #: Bundled scenes of the suite.
 RRT_SCENES = ("s7_feasible", "s8_feasible")
 #: Environment variable with more scene files for the suite (``:``-separated paths).
 SCENES_ENV = "NOPATH_BENCH_RRT_SCENES"
+#: MotionBenchMaker Panda ``cage`` problems of the suite, per mode.
+MBM_CAGE = {"tiny": (), "quick": (1, 2, 3, 4, 5), "full": tuple(range(1, 21))}
 #: Mode -> (bundled scenes, seeds, budget of one RRT-Connect run in s).
 _PLAN = {
     "tiny": (("s8_feasible",), (1,), 3.0),
@@ -84,10 +89,32 @@ def task_rrt(path: str, seeds: tuple[int, ...], budget: float) -> list[dict[str,
     return runs
 
 
-def _scene_paths(names: tuple[str, ...]) -> list[str]:
+def _mbm_cage(indices: tuple[int, ...], folder: Path) -> list[str]:
+    """MotionBenchMaker Panda ``cage`` problems ``indices`` as scene files in ``folder`` (none
+    without the data folder)."""
+    import yaml
+
+    from nopath.model.mbm import default_mbm_data_dir, iter_mbm_problems, mbm_robot
+    from nopath.model.moveit import moveit_scene_spec, urdf_kinematics
+
+    if not indices or not (default_mbm_data_dir() / "panda").is_dir():
+        return []
+    panda = mbm_robot("panda")
+    model = urdf_kinematics(panda.urdf)
+    paths = []
+    for p in iter_mbm_problems("panda", families=["cage"], indices=indices):
+        spec = moveit_scene_spec(p.scene, p.request, str(panda.urdf), str(panda.srdf), model=model,
+                                 scene_source=p.scene_source, request_source=p.request_source, name=p.name)
+        path = folder / f"{p.name}.yaml"
+        path.write_text(yaml.safe_dump(spec, sort_keys=False))
+        paths.append(str(path))
+    return paths
+
+
+def _scene_paths(names: tuple[str, ...], cage: tuple[int, ...], folder: Path) -> list[str]:
     from nopath.model.scenes import bundled_scene
 
-    paths = [str(bundled_scene(n)) for n in names]
+    paths = [str(bundled_scene(n)) for n in names] + _mbm_cage(cage, folder)
     extra = os.environ.get(SCENES_ENV, "")
     return paths + [p for p in extra.split(":") if p]
 
@@ -99,11 +126,14 @@ def _median_s(runs: list[dict[str, Any]]) -> float | None:
 
 def suite_rrt(plan: Plan, out: Path | None) -> SuiteResult:
     """RRT-Connect alone, per-state validator against batch validator, same seeds (issue 14)."""
+    import tempfile
+
     names, seeds, budget = _PLAN[plan.mode]
     runs: list[dict[str, Any]] = []
     rows = []
     ratios = []
-    for path in _scene_paths(names):
+    folder = Path(tempfile.mkdtemp(prefix="nopath-bench-rrt-"))
+    for path in _scene_paths(names, MBM_CAGE[plan.mode], folder):
         stem = Path(path).stem
         rs = tag(trial(task_rrt, path, seeds, budget, limit=3 * len(seeds) * budget + 120.0), suite="rrt",
                  scene=stem)
@@ -127,6 +157,7 @@ def suite_rrt(plan: Plan, out: Path | None) -> SuiteResult:
                                 for m in ("old", "new")))
         cells += [tb.fmt(by["new"][0]["setup_s"]), str(by["new"][0]["spheres"])]
         rows.append(cells)
+    shutil.rmtree(folder, ignore_errors=True)
     md = tb.table(["scene", "old: paths", "old: median (s)", "batch: paths", "batch: median (s)", "new: paths",
                    "new: median (s)", "old / batch", "old / new", "states per motion (old / new)",
                    "us per state (old / new)", "new set-up (s)", "spheres"], rows)
@@ -137,7 +168,9 @@ def suite_rrt(plan: Plan, out: Path | None) -> SuiteResult:
            "and OMPL's default range; *batch*: one call per motion, half a cell per joint, sphere-cover pre-check, "
            "exact check of the flagged pairs, OMPL's default range; *new*: the batch validator and nopath's range "
            "(a fifth of the mean joint range). *new set-up*: building the sphere cover (or reading it from the "
-           "cache) and loading its kernel, once per checker, not in the medians. More scene files: "
+           "cache) and loading its kernel, once per checker, not in the medians. *panda_cage_NNNN*: "
+           "MotionBenchMaker problems, imported from `../shared/motionbenchmaker` (or `$NOPATH_MBM_DATA`). "
+           "More scene files: "
            f"`{SCENES_ENV}=a.yaml:b.yaml nopath bench --suite rrt`.\n")
     return SuiteResult("rrt", "RRT-Connect alone: per-state validator against batch motion validator (issue 14)",
                        ", ".join(f"seed {s}" for s in seeds), md, runs)
