@@ -24,6 +24,8 @@ Suites (:data:`nopath.bench.suites.SUITES`), run in this order:
   log is parsed by ``ompl_benchmark_statistics`` into a Planner Arena database.
 * ``speed``: issue 7's targets at 72 cells per joint (:mod:`nopath.bench.targets`).
 * ``oracle``: the feasibility oracle's first query against a repeat (issue 3).
+* ``mbm``: MotionBenchMaker's Panda and UR5 problems (issue 14; :mod:`nopath.bench.mbm`),
+  from ``--data DIR`` (default ``$NOPATH_MBM_DATA`` or ``../shared/motionbenchmaker``).
 
 Every trial runs in a child process of its own, one at a time (see
 :mod:`nopath.bench.child`, which also says how peak memory is measured). With
@@ -69,11 +71,13 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from nopath.bench.child import BenchError
+from nopath.bench.mbm import mbm_data_dir
 from nopath.bench.paper import PAPER_TABLE1
 from nopath.bench.paper_tables import OUR_S1_GRIDS
 from nopath.bench.plan import PLANS, Plan, SuiteResult
 from nopath.bench.suites import SUITES
 from nopath.exceptions import NopathError, SceneError
+from nopath.model.mbm import MBM_DATA_ENV
 from nopath.model.scenes import bundled_scene, scenes_dir
 from nopath.proof.detector import STRATEGIES
 
@@ -120,6 +124,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--strategies", default=None, help=f"comma-separated, from: {', '.join(STRATEGIES)} (default all)")
     p.add_argument("--timeout", type=float, default=None, help="budget of one nopath run (s)")
     p.add_argument("--out", default=None, help="folder for <suite>.md, runs.json, PNG plots and the OMPL log")
+    p.add_argument("--data", default=None,
+                   help="mbm: the MotionBenchMaker data folder (default $NOPATH_MBM_DATA or ../shared/motionbenchmaker)")
 
 
 def _names(value: str, flag: str, valid: Sequence[str]) -> list[str]:
@@ -185,7 +191,7 @@ def _command(args: argparse.Namespace, suite: str | None = None) -> str:
     elif args.suite != "all":
         parts.append(f"--suite {args.suite}")
     parts += ["--tiny"] if args.tiny else ["--quick"] if args.quick else []
-    for flag in ("trials", "scenes", "levels", "strategies", "timeout"):
+    for flag in ("trials", "scenes", "levels", "strategies", "timeout", "data"):
         v = getattr(args, flag)
         if v is not None:
             parts.append(f"--{flag} {v}")
@@ -254,6 +260,8 @@ def run(args: argparse.Namespace) -> int:
     """``nopath bench``: run the suites, print their tables, write ``--out``."""
     names = list(SUITES) if args.suite == "all" else _names(args.suite, "--suite", SUITES)
     plan = _plan(args)
+    if args.data is not None or (args.suite != "all" and "mbm" in names):  # checked before any suite runs
+        os.environ[MBM_DATA_ENV] = str(mbm_data_dir(args.data))  # the mbm suite reads it
     out = Path(args.out) if args.out else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)

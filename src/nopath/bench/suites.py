@@ -15,7 +15,8 @@ prints; :mod:`nopath.bench.harness` renders.
   :mod:`nopath.bench.budgets` (``budgets``: ``--timeout`` kept, cold) and
   :mod:`nopath.bench.cold` (``cold``: a fresh ``nopath solve`` against a fresh ``nopath check``);
 * long oracle runs: :mod:`nopath.bench.soak` (``soak``: memory curve and fresh re-checks, issue 13);
-* certified verdicts: :mod:`nopath.bench.certified` (``certified``: proof against certified proof, issue 12).
+* certified verdicts: :mod:`nopath.bench.certified` (``certified``: proof against certified proof, issue 12);
+* real robots: :mod:`nopath.bench.mbm` (``mbm``: MotionBenchMaker's Panda and UR5 problems, issue 14).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from nopath.bench.budgets import suite_budgets
 from nopath.bench.certified import suite_certified
 from nopath.bench.cold import suite_cold
 from nopath.bench.comparisons import suite_baselines, suite_ompl
+from nopath.bench.mbm import suite_mbm
 from nopath.bench.paper_figures import suite_parallel, suite_thin_thick
 from nopath.bench.paper_tables import suite_sweeps, suite_table1, suite_table4, suite_table5
 from nopath.bench.plan import Plan, SuiteResult
@@ -57,4 +59,5 @@ SUITES: dict[str, Suite] = {
     "cold": suite_cold,
     "soak": suite_soak,
     "certified": suite_certified,
+    "mbm": suite_mbm,
 }
