@@ -45,6 +45,7 @@ import tempfile
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 import numpy as np
 import yaml
 
@@ -145,7 +146,7 @@ def mbm_plan(plan: Plan, data: str | Path | None = None) -> MbmPlan:
 
 
 # -- problems as scene files ----------------------------------------------------------------------
-def write_scenes(mp: MbmPlan, folder: Path) -> list[dict]:
+def write_scenes(mp: MbmPlan, folder: Path) -> list[dict[str, Any]]:
     """Every problem of the plan as a nopath scene YAML in ``folder``.
 
     Returns:
@@ -175,7 +176,7 @@ def _env() -> dict[str, str]:
     return dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in (src, os.environ.get("PYTHONPATH")) if p))
 
 
-def cold_cli(command: str, scene: str | Path, budget: float) -> dict:
+def cold_cli(command: str, scene: str | Path, budget: float) -> dict[str, Any]:
     """A fresh ``python -m nopath.cli solve|check SCENE --json`` with ``budget`` (s); its wall time and answer.
 
     Returns:
@@ -192,7 +193,7 @@ def cold_cli(command: str, scene: str | Path, budget: float) -> dict:
                               check=False)
     except subprocess.TimeoutExpired:
         return {"verdict": "error", "error": f"{command} {Path(scene).stem}: passed {budget + _GRACE_S:g} s"}
-    out: dict = {"wall_s": time.perf_counter() - t0, "exit_code": proc.returncode}
+    out: dict[str, Any] = {"wall_s": time.perf_counter() - t0, "exit_code": proc.returncode}
     lines = [line for line in proc.stdout.splitlines() if line.startswith("{")]
     if not lines:
         err = proc.stderr.strip().splitlines()
@@ -205,7 +206,7 @@ def cold_cli(command: str, scene: str | Path, budget: float) -> dict:
     return out
 
 
-def rrt_baseline(scene_path: str | Path, time_limit: float, seed: int) -> dict:
+def rrt_baseline(scene_path: str | Path, time_limit: float, seed: int) -> dict[str, Any]:
     """RRT-Connect with one Python callback per state (the race's validity checking before issue 14).
 
     The state space, bounds and motion resolution (half the smallest cell) are
@@ -260,7 +261,7 @@ def rrt_baseline(scene_path: str | Path, time_limit: float, seed: int) -> dict:
             "validity_calls": PerState.calls}
 
 
-def task_rrt_alone(scene_path: str, time_limit: float, seed: int, validator: str) -> list[dict]:
+def task_rrt_alone(scene_path: str, time_limit: float, seed: int, validator: str) -> list[dict[str, Any]]:
     """RRT-Connect alone on a scene file, in a child: ``validator`` ``"default"`` (as the race runs
     it, :func:`nopath.planning.race.rrt_connect`) or ``"baseline"`` (:func:`rrt_baseline`).
 
@@ -285,7 +286,7 @@ def task_rrt_alone(scene_path: str, time_limit: float, seed: int, validator: str
     return [out]
 
 
-def _run_problem(mp: MbmPlan, problem: dict) -> list[dict]:
+def _run_problem(mp: MbmPlan, problem: dict[str, Any]) -> list[dict[str, Any]]:
     """The four ways on one problem, one after the other; one run each."""
     path, budget = problem["path"], mp.budget_s
     runs = [{**cold_cli("solve", path, budget), "mode": "race"}]
@@ -309,7 +310,7 @@ def _wrong(n: int) -> str:
     return "0" if n == 0 else f"**{n} WRONG**"
 
 
-def _cells(rs: list[dict]) -> list:
+def _cells(rs: list[dict[str, Any]]) -> list[Any]:
     """problems, solved, unknown, errors, infeasible, median and p95 wall of one group of runs."""
     walls = tb.values(rs, "wall_s")
     solved = sum(r.get("verdict") == "feasible" for r in rs)
@@ -320,11 +321,11 @@ def _cells(rs: list[dict]) -> list:
             bound + tb.fmt(tb.median(walls)), bound + tb.fmt(_p95(walls))]
 
 
-def _median_plan(rs: list[dict]) -> float | None:
+def _median_plan(rs: list[dict[str, Any]]) -> float | None:
     return tb.median(tb.values(rs, "time_s"))
 
 
-def _targets(runs: list[dict], mp: MbmPlan) -> list[list]:
+def _targets(runs: list[dict[str, Any]], mp: MbmPlan) -> list[list[Any]]:
     """The targets of issue 14, as measured in these runs."""
     race = [r for r in runs if r.get("mode") == "race"]
     solved = sum(r.get("verdict") == "feasible" for r in race)
@@ -352,10 +353,10 @@ def _targets(runs: list[dict], mp: MbmPlan) -> list[list]:
     return rows
 
 
-def mbm_table(runs: list[dict], mp: MbmPlan) -> str:
+def mbm_table(runs: list[dict[str, Any]], mp: MbmPlan) -> str:
     """The suite's markdown: a WRONG banner when any run answered ``infeasible``, one row per robot,
     family and mode (and per robot and mode over its families), then the targets."""
-    groups: dict[tuple[str, str], list[dict]] = {}
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
     for r in runs:
         groups.setdefault((str(r.get("robot")), str(r.get("family"))), []).append(r)
     head = ["robot", "family", "mode", "problems", "solved", "unknown", "errors", "infeasible (wrong)",
@@ -394,7 +395,7 @@ def mbm_table(runs: list[dict], mp: MbmPlan) -> str:
 # -- the suite --------------------------------------------------------------------------------------
 def run_mbm(mp: MbmPlan) -> SuiteResult:
     """Run the plan's problems in the four ways and tabulate them."""
-    runs: list[dict] = []
+    runs: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory(prefix="nopath-mbm-") as tmp:
         problems = write_scenes(mp, Path(tmp))
         if not problems:
