@@ -53,14 +53,14 @@ def test_one_problem_runs_every_mode_and_renders_the_table(tiny):
     stdout, suite = tiny
     runs = suite["runs"]
     assert [r["mode"] for r in runs] == list(MODES)
-    assert {r["problem"] for r in runs} == {"panda_bookshelf_small_0001"}
+    assert {r["problem"] for r in runs} == {"panda_table_pick_0001"}
     assert all(r["budget_s"] == 1.0 and r["verdict"] in ("feasible", "unknown") for r in runs), runs
     assert all(r["wall_s"] > 0 for r in runs)
     baseline = next(r for r in runs if r["mode"] == "rrt baseline")
     assert baseline["validator"] == "baseline" and baseline["validity_calls"] > 0
     assert HEAD in stdout
     for mode in MODES:
-        assert f"| panda | bookshelf_small | {mode} | 1 |" in stdout
+        assert f"| panda | table_pick | {mode} | 1 |" in stdout
     assert "**Targets (issue 14)**" in stdout and "WRONG" not in stdout
     assert "Reproduce: `nopath bench --suite mbm --tiny --timeout 1.0 --data " in stdout
 

@@ -105,9 +105,9 @@ class MbmPlan:
     seed: int = 0
 
 
-#: Mode -> what it runs. Tiny: one easy Panda problem (the test suite's ``--tiny`` run).
+#: Mode -> what it runs. Tiny: one easy Panda problem, ``table_pick`` 1 (the test suite's ``--tiny`` run).
 MBM_PLANS: dict[str, MbmPlan] = {
-    "tiny": MbmPlan("tiny", robots=("panda",), families=("bookshelf_small",), per_family=1, budget_s=2.0,
+    "tiny": MbmPlan("tiny", robots=("panda",), families=("table_pick",), per_family=1, budget_s=2.0,
                     warm_up=False),
     "quick": MbmPlan("quick", per_family=5),
     "full": MbmPlan("full", per_family=None),
