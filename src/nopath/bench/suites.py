@@ -18,6 +18,7 @@ prints; :mod:`nopath.bench.harness` renders.
 * certified verdicts: :mod:`nopath.bench.certified` (``certified``: proof against certified proof, issue 12);
 * infeasible MotionBenchMaker-like variants: :mod:`nopath.bench.variants_mbm` (``mbm-infeasible``, issue 14).
 * RRT-Connect's validators: :mod:`nopath.bench.rrt` (``rrt``: per-state against batch motion validator, issue 14).
+* real robots: :mod:`nopath.bench.mbm` (``mbm``: MotionBenchMaker's Panda and UR5 problems, issue 14).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from nopath.bench.budgets import suite_budgets
 from nopath.bench.certified import suite_certified
 from nopath.bench.cold import suite_cold
 from nopath.bench.comparisons import suite_baselines, suite_ompl
+from nopath.bench.mbm import suite_mbm
 from nopath.bench.paper_figures import suite_parallel, suite_thin_thick
 from nopath.bench.paper_tables import suite_sweeps, suite_table1, suite_table4, suite_table5
 from nopath.bench.plan import Plan, SuiteResult
@@ -63,4 +65,5 @@ SUITES: dict[str, Suite] = {
     "certified": suite_certified,
     "mbm-infeasible": suite_mbm_infeasible,
     "rrt": suite_rrt,
+    "mbm": suite_mbm,
 }
