@@ -184,11 +184,14 @@ def test_run_properties_carry_the_ladder_level():
     assert run_properties(None) == {"infeasibility proven BOOLEAN": "0"}
 
 
-def test_benchmark_log_has_nopath_properties(tmp_path):
+def _benchmark_rows(tmp_path, columns: str, **planner_options):
+    """Two runs each of nopath's planner and RRT-Connect on the torus in an ``ompl.tools.Benchmark``,
+    logged with :class:`BenchmarkRecorder`, turned into a Planner Arena database by
+    ``ompl_benchmark_statistics``: ``(planner name, *columns)`` of every run."""
     scene = load_scene(TORUS)
     ss, planner, js, si, validity, checker = _setup(scene, scene.grid())
     bench = ot.Benchmark(ss, "torus")
-    bench.addPlanner(InfeasibilityPlanner(si, js, checker))
+    bench.addPlanner(InfeasibilityPlanner(si, js, checker, **planner_options))
     bench.addPlanner(og.RRTConnect(si))
     recorder = BenchmarkRecorder()
     bench.setPostRunEvent(recorder.post_run)
@@ -199,9 +202,14 @@ def test_benchmark_log_has_nopath_properties(tmp_path):
     stats = Path(ot.__file__).with_name("ompl_benchmark_statistics.py")
     out = subprocess.run([sys.executable, str(stats), str(log), "-d", str(db)], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
-    rows = sqlite3.connect(db).execute(
-        "select plannerConfigs.name, runs.status, runs.infeasibility_proven, runs.nopath_bitmap_cells "
-        "from runs join plannerConfigs on runs.plannerid = plannerConfigs.id").fetchall()
+    return sqlite3.connect(db).execute(
+        f"select plannerConfigs.name, {columns} from runs join plannerConfigs on runs.plannerid = plannerConfigs.id"
+    ).fetchall()
+
+
+def test_benchmark_log_has_nopath_properties(tmp_path):
+    scene = load_scene(TORUS)
+    rows = _benchmark_rows(tmp_path, "runs.status, runs.infeasibility_proven, runs.nopath_bitmap_cells")
     nopath_rows = [r for r in rows if "NoPath" in r[0]]
     rrt_rows = [r for r in rows if "RRTConnect" in r[0]]
     assert len(nopath_rows) == 2 and all(r[2] == 1 and r[3] == scene.grid().size for r in nopath_rows)
@@ -288,24 +296,9 @@ def test_certify_options_are_checked():
 
 
 def test_certified_properties_reach_the_benchmark_database(tmp_path):
-    scene = load_scene(TORUS)
-    ss, planner, js, si, validity, checker = _setup(scene, scene.grid())
-    bench = ot.Benchmark(ss, "torus")
-    bench.addPlanner(InfeasibilityPlanner(si, js, checker, name="NoPathCertified", certify=True, clearance=0.05))
-    bench.addPlanner(og.RRTConnect(si))
-    recorder = BenchmarkRecorder()
-    bench.setPostRunEvent(recorder.post_run)
-    bench.benchmark(ot.Request(0.3, 4096.0, 2, 0.05, False, False, False))
-    log = tmp_path / "torus.log"
-    recorder.save(bench, str(log))
-    db = tmp_path / "torus.db"
-    stats = Path(ot.__file__).with_name("ompl_benchmark_statistics.py")
-    out = subprocess.run([sys.executable, str(stats), str(log), "-d", str(db)], capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr
-    rows = sqlite3.connect(db).execute(
-        "select plannerConfigs.name, runs.status, runs.nopath_certified, runs.nopath_certify_reason, "
-        "runs.nopath_finest_cell_width, runs.nopath_distance_queries, runs.nopath_clearance_bound "
-        "from runs join plannerConfigs on runs.plannerid = plannerConfigs.id").fetchall()
+    rows = _benchmark_rows(tmp_path, "runs.status, runs.nopath_certified, runs.nopath_certify_reason, "
+                           "runs.nopath_finest_cell_width, runs.nopath_distance_queries, runs.nopath_clearance_bound",
+                           name="NoPathCertified", certify=True, clearance=0.05)
     certified = [r for r in rows if "NoPathCertified" in r[0]]
     assert len(certified) == 2
     for _, status, ok, reason, width, queries, bound in certified:

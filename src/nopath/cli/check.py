@@ -163,12 +163,13 @@ def run(args: argparse.Namespace) -> int:
     # a deadline already past reads the cache only: a cached warning comes before the proof
     delta = _delta_check(scene, grid, deadline=time.perf_counter()) if compare_delta else None
     progress = Progress(enabled=not args.json)
+    run_proof = prove
     if args.certificate is not None:  # the same proof, keeping what the certificate needs, and writing it
         from nopath.cli.verify import prove_writing
 
-        prove = prove_writing(args.scene, args.certificate)
+        run_proof = prove_writing(args.scene, args.certificate)
     try:
-        res = prove(scene, grid=grid, options=options, ladder=use_ladder,
+        res = run_proof(scene, grid=grid, options=options, ladder=use_ladder,
                     max_k=args.max_k, progress=progress, level_progress=progress.level, checker=checker,
                     certify=args.certify, clearance=args.clearance)
     finally:

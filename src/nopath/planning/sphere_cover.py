@@ -478,6 +478,22 @@ def _to_world(rot: Any, trans: Any, joint: int, local: Any, i: int, out: Any, o:
 
 
 @numba.njit(cache=True, inline="always")
+def _fk_buffers(nj: int) -> Any:  # pragma: no cover - compiled
+    """Work arrays of :func:`_forward` for ``nj`` joints: rotations, translations and scratch."""
+    return np.empty((nj, 3, 3)), np.empty((nj, 3)), np.empty((3, 3)), np.empty(3), np.empty((3, 3))
+
+
+@numba.njit(cache=True, inline="always")
+def _dist2(a: Any, i: int, b: Any, j: int) -> Any:  # pragma: no cover - compiled
+    """Squared distance (m^2) between 3-D points ``a[i]`` and ``b[j]``."""
+    dd = 0.0
+    for c in range(3):
+        e = a[i, c] - b[j, c]
+        dd += e * e
+    return dd
+
+
+@numba.njit(cache=True, inline="always")
 def _obstacle_gap(kind: int, orot: Any, otrans: Any, param: Any, b: int, p: Any, s: int) -> Any:  # pragma: no cover
     """Distance (m) from world point ``p[s]`` to primitive obstacle ``b`` (0 inside)."""
     x = y = z = 0.0
@@ -506,12 +522,7 @@ def _flag_pairs(q: Any, parents: Any, jrot: Any, jtrans: Any, jkind: Any, jaxis:
                 o_kind: Any, o_rot: Any, o_trans: Any, o_param: Any, o_centre: Any, o_radius: Any,
                 p_kind: Any, p_a: Any, p_b: Any, out: Any) -> None:  # pragma: no cover - compiled
     """``out[k, p]``: whether the covers of pair ``p`` touch at configuration column ``k``."""
-    nj = parents.shape[0]
-    rot = np.empty((nj, 3, 3))
-    trans = np.empty((nj, 3))
-    pr = np.empty((3, 3))
-    pt = np.empty(3)
-    m3 = np.empty((3, 3))
+    rot, trans, pr, pt, m3 = _fk_buffers(parents.shape[0])
     ns = s_radius.shape[0]
     ng = g_radius.shape[0]
     sw = np.empty((ns, 3))
@@ -530,46 +541,26 @@ def _flag_pairs(q: Any, parents: Any, jrot: Any, jtrans: Any, jkind: Any, jaxis:
             a = p_a[p]
             b = p_b[p]
             if kind == 0:
-                dd = 0.0
-                for c in range(3):
-                    e = gw[a, c] - o_centre[b, c]
-                    dd += e * e
-                if math.sqrt(dd) > g_radius[a] + o_radius[b]:
+                if math.sqrt(_dist2(gw, a, o_centre, b)) > g_radius[a] + o_radius[b]:
                     continue
                 for s in range(g_range[a, 0], g_range[a, 1]):
-                    dd = 0.0
-                    for c in range(3):
-                        e = sw[s, c] - o_centre[b, c]
-                        dd += e * e
                     r = s_radius[s] + o_radius[b]
-                    if dd > r * r:
+                    if _dist2(sw, s, o_centre, b) > r * r:
                         continue
                     if _obstacle_gap(o_kind[b], o_rot, o_trans, o_param, b, sw, s) <= s_radius[s]:
                         out[k, p] = True
                         break
             else:
-                dd = 0.0
-                for c in range(3):
-                    e = gw[a, c] - gw[b, c]
-                    dd += e * e
-                if math.sqrt(dd) > g_radius[a] + g_radius[b]:
+                if math.sqrt(_dist2(gw, a, gw, b)) > g_radius[a] + g_radius[b]:
                     continue
                 hit = False
                 for s in range(g_range[a, 0], g_range[a, 1]):
-                    dd = 0.0
-                    for c in range(3):
-                        e = sw[s, c] - gw[b, c]
-                        dd += e * e
                     r = s_radius[s] + g_radius[b]
-                    if dd > r * r:  # this sphere is clear of all of b's
+                    if _dist2(sw, s, gw, b) > r * r:  # this sphere is clear of all of b's
                         continue
                     for t in range(g_range[b, 0], g_range[b, 1]):
-                        dd = 0.0
-                        for c in range(3):
-                            e = sw[s, c] - sw[t, c]
-                            dd += e * e
                         r = s_radius[s] + s_radius[t]
-                        if dd <= r * r:
+                        if _dist2(sw, s, sw, t) <= r * r:
                             hit = True
                             break
                     if hit:
@@ -580,12 +571,7 @@ def _flag_pairs(q: Any, parents: Any, jrot: Any, jtrans: Any, jkind: Any, jaxis:
 @numba.njit(cache=True)
 def _sphere_centres(q: Any, parents: Any, jrot: Any, jtrans: Any, jkind: Any, jaxis: Any, jidx: Any,
                     s_joint: Any, s_centre: Any, out: Any) -> None:  # pragma: no cover - compiled
-    nj = parents.shape[0]
-    rot = np.empty((nj, 3, 3))
-    trans = np.empty((nj, 3))
-    pr = np.empty((3, 3))
-    pt = np.empty(3)
-    m3 = np.empty((3, 3))
+    rot, trans, pr, pt, m3 = _fk_buffers(parents.shape[0])
     for k in range(q.shape[1]):
         _forward(q, k, parents, jrot, jtrans, jkind, jaxis, jidx, rot, trans, pr, pt, m3)
         for s in range(s_joint.shape[0]):
