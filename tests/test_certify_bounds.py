@@ -15,8 +15,12 @@ from nopath.model.scenes import bundled_scene
 
 
 def _surface_points(robot, g):
-    """Points of geometry g in its local frame: ball centres pushed out to the ball surface, and hull/mesh vertices."""
-    centres, radii = inner_balls(robot.geometry.geometryObjects[g].geometry)
+    """Points of geometry g in its local frame: every vertex of a mesh; for a primitive, its witness
+    ball centres pushed out to the ball surface."""
+    shape = robot.geometry.geometryObjects[g].geometry
+    if hasattr(shape, "num_vertices"):
+        return np.array([shape.vertex(i) for i in range(shape.num_vertices)], dtype=float).reshape(-1, 3)
+    centres, radii = inner_balls(shape)
     dirs = np.eye(3)
     pts = [centres] + [centres + s * radii[:, None] * d for d in dirs for s in (-1, 1)]
     return np.concatenate(pts)
@@ -36,15 +40,13 @@ def _max_ratio(robot, rng, trials=40):
     lo = np.array([j.lower for j in robot.joints])
     hi = np.array([j.upper for j in robot.joints])
     worst = 0.0
+    points = {g: _surface_points(robot, g) for g in range(len(robot.geometry.geometryObjects)) if robot.geometry_axes(g)}
     for _ in range(trials):
         q = rng.uniform(lo, hi)
         dq = rng.normal(size=robot.ndim) * 0.05 * rng.uniform(0.1, 1.0)
         q2 = np.clip(q + dq, lo, hi)
         m = bounds.motion(q2 - q)[0]
-        for g in range(len(robot.geometry.geometryObjects)):
-            if not robot.geometry_axes(g):
-                continue
-            local = _surface_points(robot, g)
+        for g, local in points.items():
             moved = np.linalg.norm(_world(robot, q2, g, local) - _world(robot, q, g, local), axis=1).max()
             worst = max(worst, moved / m[g])
     return worst

@@ -210,8 +210,18 @@ def test_no_full_segmentation_starts_after_the_deadline_when_it_would_overrun(mo
         return original(*args)
 
     det.strategy._segmenter.connected_state = timed
-    t0 = time.perf_counter()
+    from nopath.proof import detector as detector_module
+    from nopath.proof.strategies.base import RunState
+
+    runs: list[RunState] = []
+
+    class Recorded(RunState):  # the run's own deadline (its clock starts inside run())
+        def __init__(self, *args, **kwargs) -> None:
+            super().__init__(*args, **kwargs)
+            runs.append(self)
+
+    monkeypatch.setattr(detector_module, "RunState", Recorded)
     res = det.run()
     assert res.verdict == "unknown"
     assert starts, "the segmentation reserved for the end of the budget ran"
-    assert max(starts) < t0 + 1.0  # none after the deadline
+    assert len(runs) == 1 and max(starts) < runs[0].deadline  # none after the deadline
