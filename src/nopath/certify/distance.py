@@ -25,7 +25,7 @@ pair whose depth exceeds it overlaps all along (issue 12, items 1 and 3).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence, cast
+from typing import Callable, Sequence, cast
 
 import coal
 import numpy as np
@@ -87,12 +87,7 @@ class PairDistances:
         pairs += [Pair(a, b, True, f"{geoms[a].name} vs {geoms[b].name}") for a, b in robot.self_pairs]
         self.pairs: tuple[Pair, ...] = tuple(pairs)
         self.queries = 0
-        self._gm = pin.GeometryModel()
-        for obj in geoms:
-            self._gm.addGeometryObject(_hulled(pin.GeometryObject(obj)))
-        self._obstacle_ids = [int(self._gm.addGeometryObject(_hulled(o.geometry_object()))) for o in self.obstacles]
-        for p in self.pairs:
-            self._gm.addCollisionPair(pin.CollisionPair(p.a, p.b if p.self_pair else self._obstacle_ids[p.b]))
+        self._gm, self._obstacle_ids = self._pair_model(_hulled)
         self._robot_count = len(geoms)
         self._exact: tuple[pin.GeometryModel, pin.GeometryData] | None = None  # built by clearance_upper
         self._data = robot.model.createData()
@@ -109,6 +104,18 @@ class PairDistances:
         """``(centres, radii)`` (m, the geometry's frame) of the witness balls inside robot
         geometry ``geometry`` (:func:`~nopath.certify.sdf.inner_balls`, found once)."""
         return self._balls[geometry]
+
+    def _pair_model(self, shape: Callable[[pin.GeometryObject], pin.GeometryObject]
+                    ) -> tuple[pin.GeometryModel, list[int]]:
+        """A geometry model of the robot's geometries and the obstacles, each passed through
+        ``shape`` (e.g. :func:`_hulled`), holding :attr:`pairs` in order; and the obstacles' ids in it."""
+        gm = pin.GeometryModel()
+        for obj in self.robot.geometry.geometryObjects:
+            gm.addGeometryObject(shape(pin.GeometryObject(obj)))
+        ids = [int(gm.addGeometryObject(shape(o.geometry_object()))) for o in self.obstacles]
+        for p in self.pairs:
+            gm.addCollisionPair(pin.CollisionPair(p.a, p.b if p.self_pair else ids[p.b]))
+        return gm, ids
 
     def _plan(self, pair: Pair) -> tuple[int, int] | None:
         """``(ball geometry, solid geometry)`` in :attr:`_gm` indices for :meth:`depth`, or ``None``."""
@@ -146,12 +153,7 @@ class PairDistances:
         """
         configs = np.atleast_2d(np.asarray(configs, dtype=float))
         if self._exact is None:
-            gm = pin.GeometryModel()
-            for obj in self.robot.geometry.geometryObjects:
-                gm.addGeometryObject(pin.GeometryObject(obj))
-            ids = [int(gm.addGeometryObject(o.geometry_object())) for o in self.obstacles]
-            for p in self.pairs:
-                gm.addCollisionPair(pin.CollisionPair(p.a, p.b if p.self_pair else ids[p.b]))
+            gm, _ = self._pair_model(lambda obj: obj)
             self._exact = (gm, pin.GeometryData(gm))
         gm, gdata = self._exact
         out = np.empty((len(configs), len(self.pairs)))
