@@ -284,12 +284,12 @@ def _certify_feasible(scene: Scene, grid: Grid, checker: LinkwiseChecker, res: R
     while deadline - time.perf_counter() > 0:
         run += 1
         run_seed = (0 if seed is None else seed) + run
-        status, path, _ = rrt_connect(scene, deadline - time.perf_counter(), grid=grid, checker=checker,
-                                      start=start, goal=goal, seed=run_seed)
-        if path is None:
+        status, found, _ = rrt_connect(scene, deadline - time.perf_counter(), grid=grid, checker=checker,
+                                       start=start, goal=goal, seed=run_seed)
+        if found is None:
             failures.append(f"a new RRT-Connect run (seed {run_seed}) found no path ({status})")
             break
-        cert = attempt(f"a new RRT-Connect run's path (seed {run_seed})", path)
+        cert = attempt(f"a new RRT-Connect run's path (seed {run_seed})", found)
         if cert is not None:
             return cert, RRT
     if not failures:
