@@ -5,6 +5,12 @@ then ``nopath.prove(scene, certify=True)`` with the same budget, and reports bot
 side: the verdict, whether it was certified for the continuous C-space, the finest cell
 width the certificate used, the distance queries, the two times and their ratio.
 
+A feasible scene also runs the race with its certification
+(:func:`nopath.planning.certified_race.race_certified`, what ``nopath solve --certify``
+does) with the same budget: its row is certified when the race's path or the detector's
+witness is, and says whose path it was (the race's first, as ``solve`` answers with it)
+and the certified race's time.
+
 Issue 12's targets: S2, S3, S5, S6, S7, S8 and the torus certified infeasible within 10x
 their resolution-level proof or 30 s, whichever is larger; S1, S4, thin4 and wall4 within
 120 s (or the clearance that was proved instead); every feasible scene's path certified.
@@ -15,15 +21,24 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from typing import TYPE_CHECKING, Any
+
 from nopath.bench import tables as tb
 from nopath.bench.plan import Plan, SuiteResult
 from nopath.bench.trials import tag, trial
 
-__all__ = ["CERTIFIED_SCENES", "suite_certified", "task_certified"]
+if TYPE_CHECKING:
+    from nopath.model.collision import LinkwiseChecker
+    from nopath.model.scene import Scene
+
+__all__ = ["CERTIFIED_SCENES", "FEASIBLE_SCENES", "suite_certified", "task_certified"]
 
 #: The bundled scenes of the suite, infeasible ones first.
 CERTIFIED_SCENES = ("two_link_torus", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "thin4", "wall4",
                     "s3_feasible", "s4_feasible", "s6_feasible", "sphere_delta", "longway3")
+
+#: The feasible scenes among them: their paths must be certified.
+FEASIBLE_SCENES = ("s3_feasible", "s4_feasible", "s6_feasible", "sphere_delta", "longway3")
 
 #: Mode -> (scenes, budget of each proof in s).
 _PLAN = {
@@ -49,10 +64,46 @@ def task_certified(name: str, budget: float) -> list[dict]:
     t1 = time.perf_counter()
     certified = prove(scene, options=options, checker=checker, certify=True)
     t2 = time.perf_counter()
-    return [{"scene": name, "grid": list(plain.resolution), "verdict": plain.verdict.value,
-             "plain_s": t1 - t0, "certified_verdict": certified.verdict.value, "certified": certified.certified,
-             "certify_reason": certified.certify_reason, "finest_cell_width": list(certified.finest_cell_width),
-             "distance_queries": certified.distance_queries, "certified_s": t2 - t1}]
+    row = {"scene": name, "grid": list(plain.resolution), "verdict": plain.verdict.value,
+           "plain_s": t1 - t0, "certified_verdict": certified.verdict.value, "certified": certified.certified,
+           "certify_reason": certified.certify_reason, "finest_cell_width": list(certified.finest_cell_width),
+           "distance_queries": certified.distance_queries, "certified_s": t2 - t1}
+    if name in FEASIBLE_SCENES:
+        row.update(_race_row(scene, budget, checker))
+    return [row]
+
+
+def _race_row(scene: Scene, budget: float, checker: LinkwiseChecker) -> dict[str, Any]:
+    """The certified race on a feasible scene (``budget`` s, seed 0), as ``race_*`` fields."""
+    from nopath.planning.certified_race import race_certified
+    from nopath.proof.detector import Options
+
+    t0 = time.perf_counter()
+    res = race_certified(scene, budget, options=Options(timeout=budget), seed=0, checker=checker)
+    return {"race_verdict": res.verdict.value, "race_winner": res.winner, "race_certified": res.certified,
+            "race_certified_side": res.certified_side, "race_certify_reason": res.certify_reason,
+            "race_finest_cell_width": list(res.finest_cell_width), "race_distance_queries": res.distance_queries,
+            "race_s": time.perf_counter() - t0, "race_certify_s": res.certify_time_s}
+
+
+def _path_row(r: dict[str, Any]) -> tuple[bool, str, list[float], int, float]:
+    """A feasible row's certified path: (certified, whose, finest widths, distance queries, time in s);
+    the race's when it is certified, else the detector's."""
+    if r.get("race_certified"):
+        whose = {"rrt_connect": "race (RRT-Connect)", "nopath": "race (detector)"}[r["race_certified_side"]]
+        return True, whose, r["race_finest_cell_width"], r["race_distance_queries"], r["race_s"]
+    if r["certified"]:
+        return True, "detector", r["finest_cell_width"], r["distance_queries"], r["certified_s"]
+    return False, "none", r["finest_cell_width"], r["distance_queries"], r["certified_s"]
+
+
+def _reasons(r: dict[str, Any]) -> str:
+    """The certification's reasons of one run, in words (the detector's, then the race's)."""
+    line = f"- {r['scene']}: {r.get('certify_reason') or r.get('error', '')}"
+    if "race_verdict" in r:
+        line += (f"; the certified race ({r['race_verdict']}, {r['race_winner'] or 'no one'} won, certification "
+                 f"{r['race_certify_s']:.2f} s): {r['race_certify_reason']}")
+    return line
 
 
 def _target(name: str, plain_s: float | None) -> float | None:
@@ -70,29 +121,35 @@ def suite_certified(plan: Plan, out: Path | None) -> SuiteResult:
     runs: list[dict] = []
     rows = []
     for name in scenes:
-        rs = tag(trial(task_certified, name, budget, limit=4 * budget + 120.0), suite="certified", scene=name)
+        rs = tag(trial(task_certified, name, budget, limit=6 * budget + 120.0), suite="certified", scene=name)
         runs += rs
         r = rs[0]
         if r.get("verdict") == "error":
-            rows.append([name, "-", "error", "-", "-", "-", "-", "-", "-", "-", "-", r.get("error", "")[:80]])
+            rows.append([name, "-", "error", "-", "-", "-", "-", "-", "-", "-", "-", "-", "-",
+                         r.get("error", "")[:80]])
             continue
         target = _target(name, r["plain_s"])
-        widths = r["finest_cell_width"]
+        certified, whose, widths, queries, cert_s = (_path_row(r) if "race_verdict" in r else
+                                                     (r["certified"], "-", r["finest_cell_width"],
+                                                      r["distance_queries"], r["certified_s"]))
         finest = "-" if not widths else f"{min(widths):.3g}"
-        within = None if target is None else bool(r["certified"] and r["certified_s"] <= target)
-        if target is None:
-            within = bool(r["certified"])
+        within = bool(certified) if target is None else bool(certified and cert_s <= target)
         rows.append([name, tb.dims(r["grid"]), r["verdict"], tb.fmt(r["plain_s"]), r["certified_verdict"],
-                     "yes" if r["certified"] else "no", finest, f"{r['distance_queries']:,}", tb.fmt(r["certified_s"]),
-                     tb.ratio(r["certified_s"], r["plain_s"]),
+                     "yes" if certified else "no", whose, finest, f"{queries:,}", tb.fmt(cert_s),
+                     tb.ratio(cert_s, r["plain_s"]), "-" if "race_s" not in r else tb.fmt(r["race_s"]),
                      "path certified" if target is None else f"≤ {target:.3g} s", tb.met(within)])
-    md = tb.table(["scene", "grid", "verdict", "proof (s)", "certified run", "certified", "finest cell (rad / m)",
-                   "distance queries", "certified (s)", "certified / proof", "target", "met"], rows)
-    reasons = "\n".join(f"- {r['scene']}: {r.get('certify_reason') or r.get('error', '')}" for r in runs)
-    md += (f"\nBoth runs of a row share one collision checker; each has a budget of {budget:g} s, and the "
-           "certified one spends what is left of it after the proof on the certificate. *finest cell*: the "
-           "smallest width of the cells a certified infeasible verdict used (its level's joints), or the largest "
-           "joint step of a certified path's segments. Why each verdict was or was not certified:\n\n"
+    md = tb.table(["scene", "grid", "verdict", "proof (s)", "certified run", "certified", "path certified by",
+                   "finest cell (rad / m)", "distance queries", "certified (s)", "certified / proof",
+                   "certified race (s)", "target", "met"], rows)
+    reasons = "\n".join(_reasons(r) for r in runs)
+    md += (f"\nThe runs of a row share one collision checker; each has a budget of {budget:g} s, and the "
+           "certified one spends what is left of it after the proof on the certificate. A feasible row also runs "
+           "the certified race (`nopath solve --certify`, seed 0, same budget, its time in *certified race*): "
+           "*path certified by* says whose path passed the segment test, the race's when it did (then *finest "
+           "cell*, *distance queries* and *certified (s)* are the race's), else the detector's witness. *finest "
+           "cell*: the smallest width of the cells a certified infeasible verdict used (its level's joints), or "
+           "the smallest of a certified path's largest joint steps. Why each verdict was or was not "
+           "certified:\n\n"
            f"{reasons}\n")
     return SuiteResult("certified", "Certified verdicts: resolution-level proof against certified proof (issue 12)",
                        "seed 0", md, runs)
