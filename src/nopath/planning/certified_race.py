@@ -323,7 +323,8 @@ def race_certified(scene: Scene, time_limit: float, *, grid: Grid | None = None,
     Args:
         clearance: ``EPS`` (m) of an ``infeasible`` certificate ("no path keeps ``EPS`` from
             every obstacle"; 0: no path at all). A path is certified collision-free.
-        distances: The scene's pair distances to reuse (default: built here, within the budget).
+        distances: The scene's pair distances to reuse (default: built here, before the race and
+            within ``time_limit``).
         Others: as :func:`~nopath.planning.race.race`.
 
     Returns:
@@ -340,15 +341,16 @@ def race_certified(scene: Scene, time_limit: float, *, grid: Grid | None = None,
     checker = checker or scene.checker()
     q_start = np.asarray(scene.start if start is None else start, dtype=float)
     q_goal = np.asarray(scene.goal if goal is None else goal, dtype=float)
-    res = race(scene, time_limit, grid=grid, options=options, start=q_start, goal=q_goal, seed=seed,
-               checker=checker)
+    # built before the race (either answer needs it): its convex hulls and inner balls take
+    # seconds on the Kinova meshes, which after the race could overrun the time limit
+    distances = PairDistances(scene.robot, scene.obstacles) if distances is None else distances
+    res = race(scene, max(0.0, deadline - time.perf_counter()), grid=grid, options=options, start=q_start,
+               goal=q_goal, seed=seed, checker=checker)
     t_race = time.perf_counter()
     side = None
     if res.verdict == Verdict.FEASIBLE and res.path is not None:
-        distances = distances or PairDistances(scene.robot, scene.obstacles)
         cert, side = _certify_feasible(scene, grid, checker, res, q_start, q_goal, distances, deadline, seed)
     elif res.verdict == Verdict.INFEASIBLE:
-        distances = distances or PairDistances(scene.robot, scene.obstacles)
         cert = _certify_infeasible(scene, grid, checker, q_start, q_goal, options, clearance, distances, deadline)
     else:
         cert = Certification(False, f"the answer is {res.verdict}: nothing to certify")
