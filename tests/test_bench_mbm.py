@@ -1,4 +1,4 @@
-"""nopath.bench.mbm: the ``mbm`` suite's plumbing on one problem, its WRONG counter, and ``--data``."""
+"""nopath.bench.mbm: the ``mbm`` suite's plumbing on one problem, its WRONG counter, ``--data`` and ``--modes``."""
 
 import contextlib
 import io
@@ -7,7 +7,8 @@ from dataclasses import replace
 
 import pytest
 
-from nopath.bench.mbm import MODES, MbmPlan, mbm_data_dir, mbm_plan, mbm_table, suite_mbm, task_rrt_alone
+from nopath.bench.mbm import (MBM_MODES_ENV, MODES, MbmPlan, mbm_data_dir, mbm_modes, mbm_plan, mbm_table, suite_mbm,
+                              task_rrt_alone)
 from nopath.bench.plan import PLANS
 from nopath.bench.suites import SUITES
 from nopath.cli import main
@@ -126,3 +127,45 @@ def test_trials_and_timeout_set_problems_per_family_and_budget():
 def test_an_unknown_validator_is_refused():
     with pytest.raises(NopathError, match="validator: unknown value 'fast'; valid: default, baseline"):
         task_rrt_alone("unused.yaml", 1.0, 0, "fast")
+
+
+def test_modes_are_named_by_one_word_each_and_kept_in_table_order():
+    assert mbm_modes("check,rrt-baseline, race") == ("race", "rrt baseline", "check")
+    assert mbm_modes("race,race") == ("race",)
+    with pytest.raises(NopathError, match="--modes: unknown mode 'rrt baseline'; valid: race, rrt, rrt-baseline, check"):
+        mbm_modes("race,rrt baseline")
+    with pytest.raises(NopathError, match="--modes: give at least one mode"):
+        mbm_modes(" , ")
+
+
+def test_the_plan_takes_its_modes_from_the_harness_variable(monkeypatch):
+    monkeypatch.delenv(MBM_MODES_ENV, raising=False)
+    assert mbm_plan(PLANS["quick"]).modes == MODES
+    monkeypatch.setenv(MBM_MODES_ENV, "race,rrt")
+    assert mbm_plan(PLANS["quick"]).modes == ("race", "rrt")
+    assert mbm_plan(PLANS["quick"], modes="check").modes == ("check",)
+    monkeypatch.setenv(MBM_MODES_ENV, "fast")
+    with pytest.raises(NopathError, match=f"\\${MBM_MODES_ENV}: unknown mode 'fast'"):
+        mbm_plan(PLANS["quick"])
+
+
+def test_an_unknown_mode_on_the_command_line_is_one_line_and_exit_2(monkeypatch):
+    monkeypatch.delenv(MBM_MODES_ENV, raising=False)
+    code, stdout, stderr = _run(["bench", "--suite", "mbm", "--tiny", "--modes", "race,fast"])
+    assert code == 2 and stdout == ""
+    assert stderr == "nopath: error: --modes: unknown mode 'fast'; valid: race, rrt, rrt-baseline, check\n"
+
+
+def test_only_the_modes_asked_for_run(tmp_path, monkeypatch):
+    """``--modes race``: one cold ``nopath solve`` per problem, no RRT-alone child, no ``check``."""
+    data = _data_or_skip()
+    monkeypatch.setenv(MBM_DATA_ENV, str(data))
+    monkeypatch.setenv(MBM_MODES_ENV, "")  # restored after the test, whatever the harness sets
+    code, stdout, stderr = _run(["bench", "--suite", "mbm", "--tiny", "--timeout", "1", "--modes", "race",
+                                 "--data", str(data), "--out", str(tmp_path)])
+    assert code == 0, stderr
+    runs = json.loads((tmp_path / "runs.json").read_text(encoding="utf-8"))["suites"]["mbm"]["runs"]
+    assert [r["mode"] for r in runs] == ["race"]
+    assert "| panda | table_pick | race | 1 |" in stdout and "| panda | table_pick | check |" not in stdout
+    assert "median wall of a cold `nopath solve`" in stdout and "RRT-Connect alone on `cage`" not in stdout
+    assert "--modes race" in stdout  # the reproduce line

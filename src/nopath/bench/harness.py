@@ -25,7 +25,8 @@ Suites (:data:`nopath.bench.suites.SUITES`), run in this order:
 * ``speed``: issue 7's targets at 72 cells per joint (:mod:`nopath.bench.targets`).
 * ``oracle``: the feasibility oracle's first query against a repeat (issue 3).
 * ``mbm``: MotionBenchMaker's Panda and UR5 problems (issue 14; :mod:`nopath.bench.mbm`),
-  from ``--data DIR`` (default ``$NOPATH_MBM_DATA`` or ``../shared/motionbenchmaker``).
+  from ``--data DIR`` (default ``$NOPATH_MBM_DATA`` or ``../shared/motionbenchmaker``);
+  ``--modes race,rrt,rrt-baseline,check`` runs only some of its four ways.
 
 Every trial runs in a child process of its own, one at a time (see
 :mod:`nopath.bench.child`, which also says how peak memory is measured). With
@@ -71,7 +72,7 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from nopath.bench.child import BenchError
-from nopath.bench.mbm import mbm_data_dir
+from nopath.bench.mbm import MBM_MODES_ENV, MODE_NAMES, mbm_data_dir, mbm_modes
 from nopath.bench.paper import PAPER_TABLE1
 from nopath.bench.paper_tables import OUR_S1_GRIDS
 from nopath.bench.plan import PLANS, Plan, SuiteResult
@@ -126,6 +127,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default=None, help="folder for <suite>.md, runs.json, PNG plots and the OMPL log")
     p.add_argument("--data", default=None,
                    help="mbm: the MotionBenchMaker data folder (default $NOPATH_MBM_DATA or ../shared/motionbenchmaker)")
+    p.add_argument("--modes", default=None,
+                   help=f"mbm: comma-separated ways to run each problem, from {','.join(MODE_NAMES)} (default all)")
 
 
 def _names(value: str, flag: str, valid: Sequence[str]) -> list[str]:
@@ -191,7 +194,7 @@ def _command(args: argparse.Namespace, suite: str | None = None) -> str:
     elif args.suite != "all":
         parts.append(f"--suite {args.suite}")
     parts += ["--tiny"] if args.tiny else ["--quick"] if args.quick else []
-    for flag in ("trials", "scenes", "levels", "strategies", "timeout", "data"):
+    for flag in ("trials", "scenes", "levels", "strategies", "timeout", "data", "modes"):
         v = getattr(args, flag)
         if v is not None:
             parts.append(f"--{flag} {v}")
@@ -262,6 +265,8 @@ def run(args: argparse.Namespace) -> int:
     plan = _plan(args)
     if args.data is not None or (args.suite != "all" and "mbm" in names):  # checked before any suite runs
         os.environ[MBM_DATA_ENV] = str(mbm_data_dir(args.data))  # the mbm suite reads it
+    if args.modes is not None:
+        os.environ[MBM_MODES_ENV] = ",".join(mbm_modes(args.modes))  # checked here; the mbm suite reads it
     out = Path(args.out) if args.out else None
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)

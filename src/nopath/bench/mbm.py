@@ -1,6 +1,6 @@
 """The ``mbm`` suite (issue 14): nopath on MotionBenchMaker's feasible problems, Panda and UR5.
 
-    nopath bench --suite mbm [--quick] [--data DIR] [--trials N] [--timeout T]
+    nopath bench --suite mbm [--quick] [--data DIR] [--trials N] [--timeout T] [--modes race,rrt,...]
 
 Every problem (:func:`nopath.model.mbm.iter_mbm_problems`) is written as a nopath scene
 YAML (:func:`nopath.model.moveit.moveit_scene_spec`, absolute robot paths) into a temporary
@@ -26,6 +26,10 @@ Modes (:data:`MBM_PLANS`): ``tiny`` one Panda problem with a 2 s budget (the tes
 with 30 s per problem. ``--trials N`` sets the problems per family, ``--timeout T`` the
 budget (s). The data folder is ``--data DIR``, else ``$NOPATH_MBM_DATA``, else
 ``../shared/motionbenchmaker`` beside the repository (:func:`nopath.model.mbm.default_mbm_data_dir`).
+``--modes race,rrt,rrt-baseline,check`` (:func:`mbm_modes`; the harness passes it on in
+``$NOPATH_MBM_MODES``) runs only some of the four ways: ``--modes race`` gives the race
+column of the 70 quick problems in minutes, where ``check`` alone takes up to the budget
+per problem.
 
 Targets (issue 14, 2-core machine, quick mode): the race solves every problem with zero
 ``infeasible``; the median cold race wall time at most :data:`RACE_MEDIAN_TARGET_S`;
@@ -57,8 +61,8 @@ from nopath.exceptions import NopathError, SceneError
 from nopath.model.mbm import MBM_DATA_ENV, MBM_FAMILIES, MBM_ROBOTS, default_mbm_data_dir, iter_mbm_problems, mbm_robot
 from nopath.model.moveit import moveit_scene_spec
 
-__all__ = ["MBM_BUDGET_S", "MBM_PLANS", "MODES", "MbmPlan", "RACE_MEDIAN_TARGET_S", "RRT_SPEEDUP_TARGET",
-           "VALIDATORS", "cold_cli", "mbm_data_dir", "mbm_plan", "mbm_table", "rrt_baseline", "run_mbm",
+__all__ = ["MBM_BUDGET_S", "MBM_MODES_ENV", "MBM_PLANS", "MODES", "MODE_NAMES", "MbmPlan", "RACE_MEDIAN_TARGET_S", "RRT_SPEEDUP_TARGET",
+           "VALIDATORS", "cold_cli", "mbm_data_dir", "mbm_modes", "mbm_plan", "mbm_table", "rrt_baseline", "run_mbm",
            "suite_mbm", "task_rrt_alone", "write_scenes"]
 
 log = logging.getLogger(__name__)
@@ -73,6 +77,10 @@ RRT_SPEEDUP_TARGET = 10.0
 VALIDATORS = ("default", "baseline")
 #: The four ways every problem is run, in the order they run (and the table's).
 MODES = ("race", "rrt", "rrt baseline", "check")
+#: ``--modes`` names of :data:`MODES` (one word each, for a comma-separated list).
+MODE_NAMES = {"race": "race", "rrt": "rrt", "rrt-baseline": "rrt baseline", "check": "check"}
+#: The environment variable through which ``nopath bench --modes`` reaches the suite.
+MBM_MODES_ENV = "NOPATH_MBM_MODES"
 #: The family of the RRT speed-up target.
 _SPEEDUP_FAMILY = "cage"
 #: A child that has not ended this long after its budget is stopped and reported (s).
@@ -91,8 +99,10 @@ class MbmPlan:
         budget_s: Budget of one run (s): ``--time-limit`` of ``solve``, ``--timeout`` of
             ``check``, RRT-Connect's time limit.
         data: The MotionBenchMaker data folder (``None``: :func:`nopath.model.mbm.default_mbm_data_dir`).
-        warm_up: One untimed ``solve`` and ``check`` on the first problem first (numba's disk cache).
+        warm_up: One untimed ``solve`` and ``check`` on the first problem first (numba's disk cache;
+            only the commands that ``modes`` runs).
         seed: Seed of every run (RRT-Connect's and the detector's).
+        modes: The ways each problem is run, from :data:`MODES` (in their order).
     """
 
     mode: str
@@ -103,6 +113,7 @@ class MbmPlan:
     data: Path | None = None
     warm_up: bool = True
     seed: int = 0
+    modes: tuple[str, ...] = MODES
 
 
 #: Mode -> what it runs. Tiny: one easy Panda problem, ``table_pick`` 1 (the test suite's ``--tiny`` run).
@@ -133,10 +144,33 @@ def mbm_data_dir(data: str | Path | None = None) -> Path:
     return folder
 
 
-def mbm_plan(plan: Plan, data: str | Path | None = None) -> MbmPlan:
+def mbm_modes(value: str, flag: str = "--modes") -> tuple[str, ...]:
+    """The modes of a comma-separated list of :data:`MODE_NAMES` (``race,rrt,rrt-baseline,check``),
+    in the order of :data:`MODES`.
+
+    Raises:
+        NopathError: An empty list or an unknown name (one line naming ``flag`` and the valid names).
+    """
+    names = [n.strip() for n in value.split(",") if n.strip()]
+    valid = ", ".join(MODE_NAMES)
+    if not names:
+        raise NopathError(f"{flag}: give at least one mode; valid: {valid}")
+    for n in names:
+        if n not in MODE_NAMES:
+            raise NopathError(f"{flag}: unknown mode '{n}'; valid: {valid}")
+    chosen = {MODE_NAMES[n] for n in names}
+    return tuple(m for m in MODES if m in chosen)
+
+
+def mbm_plan(plan: Plan, data: str | Path | None = None, modes: str | None = None) -> MbmPlan:
     """The ``mbm`` plan of a bench :class:`~nopath.bench.plan.Plan`: its mode's, with ``--trials``
-    as problems per family and ``--timeout`` as the budget when they changed the mode's defaults."""
+    as problems per family and ``--timeout`` as the budget when they changed the mode's defaults,
+    and the ``modes`` (:func:`mbm_modes`; default ``$NOPATH_MBM_MODES``, else all four)."""
     mp = replace(MBM_PLANS[plan.mode], data=None if data is None else Path(data))
+    if modes is not None:
+        mp = replace(mp, modes=mbm_modes(modes))
+    elif os.environ.get(MBM_MODES_ENV):
+        mp = replace(mp, modes=mbm_modes(os.environ[MBM_MODES_ENV], f"${MBM_MODES_ENV}"))
     base = PLANS[plan.mode]
     if plan.trials != base.trials:
         mp = replace(mp, per_family=plan.trials)
@@ -287,14 +321,18 @@ def task_rrt_alone(scene_path: str, time_limit: float, seed: int, validator: str
 
 
 def _run_problem(mp: MbmPlan, problem: dict[str, Any]) -> list[dict[str, Any]]:
-    """The four ways on one problem, one after the other; one run each."""
+    """The plan's ways (of the four) on one problem, one after the other; one run each."""
     path, budget = problem["path"], mp.budget_s
-    runs = [{**cold_cli("solve", path, budget), "mode": "race"}]
+    runs = []
+    if "race" in mp.modes:
+        runs.append({**cold_cli("solve", path, budget), "mode": "race"})
     for validator in VALIDATORS:
         mode = "rrt" if validator == "default" else "rrt baseline"
-        runs += [{**r, "mode": mode} for r in trial(task_rrt_alone, path, budget, mp.seed, validator,
-                                                      limit=budget + _GRACE_S, validator=validator)]
-    runs.append({**cold_cli("check", path, budget), "mode": "check"})
+        if mode in mp.modes:
+            runs += [{**r, "mode": mode} for r in trial(task_rrt_alone, path, budget, mp.seed, validator,
+                                                          limit=budget + _GRACE_S, validator=validator)]
+    if "check" in mp.modes:
+        runs.append({**cold_cli("check", path, budget), "mode": "check"})
     info = {k: problem[k] for k in ("robot", "family", "index", "problem")}
     return [{**r, **info, "suite": "mbm", "budget_s": budget, "seed": mp.seed} for r in runs]
 
@@ -326,16 +364,18 @@ def _median_plan(rs: list[dict[str, Any]]) -> float | None:
 
 
 def _targets(runs: list[dict[str, Any]], mp: MbmPlan) -> list[list[Any]]:
-    """The targets of issue 14, as measured in these runs."""
+    """The targets of issue 14 that the plan's modes measure, as measured in these runs."""
     race = [r for r in runs if r.get("mode") == "race"]
     solved = sum(r.get("verdict") == "feasible" for r in race)
     wrong = sum(r.get("verdict") == "infeasible" for r in race)
     med = tb.median(tb.values(race, "wall_s"))
-    rows = [[f"race solves every problem ({mp.mode} mode), zero infeasible",
-             f"{solved}/{len(race)}, {_wrong(wrong)} infeasible", f"{len(race)}/{len(race)}, 0",
-             tb.met(bool(race) and solved == len(race) and wrong == 0)],
-            ["median wall of a cold `nopath solve` (s)", ("≥ " if solved < len(race) else "") + tb.fmt(med),
-             f"≤ {RACE_MEDIAN_TARGET_S:g}", tb.met(None if med is None else med <= RACE_MEDIAN_TARGET_S)]]
+    rows = []
+    if "race" in mp.modes:
+        rows += [[f"race solves every problem ({mp.mode} mode), zero infeasible",
+                  f"{solved}/{len(race)}, {_wrong(wrong)} infeasible", f"{len(race)}/{len(race)}, 0",
+                  tb.met(bool(race) and solved == len(race) and wrong == 0)],
+                 ["median wall of a cold `nopath solve` (s)", ("≥ " if solved < len(race) else "") + tb.fmt(med),
+                  f"≤ {RACE_MEDIAN_TARGET_S:g}", tb.met(None if med is None else med <= RACE_MEDIAN_TARGET_S)]]
     cage = [r for r in runs if r.get("family") == _SPEEDUP_FAMILY]
     new = _median_plan([r for r in cage if r.get("mode") == "rrt"])
     old = _median_plan([r for r in cage if r.get("mode") == "rrt baseline"])
@@ -347,7 +387,7 @@ def _targets(runs: list[dict[str, Any]], mp: MbmPlan) -> list[list[Any]]:
                      f"({tb.fmt(old)} s / {tb.fmt(new)} s)",
                      tb.ratio(old, new, lower_bound=unsolved_old and not unsolved_new),
                      f"≥ {RRT_SPEEDUP_TARGET:g}x", tb.met(ratio >= RRT_SPEEDUP_TARGET and not unsolved_new)])
-    else:
+    elif {"rrt", "rrt baseline"} <= set(mp.modes):
         rows.append([f"RRT-Connect alone on `{_SPEEDUP_FAMILY}`, baseline / default", "- (no cage problem run)",
                      f"≥ {RRT_SPEEDUP_TARGET:g}x", "-"])
     return rows
@@ -388,7 +428,9 @@ def mbm_table(runs: list[dict[str, Any]], mp: MbmPlan) -> str:
            "a fresh child of the bench's fork server (imports done; wall = scene loading, collision checker, OMPL "
            "set-up and planning). `≥`: some runs did not solve, so the time is a lower bound. Every "
            "MotionBenchMaker problem is feasible: an `infeasible` answer is wrong.\n")
-    md += "\n**Targets (issue 14)**\n\n" + tb.table(["what", "measured", "target", "met"], _targets(runs, mp))
+    targets = _targets(runs, mp)
+    if targets:  # none when only the detector alone ran
+        md += "\n**Targets (issue 14)**\n\n" + tb.table(["what", "measured", "target", "met"], targets)
     return md
 
 
@@ -400,17 +442,20 @@ def run_mbm(mp: MbmPlan) -> SuiteResult:
         problems = write_scenes(mp, Path(tmp))
         if not problems:
             raise BenchError(f"mbm: no problem matches robots {mp.robots}, families {mp.families}")
-        if mp.warm_up:  # numba's disk cache warm for both commands (untimed)
-            cold_cli("solve", problems[0]["path"], 2.0)
-            cold_cli("check", problems[0]["path"], 2.0)
+        if mp.warm_up:  # numba's disk cache warm for the commands timed (untimed)
+            if "race" in mp.modes:
+                cold_cli("solve", problems[0]["path"], 2.0)
+            if "check" in mp.modes:
+                cold_cli("check", problems[0]["path"], 2.0)
         for i, problem in enumerate(problems):
             rs = _run_problem(mp, problem)
             log.info("mbm %d/%d %s: %s", i + 1, len(problems), problem["problem"],
                      ", ".join(f"{r['mode']} {r.get('verdict')} {r.get('wall_s', float('nan')):.2f} s" for r in rs))
             runs += rs
     per = "all" if mp.per_family is None else str(mp.per_family)
+    only = "" if mp.modes == MODES else f"; modes {', '.join(mp.modes)}"
     return SuiteResult("mbm", "MotionBenchMaker: race, RRT-Connect alone and the detector alone (issue 14)",
-                       f"seed {mp.seed}; {per} problem(s) per family and robot", mbm_table(runs, mp), runs)
+                       f"seed {mp.seed}; {per} problem(s) per family and robot{only}", mbm_table(runs, mp), runs)
 
 
 def suite_mbm(plan: Plan, out: Path | None) -> SuiteResult:

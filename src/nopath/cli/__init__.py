@@ -38,6 +38,7 @@ if sys.argv and (sys.argv[0] == "-m" or os.path.basename(sys.argv[0]) == "nopath
     signal.signal(signal.SIGINT, _interrupted_while_importing)
 
 import argparse  # noqa: E402 - after the Ctrl-C handler
+import atexit  # noqa: E402
 import importlib  # noqa: E402
 import logging  # noqa: E402
 import threading  # noqa: E402
@@ -143,14 +144,31 @@ def main(argv: list[str] | None = None) -> int:
 def console() -> NoReturn:
     """The ``nopath`` console script and ``python -m nopath.cli``: :func:`main`, then exit.
 
-    After Ctrl-C the process ends with ``os._exit(130)`` once everything is cleaned up:
-    an interrupt that passed through an extension module's import (Pinocchio's runs
-    Python code through the C API) leaves a flag set that would make the interpreter
-    kill itself with SIGINT at exit instead of returning 130.
+    The process ends with ``os._exit`` once everything is cleaned up (:func:`_exit`):
+
+    * after Ctrl-C: an interrupt that passed through an extension module's import
+      (Pinocchio's runs Python code through the C API) leaves a flag set that would make
+      the interpreter kill itself with SIGINT at exit instead of returning 130;
+    * otherwise after the exit handlers (:mod:`atexit`: multiprocessing's finalisers and
+      child processes, logging's flush) have run: the interpreter's own teardown, which
+      frees every object of numba, SciPy and Pinocchio one at a time, takes 0.3 to 1.5 s
+      of a cold ``nopath solve`` and does nothing the operating system does not.
     """
     code = main()
-    if code == EXIT_INTERRUPTED:
+    if code != EXIT_INTERRUPTED:
+        atexit._run_exitfuncs()
+    _exit(code)
+
+
+def _exit(code: int) -> NoReturn:
+    """Flush stdout and stderr and end the process with ``code`` at once (120 when the output
+    cannot be written, as the interpreter's own exit reports it)."""
+    try:
         sys.stdout.flush()
+    except (OSError, ValueError):  # a closed pipe (``nopath solve ... | head -c 1``)
+        code = code or 120
+    try:
         sys.stderr.flush()
-        os._exit(code)
-    sys.exit(code)
+    except (OSError, ValueError):
+        pass
+    os._exit(code)

@@ -15,8 +15,9 @@ with a range of a fifth of the mean joint range (:func:`rrt_range`), and its col
 checks feed the detector: the first state of a motion found in collision (and each
 single state found so) sends its cell to the worker, which checks that cell's centre
 ahead of random samples. RRT-Connect stops within about a millisecond once the
-detector answers (its termination condition polls a pipe); the detector stops between two batches of
-checks (about 40 ms) once RRT-Connect wins, and is killed if it has not stopped
+detector answers (its termination condition polls a pipe). Once RRT-Connect wins, a
+worker the race started itself is ended at once; a worker given to it (the oracle's)
+stops between two batches of checks (about 40 ms), and is killed if it has not stopped
 within 100 ms. Every process and shared-memory block is released on every exit path.
 
 **Head start.** A new worker process takes seconds to start (the fork server imports
@@ -342,10 +343,16 @@ def _head_start(q: _Query, worker: DetectorWorker, planner: _RRTConnect, first: 
     return None
 
 
-def _rrt_won(q: _Query, worker: DetectorWorker, planner: _RRTConnect, head_s: float, seed: int | None
-             ) -> RaceResult:
+def _rrt_won(q: _Query, worker: DetectorWorker, planner: _RRTConnect, head_s: float, seed: int | None,
+             own: bool) -> RaceResult:
+    """RRT-Connect's path won: stop the detector (a worker of the race's own is ended at once:
+    waiting for its query to stop, up to :data:`STOP_GRACE` s, would only delay the answer)."""
     t_answer = time.perf_counter()
-    stopped = worker.stop(grace=STOP_GRACE)
+    if own:
+        worker.close()
+        stopped = None
+    else:
+        stopped = worker.stop(grace=STOP_GRACE)
     return RaceResult(Verdict.FEASIBLE, RRT, t_answer - q.t0, planner.path, stopped, planner.status, planner.elapsed,
                       worker.hints_sent, time.perf_counter() - t_answer,
                       "RRT-Connect found a path, collision-free every half cell", head_s, seed)
@@ -364,8 +371,9 @@ def _undecided_reason(q: _Query, planner: _RRTConnect, res: Result | None) -> st
 
 
 def _run(q: _Query, worker: DetectorWorker, planner: _RRTConnect, seed: int | None, head_s: float = 0.0,
-         rrt_first: bool = False) -> RaceResult:
-    """The race proper: head start while the worker starts, submit, plan, then the first decisive answer."""
+         rrt_first: bool = False, own: bool = False) -> RaceResult:
+    """The race proper: head start while the worker starts, submit, plan, then the first decisive answer
+    (``own``: the worker is the race's, closed by it)."""
     planner.report_collisions(worker.push_hint)
     res = None
     if worker.state is not None and worker.quiet and not worker.ready():
@@ -378,14 +386,14 @@ def _run(q: _Query, worker: DetectorWorker, planner: _RRTConnect, seed: int | No
                               worker.hints_sent, 0.0, f"the detector (in this process, while its worker started): "
                               f"{res.reason}", head_s, seed)
         if planner.path is not None:
-            return _rrt_won(q, worker, planner, head_s, seed)
+            return _rrt_won(q, worker, planner, head_s, seed, own)
     failure = worker.failure()
     submitted = failure is None and q.left() > 0.0
     if submitted:
         worker.submit(q.start, q.goal, q.left())
         planner.solve(q.left(), stop=worker.settled)
         if planner.path is not None:
-            return _rrt_won(q, worker, planner, head_s, seed)
+            return _rrt_won(q, worker, planner, head_s, seed, own)
     t_answer = time.perf_counter()
     failure = worker.failure()
     if failure is None and not submitted:  # the time limit passed during the head start
@@ -434,7 +442,7 @@ def _race_cold(q: _Query, seed: int | None) -> RaceResult:
     worker = DetectorWorker(q.scene, q.grid, q.options, state=state)
     del state
     try:
-        return _run(q, worker, planner, seed, head_s, rrt_first=True)
+        return _run(q, worker, planner, seed, head_s, rrt_first=True, own=True)
     finally:
         worker.close()
 
@@ -471,16 +479,19 @@ def race(scene: Scene, time_limit: float, *, grid: Grid | None = None, options: 
     goal = np.asarray(scene.goal if goal is None else goal, dtype=float)
     own = worker is None
     t0 = time.perf_counter()
-    checker = checker or scene.checker()
+    ladder = uses_ladder(grid.ndim)
+    # With the ladder only RRT-Connect checks here (the detector runs in its worker): one
+    # thread, as the worker has; a second one would take the worker's core.
+    checker = checker or scene.checker(1 if ladder else None)
     check_ends(checker, grid, start, goal)  # bad input fails before any process starts
     q = _Query(scene, grid, checker, start, goal, options, float(time_limit), t0)
-    if own and not uses_ladder(grid.ndim):
+    if own and not ladder:
         return _race_cold(q, seed)
     if own:
         worker = DetectorWorker(scene, grid, options)
     assert worker is not None  # given, or started just above
     try:
-        return _run(q, worker, _RRTConnect(scene, grid, checker, start, goal, None, seed), seed)
+        return _run(q, worker, _RRTConnect(scene, grid, checker, start, goal, None, seed), seed, own=own)
     except BaseException:
         if not own:
             worker.stop(grace=STOP_GRACE)

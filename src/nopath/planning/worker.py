@@ -263,6 +263,9 @@ class _Launch:
 
     def __init__(self, proc: BaseProcess, child_conn: Connection):
         self.proc = proc
+        #: Whether ending the process asks it to quit first: not while a query runs (the
+        #: process reads the request only once the query has stopped).
+        self.ask_quit = True
         self._child_conn = child_conn
         self._lock = threading.Lock()
         self.started = False
@@ -321,7 +324,7 @@ def _cleanup(launch: _Launch, shms: Sequence[shared_memory.SharedMemory], conn: 
     """
     try:
         if launch.cancel():
-            _end_process(launch.proc, conn, ask=True)
+            _end_process(launch.proc, conn, ask=launch.ask_quit)
     finally:
         conn.close()
         for shm in shms:
@@ -704,7 +707,9 @@ class DetectorWorker:
         return self._proc.is_alive()
 
     def close(self) -> None:
-        """End the process and free the shared memory (idempotent; never waits for a start)."""
+        """End the process and free the shared memory (idempotent; never waits for a start, nor
+        for a running query to stop: that process is terminated)."""
+        self._launch.ask_quit = self.quiet
         self._finalizer()
 
     def __enter__(self) -> "DetectorWorker":
