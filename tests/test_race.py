@@ -309,3 +309,22 @@ def test_an_undecided_race_says_why_the_detector_gave_up():
     assert why.startswith("neither side decided within the 5 s time limit")
     assert "(the detector: level 7 (36^7 cells) does not fit in memory)" in why
     assert "the detector" not in _undecided_reason(q, planner, None)
+
+
+def test_a_race_ends_its_own_worker_at_once_when_rrt_connect_wins(monkeypatch):
+    """No graceful stop of the losing detector (up to 100 ms, then a restart of its process)
+    before the answer: a worker the race started itself is closed, and a ladder robot's
+    RRT-Connect checks with one thread (the worker has the other core)."""
+    scene = load_scene(ROOT / "data" / "scenes" / "s8_feasible.yaml")  # 7 joints: the ladder
+    threads, closed = [], []
+
+    def no_stop(self, grace=0.1):
+        raise AssertionError("the race stopped its own worker instead of closing it")
+
+    real_checker, real_close = type(scene).checker, DetectorWorker.close
+    monkeypatch.setattr(type(scene), "checker", lambda self, t=None: (threads.append(t), real_checker(self, t))[1])
+    monkeypatch.setattr(DetectorWorker, "stop", no_stop)
+    monkeypatch.setattr(DetectorWorker, "close", lambda self: (closed.append(self.quiet), real_close(self)))
+    res = race(scene, 30.0, seed=0)
+    assert res.verdict is Verdict.FEASIBLE and res.winner == "rrt_connect" and res.detector is None
+    assert threads == [1] and closed and res.stop_latency_s >= 0.0

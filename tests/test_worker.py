@@ -237,3 +237,24 @@ def test_polling_from_several_threads_never_blocks_a_reader():
             assert not main.is_alive(), "a reader blocked on the pipe"
             assert not any(t.is_alive() for t in watchers), "a watcher blocked on the pipe"
             assert answer and answer[0].verdict is Verdict.INFEASIBLE
+
+
+def test_close_terminates_a_busy_worker_without_asking_it_to_quit(monkeypatch):
+    """A running query reads no quit request until it stops: closing then ends the process at once."""
+    import nopath.planning.worker as worker_module
+
+    asked = []
+    real = worker_module._end_process
+    monkeypatch.setattr(worker_module, "_end_process", lambda proc, conn, *, ask: (asked.append(ask),
+                                                                                    real(proc, conn, ask=ask)))
+    scene = load_scene(TORUS)
+    busy = DetectorWorker(scene, scene.grid(3000))
+    _running_endless_query(busy, scene)
+    pid = busy.pid
+    busy.close()
+    assert asked == [False] and _gone(pid)
+    idle = DetectorWorker(scene, scene.grid(30))
+    idle.submit(scene.start, scene.goal, 30.0)
+    assert idle.result(timeout=60.0).verdict is Verdict.INFEASIBLE
+    idle.close()
+    assert asked == [False, True]  # an idle process is asked to quit first
