@@ -61,7 +61,7 @@ def test_certified_infeasible_is_never_wrong(limits):
         if res.verdict != "infeasible":
             continue
         cert = certify_separation(PairDistances(robot, obstacles), grid, det.bitmap.state,
-                                  grid.cell_of(start), grid.cell_of(goal), max_factor=8)
+                                  grid.cell_of(start), grid.cell_of(goal), max_depth=3)
         if cert.certified:
             certified += 1
             assert _truly_separated(world, 360, start, goal), "certified infeasible, but a path may exist"
@@ -85,7 +85,7 @@ def test_a_wrong_bitmap_is_never_certified(cells):
     grid = _grid(robot, cells)
     state = np.full(grid.shape, 2, dtype=np.uint8)  # every cell BLOCKED
     cert = certify_separation(PairDistances(robot, obstacles), grid, state, grid.cell_of(start),
-                              grid.cell_of(goal), max_factor=4)
+                              grid.cell_of(goal), max_depth=2)
     assert not cert.certified
 
 
@@ -110,7 +110,7 @@ def test_a_certified_clearance_verdict_is_never_wrong():
         if det.run().verdict != "infeasible":
             continue
         cert = certify_separation(PairDistances(robot, obstacles), grid, det.bitmap.state,
-                                  grid.cell_of(start), grid.cell_of(goal), clearance=eps, max_factor=4)
+                                  grid.cell_of(start), grid.cell_of(goal), clearance=eps, max_depth=2)
         if not cert.certified:
             continue
         certified += 1
@@ -123,35 +123,3 @@ def test_a_certified_clearance_verdict_is_never_wrong():
         lab = bfs_labels(keeps, fine.wraps)
         assert lab[s] != lab[g], "certified: no path keeps EPS, but one may"
     assert certified >= 1  # not vacuous
-
-
-def test_a_band_keeps_margin_cells_around_the_component_and_whole_wrapping_axes():
-    from nopath.certify.separation import _band, _cut_faces
-
-    comp = np.zeros((20, 12), dtype=bool)
-    comp[8:10, 5] = True
-    band = _band(comp, (False, True), margin=3)
-    assert band == (slice(5, 13), slice(0, 12))
-    faces = _cut_faces(band, comp.shape, 2)
-    assert faces.shape == (16, 24)
-    assert faces[0].all() and faces[-1].all() and not faces[1:-1].any()  # cut along axis 0 only
-    assert _cut_faces((slice(0, 20), slice(0, 12)), comp.shape, 2) is None
-
-
-def test_a_flood_that_reaches_a_cut_face_proves_nothing():
-    """Everything mixed around the start: the flood grows to the band's cut face, which must end
-    it as 'escaped' (the goal lies outside the band), never as 'separated'."""
-    from nopath.certify.separation import _flood
-
-    class _AllMixed:
-        def blocked(self, cells):
-            return np.zeros(len(cells), dtype=bool)
-
-    blocked = np.ones((9, 9), dtype=bool)
-    blocked[4, 4] = False
-    labels = np.zeros((9, 9), dtype=np.int64)
-    labels[4, 4] = 1
-    faces = np.zeros((9, 9), dtype=bool)
-    faces[0] = faces[-1] = True
-    certified = np.zeros((9, 9), dtype=bool)
-    assert _flood(_AllMixed(), blocked, labels, certified, (4, 4), None, (False, False), None, faces) == "escaped"

@@ -51,9 +51,16 @@ class Certification:
         time_s: Wall time (s).
         grid_lower: Lower corner (rad / m) of the cell grid a certified ``infeasible`` holds on,
             per joint of its level.
-        grid_shape: Cells per joint of that grid (its cell widths are :attr:`finest_width`).
-        blocked: ``(m, level)`` indices (in ``grid_shape``) of its certified-blocked cells, which
-            separate start and goal (:mod:`nopath.certify.certificate` writes them out for ``nopath verify``).
+        grid_shape: Cells per joint of that grid (the bitmap's, projected onto the level).
+        blocked: ``(m, level)`` indices of its certified-blocked cells, which separate start and
+            goal (:mod:`nopath.certify.certificate` writes them out for ``nopath verify``); cell
+            ``m`` lies on the grid of depth ``blocked_depth[m]``.
+        grid_step: Cell widths (rad / m) of that grid, per joint of the level.
+        blocked_depth: ``(m,)`` depth of each blocked cell: its widths are ``grid_step / 2^depth``
+            (``None``: all 0).
+        proved_clearance_m: An ``infeasible`` that could not be certified: the smallest clearance
+            ``EPS`` (m) for which "no path keeps ``EPS`` from every obstacle" was proved instead
+            (``None``: none was).
     """
 
     certified: bool
@@ -67,6 +74,9 @@ class Certification:
     grid_lower: tuple[float, ...] = ()
     grid_shape: tuple[int, ...] = ()
     blocked: npt.NDArray[np.int64] | None = None
+    grid_step: tuple[float, ...] = ()
+    blocked_depth: npt.NDArray[np.int64] | None = None
+    proved_clearance_m: float | None = None
 
     def apply(self, result: Result) -> None:
         """Write this certification into ``result``'s certification fields."""
@@ -74,7 +84,10 @@ class Certification:
         result.certify_reason = self.reason
         result.finest_cell_width = self.finest_width
         result.distance_queries = self.distance_queries
-        result.clearance_bound_m = self.clearance_m if self.certified and self.clearance_m > 0 else None
+        if self.certified:
+            result.clearance_bound_m = self.clearance_m if self.clearance_m > 0 else None
+        else:  # only a clearance verdict was proved: "every path comes within EPS of an obstacle"
+            result.clearance_bound_m = self.proved_clearance_m
 
 
 def certify_verdict(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, result: Result,
@@ -110,9 +123,9 @@ def certify_verdict(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, res
         start_cell, goal_cell = tuple(result.start_cell[:k]), tuple(result.goal_cell[:k])
         cert = certify_separation(distances, grid, state, start_cell, goal_cell, clearance=clearance,
                                   deadline=deadline)
-        return Certification(cert.certified, cert.reason, cert.widths, distances.queries - before,
-                             clearance, cert.level, None, time.perf_counter() - t0, cert.lower, cert.shape,
-                             cert.blocked)
+        return Certification(cert.certified, cert.reason, cert.widths or cert.proved_widths,
+                             distances.queries - before, clearance, cert.level, None, time.perf_counter() - t0,
+                             cert.lower, cert.shape, cert.blocked, cert.step, cert.depths, cert.proved_clearance_m)
     if result.path is None:
         return Certification(False, "feasible without a path: nothing to certify")
     path = certify_path(distances, result.path)
