@@ -2,9 +2,10 @@
 
 ``nopath check --certify --certificate FILE`` writes one JSON object (UTF-8, one
 blocked cell or waypoint a line; floats are written exactly, as Python's shortest
-round-trip repr). Version 1 holds:
+round-trip repr). Version 2 holds:
 
-* ``format``: ``"nopath-certificate"``; ``version``: ``1``;
+* ``format``: ``"nopath-certificate"``; ``version``: ``2`` (version 1 had no ``depth``:
+  every cell at depth 0);
 * ``scene``: ``{"path": absolute path of the scene YAML, "sha256": hex digest of its
   bytes}`` (a verifier refuses a scene that changed; it re-measures every claim on the
   scene it loads anyway, so the digest is a clear early answer, not what makes it sound);
@@ -14,9 +15,12 @@ round-trip repr). Version 1 holds:
   ``k`` active joints (the level of the proof): ``joints`` (names), ``lower`` (rad / m),
   ``step`` (cell widths, rad / m), ``shape`` (cells per joint) and ``wraps``. Cell
   ``i`` of joint ``j`` spans ``[lower_j + i step_j, lower_j + (i + 1) step_j]``; the
-  joints after the ``k``-th take any value in their range;
+  joints after the ``k``-th take any value in their range. A cell of depth ``d`` lies on
+  the grid ``2^d`` times finer: its widths are ``step_j / 2^d`` and its indices count
+  those (the adaptive refinement of :mod:`nopath.certify.refine`);
 * for ``infeasible``, ``blocked``: the certified-blocked cells, which separate start
-  and goal with 3^n connectivity and wrap-around. Each is ``{"cell": [i_1 .. i_k],
+  and goal with 3^n connectivity and wrap-around (closed boxes that overlap on every
+  axis touch, whatever their sizes). Each is ``{"cell": [i_1 .. i_k], "depth": d,
   "robot": robot geometry name, "other": obstacle name or, with ``"self": true``, a
   robot geometry name, "witness": ...}`` with the witness either
 
@@ -56,7 +60,7 @@ from nopath.model.robot import Robot
 
 __all__ = ["FORMAT", "VERSION", "build_certificate", "scene_digest", "write_certificate"]
 
-FORMAT, VERSION = "nopath-certificate", 1
+FORMAT, VERSION = "nopath-certificate", 2
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -105,35 +109,41 @@ def _deepest_ball(distances: PairDistances, j: int, config: FloatArray, bound: f
 
 
 def _blocked(distances: PairDistances, cert: Certification) -> list[dict[str, Any]]:
-    """One entry per certified-blocked cell of ``cert``, each with its pair and witness."""
+    """One entry per certified-blocked cell of ``cert``, each with its depth, pair and witness."""
     assert cert.blocked is not None  # a certified infeasible carries its cells
     robot = distances.robot
     k = len(cert.grid_shape)
-    cells = np.asarray(cert.blocked, dtype=np.int64).reshape(-1, len(cert.grid_shape))
-    lower, step = np.asarray(cert.grid_lower, dtype=float), np.asarray(cert.finest_width, dtype=float)
+    cells = np.asarray(cert.blocked, dtype=np.int64).reshape(-1, k)
+    depths = (np.zeros(len(cells), dtype=np.int64) if cert.blocked_depth is None
+              else np.asarray(cert.blocked_depth, dtype=np.int64))
+    lower = np.asarray(cert.grid_lower, dtype=float)
+    base = np.asarray(cert.grid_step or cert.finest_width, dtype=float)
     later = [0.5 * (j.lower + j.upper) for j in robot.joints[k:]]
-    widths = np.array([*step, *(j.upper - j.lower for j in robot.joints[k:])])  # later joints: anywhere
-    motion = distances.cell_motion(widths)
     geoms = robot.geometry.geometryObjects
     out: list[dict[str, Any]] = []
-    for lo in range(0, len(cells), _BATCH):
-        batch = cells[lo:lo + _BATCH]
-        centres = np.concatenate([lower + (batch + 0.5) * step, np.broadcast_to(later, (len(batch), len(later)))],
-                                 axis=1)
-        margin = distances.depth(centres) + cert.clearance_m - motion  # a ball this deep: closer than EPS
-        clear = distances.clearance_upper(centres) if cert.clearance_m > 0 else None
-        for i, cell in enumerate(batch):
-            j = int(np.argmax(margin[i]))
-            if margin[i, j] > 0:
-                witness = _deepest_ball(distances, j, centres[i], float(motion[j]))
-            else:
-                assert clear is not None, "a certified-blocked cell without a deep enough ball"
-                j = int(np.argmax(cert.clearance_m - clear[i] - motion))
-                witness = {"kind": "clearance", "distance_m": float(clear[i, j]), "bound_m": float(motion[j])}
-            pair = distances.pairs[j]
-            other = geoms[pair.b].name if pair.self_pair else distances.obstacles[pair.b].name
-            out.append({"cell": [int(c) for c in cell], "robot": geoms[pair.a].name, "other": other,
-                        "self": pair.self_pair, "witness": witness})
+    for depth in sorted({int(d) for d in depths}):
+        step = base * 2.0 ** -depth
+        widths = np.array([*step, *(j.upper - j.lower for j in robot.joints[k:])])  # later joints: anywhere
+        motion = distances.cell_motion(widths)
+        rows = cells[depths == depth]
+        for lo in range(0, len(rows), _BATCH):
+            batch = rows[lo:lo + _BATCH]
+            centres = np.concatenate([lower + (batch + 0.5) * step,
+                                      np.broadcast_to(later, (len(batch), len(later)))], axis=1)
+            margin = distances.depth(centres) + cert.clearance_m - motion  # a ball this deep: closer than EPS
+            clear = distances.clearance_upper(centres) if cert.clearance_m > 0 else None
+            for i, cell in enumerate(batch):
+                j = int(np.argmax(margin[i]))
+                if margin[i, j] > 0:
+                    witness = _deepest_ball(distances, j, centres[i], float(motion[j]))
+                else:
+                    assert clear is not None, "a certified-blocked cell without a deep enough ball"
+                    j = int(np.argmax(cert.clearance_m - clear[i] - motion))
+                    witness = {"kind": "clearance", "distance_m": float(clear[i, j]), "bound_m": float(motion[j])}
+                pair = distances.pairs[j]
+                other = geoms[pair.b].name if pair.self_pair else distances.obstacles[pair.b].name
+                out.append({"cell": [int(c) for c in cell], "depth": depth, "robot": geoms[pair.a].name,
+                            "other": other, "self": pair.self_pair, "witness": witness})
     return out
 
 
@@ -162,7 +172,7 @@ def build_certificate(scene_path: str | Path, distances: PairDistances, verdict:
             raise ValueError("a certified infeasible verdict without its blocked cells")
         k = len(cert.grid_shape)
         out["grid"] = {"joints": list(robot.joint_names[:k]), "lower": list(cert.grid_lower),
-                       "step": list(cert.finest_width), "shape": list(cert.grid_shape),
+                       "step": list(cert.grid_step or cert.finest_width), "shape": list(cert.grid_shape),
                        "wraps": [j.wraps for j in robot.joints[:k]]}
         out["blocked"] = _blocked(distances, cert)
     elif verdict == "feasible":

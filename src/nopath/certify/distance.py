@@ -142,10 +142,11 @@ class PairDistances:
         self.queries += out.size
         return out - DISTANCE_TOL
 
-    def clearance_upper(self, configs: npt.ArrayLike) -> FloatArray:
+    def clearance_upper(self, configs: npt.ArrayLike, pairs: Sequence[int] | None = None) -> FloatArray:
         """``(m, pairs)`` upper bounds (m) of each pair's separation distance at ``(m, n)``
         configurations (rad / m): coal's distance between the shapes as they are (meshes
-        themselves, not their hulls), never below 0, plus :data:`DISTANCE_TOL`.
+        themselves, not their hulls), never below 0, plus :data:`DISTANCE_TOL`; ``inf`` for
+        pairs left out of ``pairs`` (indices into :attr:`pairs`) when it is given.
 
         The clearance verdict needs these: a cell cannot keep ``EPS`` when some pair's
         distance *at most* this, plus its motion bound, stays below ``EPS``. A hull's
@@ -156,13 +157,21 @@ class PairDistances:
             gm, _ = self._pair_model(lambda obj: obj)
             self._exact = (gm, pin.GeometryData(gm))
         gm, gdata = self._exact
-        out = np.empty((len(configs), len(self.pairs)))
+        wanted = list(range(len(self.pairs))) if pairs is None else list(pairs)
+        out = np.full((len(configs), len(self.pairs)), np.inf)
         for i, c in enumerate(configs):
             q = self.robot.to_q(c[None])[:, 0]
-            pin.computeDistances(self.robot.model, self._data, gm, gdata, q)
-            out[i] = [r.min_distance for r in gdata.distanceResults]
-        self.queries += out.size
-        return np.maximum(out, 0.0) + DISTANCE_TOL
+            if pairs is None:
+                pin.computeDistances(self.robot.model, self._data, gm, gdata, q)
+            else:  # only these pairs (a quotient level's)
+                pin.forwardKinematics(self.robot.model, self._data, q)
+                pin.updateGeometryPlacements(self.robot.model, self._data, gm, gdata)
+                for j in wanted:
+                    pin.computeDistance(gm, gdata, j)
+            for j in wanted:
+                out[i, j] = max(gdata.distanceResults[j].min_distance, 0.0) + DISTANCE_TOL
+        self.queries += len(configs) * len(wanted)
+        return out
 
     def _poses(self, configs: FloatArray, geoms: Sequence[int]) -> dict[int, tuple[FloatArray, FloatArray]]:
         """World rotations ``(m, 3, 3)`` and translations ``(m, 3)`` (m) of geometries ``geoms`` of

@@ -131,7 +131,7 @@ class Measure:
             if clearance > 0:  # an upper bound of the distance, where the depth does not block
                 u = np.flatnonzero(np.isnan(rows[:, 2]) & (rows[:, 0] + clearance <= 0))
                 if u.size:
-                    upper = self.distances.clearance_upper(centres[u])[:, pair_ids]
+                    upper = self.distances.clearance_upper(centres[u], pair_ids)[:, pair_ids]
                     rows[u, 2] = np.min(upper + motion[u], axis=1)
                     rows[u, 3] = np.min(upper - motion[u] + finest, axis=1)
             for key, row in zip(todo, rows):
@@ -336,6 +336,7 @@ def adaptive_flood(measure: Measure, classes: dict[Node, int], blocked: BoolArra
                 if c is None:
                     pending.setdefault(node, [])
                 elif c == _SPLIT and depth_limit > 0:
+                    flood.deepest = max(flood.deepest, 1)
                     for nb in base_neighbours(cell):
                         if new[nb]:
                             for leaf in leaves_touching(node, box((0, nb))):
