@@ -119,9 +119,9 @@ def test_a_two_joint_proof_with_joint_limits_is_accepted(tmp_path, capsys, extra
 
 
 def test_a_two_joint_proof_with_a_band_cut_open_is_rejected(tmp_path, capsys):
-    """Every claimed cell of one q1 column removed: the band no longer closes."""
+    """Every claimed cell of one q1 column (of bitmap cells, any depth) removed: the band no longer closes."""
     cert = _write(tmp_path, _ring_scene(tmp_path), "cert")
-    _edit(cert, lambda d: d.update(blocked=[b for b in d["blocked"] if b["cell"][0] != 5]))
+    _edit(cert, lambda d: d.update(blocked=[b for b in d["blocked"] if b["cell"][0] >> b.get("depth", 0) != 5]))
     code, out = _verify(cert, capsys)
     assert code == 1 and "join the start's cell" in out
 

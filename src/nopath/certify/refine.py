@@ -235,35 +235,42 @@ def adaptive_flood(measure: Measure, classes: dict[Node, int], blocked: BoolArra
         s = top - d
         return [i << s for i in idx], [(i + 1) << s for i in idx]
 
-    def touch_boxes(a: tuple[list[int], list[int]], b: tuple[list[int], list[int]]) -> bool:
-        for lo1, hi1, lo2, hi2, p in zip(a[0], a[1], b[0], b[1], period):
-            if not (lo1 <= hi2 and lo2 <= hi1 or p and (lo1 <= hi2 + p and lo2 + p <= hi1
-                                                        or lo1 <= hi2 - p and lo2 - p <= hi1)):
-                return False
-        return True
+    def meets(lo1: int, hi1: int, lo2: int, hi2: int, p: int) -> bool:
+        """Closed intervals overlap (modulo ``p`` when ``p``)."""
+        return (lo1 <= hi2 and lo2 <= hi1) or bool(p) and (lo1 <= hi2 + p and lo2 + p <= hi1
+                                                            or lo1 <= hi2 - p and lo2 - p <= hi1)
 
     def is_split(node: Node) -> bool:
-        return node[0] < depth_limit and classes.get(node) == _SPLIT
+        if node[0] < depth_limit and classes.get(node) == _SPLIT:
+            flood.deepest = max(flood.deepest, node[0] + 1)
+            return True
+        return False
 
     def leaves_touching(node: Node, near: tuple[list[int], list[int]]) -> list[Node]:
         """The leaves of this pass under ``node`` whose boxes touch ``near``."""
         out: list[Node] = []
-        stack = [node] if touch_boxes(box(node), near) else []
+        lo, hi = box(node)
+        if not all(meets(a, b, c, e, p) for a, b, c, e, p in zip(lo, hi, near[0], near[1], period)):
+            return out
+        stack = [node]
         while stack:
             n = stack.pop()
             if n[0] == 0 and not blocked[n[1]] or not is_split(n):
                 out.append(n)
                 continue
             d, idx = n
-            for b in bits:
-                c = (d + 1, tuple(2 * i + x for i, x in zip(idx, b)))
-                if touch_boxes(box(c), near):
-                    stack.append(c)
+            s = top - d - 1
+            choices = []
+            for i, nlo, nhi, p in zip(idx, near[0], near[1], period):
+                a, m, b = (2 * i) << s, (2 * i + 1) << s, (2 * i + 2) << s
+                choices.append([x for x, (u, v) in ((2 * i, (a, m)), (2 * i + 1, (m, b))) if meets(u, v, nlo, nhi, p)])
+            stack.extend((d + 1, c) for c in itertools.product(*choices))
         return out
 
-    def base_neighbours(cell: tuple[int, ...]) -> set[tuple[int, ...]]:
+    def base_neighbours(cell: tuple[int, ...], sides: Sequence[Sequence[int]] | None = None) -> set[tuple[int, ...]]:
+        """Bitmap cells next to ``cell`` (itself included), along ``sides`` (per axis, offsets) or all 3^k."""
         out = set()
-        for o in offsets:
+        for o in (offsets if sides is None else itertools.product(*sides)):
             nb = []
             for c, dc, n, w in zip(cell, o, shape, wraps):
                 x = c + dc
@@ -297,8 +304,7 @@ def adaptive_flood(measure: Measure, classes: dict[Node, int], blocked: BoolArra
         if c == _WALL:
             flood.walls.add(node)
             return
-        if d < depth_limit and c == _SPLIT:
-            flood.deepest = max(flood.deepest, d + 1)
+        if is_split(node):
             if d == 0:  # whole bitmap cells of the region that touch it
                 by = by + [(0, nb) for nb in base_neighbours(idx) if region[nb]]
             for b in by:
@@ -335,8 +341,7 @@ def adaptive_flood(measure: Measure, classes: dict[Node, int], blocked: BoolArra
                 c = classes.get(node)
                 if c is None:
                     pending.setdefault(node, [])
-                elif c == _SPLIT and depth_limit > 0:
-                    flood.deepest = max(flood.deepest, 1)
+                elif is_split(node):
                     for nb in base_neighbours(cell):
                         if new[nb]:
                             for leaf in leaves_touching(node, box((0, nb))):
@@ -348,7 +353,10 @@ def adaptive_flood(measure: Measure, classes: dict[Node, int], blocked: BoolArra
             leaf = pushes.pop()
             near = box(leaf)
             seen: set[Node] = set()
-            for nb in base_neighbours(tuple(i >> leaf[0] for i in leaf[1])):
+            d, idx = leaf
+            span = (1 << d) - 1  # a leaf touches the next bitmap cell only from its edge
+            sides = [(0,) + ((-1,) if i & span == 0 else ()) + ((1,) if i & span == span else ()) for i in idx]
+            for nb in base_neighbours(tuple(i >> d for i in idx), sides):
                 for n in leaves_touching((0, nb), near):
                     if n != leaf and n not in seen:
                         seen.add(n)

@@ -11,8 +11,10 @@ An ``infeasible`` certificate is accepted when
    solid (``radius - sd + EPS > M``, exact signed distances of primitives), or coal's
    distance (never below 0) plus ``M`` stays below ``EPS``; ``EPS`` is the clearance of a
    clearance verdict, else 0;
-3. a breadth-first search from the start's cell through every cell *not* claimed (3^n
-   neighbours, wrap-around) does not reach the goal's cell.
+3. a breadth-first search from the start's cell through every cell *not* claimed does not
+   reach the goal's cell (:func:`~.cells.joined`: claimed cells of depth ``d`` are ``2^d``
+   times narrower than the grid's; cells touch when their closed boxes overlap, with
+   wrap-around, so neighbours of any size count, 3^n connectivity).
 
 A ``feasible`` one is accepted when its path runs from the start to the goal within the
 joint limits and each straight segment ``(a, b)`` passes the segment test: for every
@@ -35,14 +37,17 @@ import pinocchio as pin
 
 from nopath.exceptions import NopathError
 from nopath.model.scene import Scene, load_scene
+from nopath.verify.cells import joined
 from nopath.verify.geometry import PRIMITIVES, distance, holds_ball, hull, lever_arms, signed_distance
 
-__all__ = ["DISTANCE_TOL", "MAX_CELLS", "Verification", "verify_certificate"]
+__all__ = ["DISTANCE_TOL", "MAX_CELLS", "MAX_DEPTH", "Verification", "verify_certificate"]
 
 #: Taken off coal's distances used as lower bounds (m): GJK stops within its tolerance.
 DISTANCE_TOL = 1e-5
 #: Largest grid (cells) the search builds.
 MAX_CELLS = 1 << 28
+#: Deepest cell (halvings of a grid cell per joint) a certificate may claim.
+MAX_DEPTH = 30
 TAU = 2 * math.pi
 
 
@@ -65,8 +70,8 @@ class _Reader:
             raise NopathError(f"{path}: not a readable JSON certificate ({exc})") from exc
         if not isinstance(self.data, dict) or self.data.get("format") != "nopath-certificate":
             raise NopathError(f"{path}: field 'format': expected 'nopath-certificate'")
-        if self.data.get("version") != 1:
-            raise NopathError(f"{path}: field 'version': {self.data.get('version')!r} (this verifier reads 1)")
+        if self.data.get("version") not in (1, 2):
+            raise NopathError(f"{path}: field 'version': {self.data.get('version')!r} (this verifier reads 1 and 2)")
 
     def get(self, obj: Any, key: str, kind: type | tuple[type, ...], where: str) -> Any:
         value = obj.get(key) if isinstance(obj, dict) else None
@@ -168,28 +173,6 @@ def _cell_claim(world: _World, reader: _Reader, i: int, entry: Any, centre: np.n
     return f"claims depth > bound{f' - {eps:g} m' if eps else ''}; found depth {r - sd:.6g} m, bound {bound:.6g} m"
 
 
-def _joined(passable: np.ndarray, start: tuple[int, ...], goal: tuple[int, ...], wraps: list[bool]) -> bool:
-    """Whether a breadth-first search from ``start`` through ``passable`` cells (3^n neighbours,
-    wrapping where ``wraps``) reaches ``goal``."""
-    reached = np.zeros_like(passable)
-    reached[start] = passable[start]
-    frontier = reached.copy()
-    while frontier.any() and not reached[goal]:
-        grown = frontier.copy()
-        for axis, wrap in enumerate(wraps):  # the 3^n box is a product of three-cell segments
-            step = grown.copy()
-            if wrap:
-                step |= np.roll(grown, 1, axis) | np.roll(grown, -1, axis)
-            else:
-                s, g = np.moveaxis(step, axis, 0), np.moveaxis(grown, axis, 0)
-                s[1:] |= g[:-1]
-                s[:-1] |= g[1:]
-            grown = step
-        frontier = grown & passable & ~reached
-        reached |= frontier
-    return bool(reached[goal])
-
-
 def _verify_infeasible(world: _World, reader: _Reader, scene: Scene, eps: float) -> Verification:
     robot, data = world.robot, reader.data
     grid = reader.get(data, "grid", dict, "")
@@ -213,32 +196,38 @@ def _verify_infeasible(world: _World, reader: _Reader, scene: Scene, eps: float)
             return Verification(False, f"joint {j.name}: cells [{lo:g}, {lo + n * h:g}] do not cover "
                                 f"its range [{j.lower:g}, {j.upper:g}]")
     later = robot.joints[k:]
-    half = np.array([*(step / 2), *((j.upper - j.lower) / 2 for j in later)])
     middle = np.array([(j.lower + j.upper) / 2 for j in later])
-    claimed = np.zeros(cells, dtype=bool)
+    claims = set()
     for i, entry in enumerate(reader.get(data, "blocked", list, "")):
         cell = reader.numbers(entry, "cell", f"blocked[{i}].", k)
-        if not (np.all(cell == np.round(cell)) and np.all(cell >= 0) and np.all(cell < shape)):
-            return Verification(False, f"blocked cell {i} {cell.tolist()}: outside the grid {list(cells)}")
-        centre = np.concatenate([lower + (cell + 0.5) * step, middle])
+        depth = entry.get("depth", 0) if isinstance(entry, dict) else 0
+        if not (isinstance(depth, int) and not isinstance(depth, bool) and 0 <= depth <= MAX_DEPTH):
+            raise NopathError(f"{reader.path}: field 'blocked[{i}].depth': {depth!r} (valid: 0 to {MAX_DEPTH})")
+        size = shape * 2 ** depth  # a cell of depth d: 2^d times narrower
+        if not (np.all(cell == np.round(cell)) and np.all(cell >= 0) and np.all(cell < size)):
+            return Verification(False, f"blocked cell {i} {cell.tolist()} (depth {depth}): outside the grid "
+                                f"{[int(n) for n in size]}")
+        w = step * 2.0 ** -depth
+        centre = np.concatenate([lower + (cell + 0.5) * w, middle])
+        half = np.array([*(w / 2), *((j.upper - j.lower) / 2 for j in later)])
         why = _cell_claim(world, reader, i, entry, centre, half, eps)
         if why is not None:
-            return Verification(False, f"blocked cell {i} {[int(c) for c in cell]} "
+            return Verification(False, f"blocked cell {i} {[int(c) for c in cell]} (depth {depth}) "
                                 f"({entry['robot']} vs {entry['other']}): {why}")
-        claimed[tuple(int(c) for c in cell)] = True
+        claims.add((int(depth), tuple(int(c) for c in cell)))
 
-    def cell_of(q: np.ndarray) -> tuple[int, ...]:
+    def where(q: np.ndarray) -> np.ndarray:  # in grid-cell units, wrapped
         u = (q[:k] - lower) / step
-        u = np.where(wraps, np.mod(u, shape), u)
-        return tuple(int(c) for c in np.clip(np.floor(u), 0, shape - 1))
+        return np.clip(np.where(wraps, np.mod(u, shape), u), 0, shape)
 
-    s, g = cell_of(scene.start), cell_of(scene.goal)
-    if _joined(~claimed, s, g, wraps):
-        return Verification(False, f"the {int((~claimed).sum()):,} cells not claimed blocked join the start's "
-                            f"cell {list(s)} to the goal's {list(g)}")
+    why = joined(cells, wraps, claims, where(scene.start), where(scene.goal))
+    if why is not None:
+        return Verification(False, why)
     what = "no path exists" if eps == 0 else f"no path keeps {eps:g} m of clearance"
-    return Verification(True, f"{int(claimed.sum()):,} cells of {'x'.join(map(str, cells))} over "
-                        f"{', '.join(names)}, each blocked everywhere, separate start and goal: {what}")
+    deepest = max(d for d, _ in claims) if claims else 0
+    return Verification(True, f"{len(claims):,} cells of {'x'.join(map(str, cells))} over "
+                        f"{', '.join(names)} (down to {2 ** deepest} splits per cell), each blocked everywhere, "
+                        f"separate start and goal: {what}")
 
 
 def _verify_feasible(world: _World, reader: _Reader, scene: Scene, eps: float) -> Verification:
