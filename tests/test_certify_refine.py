@@ -153,3 +153,35 @@ def test_the_flood_meets_cells_of_different_sizes_across_wrap_around():
     for limit in range(4):
         flood = adaptive_flood(_AllMixed(), {}, blocked, labels, (0,), (2,), (True,), limit, 0.0, None)
         assert flood.outcome == "joined", (limit, flood)
+
+
+def test_the_clearance_proved_instead_is_never_wrong():
+    """Refinement capped at depth 0: the ring's separation is out of reach, so a clearance is
+    proved instead. On a fine grid, the cells that might keep that clearance (closed-form
+    clearance at the centre plus the chain's slack) must not join start and goal; and the
+    verdict carries it as its clearance bound."""
+    from ground_truth import bfs_labels
+    from nopath.certify.verdict import Certification
+
+    world, grid, state, start, goal = _ring(12)
+    robot = world.robot()
+    cert = certify_separation(PairDistances(robot, world.obstacles()), grid, state, grid.cell_of(start),
+                              grid.cell_of(goal), max_depth=0)
+    assert not cert.certified and cert.proved_clearance_m is not None, cert.reason
+    assert f"no path keeps {cert.proved_clearance_m:.3g} m" in cert.reason
+    eps = cert.proved_clearance_m
+    fine = _grid(robot, 360)
+    centres = fine.centres(np.indices(fine.shape).reshape(2, -1).T)
+    slack = (sum(world.lengths) + max(world.radii)) * np.abs(np.asarray(fine.step)).sum() / 2
+    keeps = (world.clearance(centres) + slack >= eps).reshape(fine.shape)
+    s, g = fine.cell_of(start), fine.cell_of(goal)
+    keeps[s] = keeps[g] = True
+    lab = bfs_labels(keeps, fine.wraps)
+    assert lab[s] != lab[g], "proved that no path keeps EPS, but one may"
+
+    class _Result:
+        pass
+
+    res = _Result()
+    Certification(False, cert.reason, proved_clearance_m=eps).apply(res)
+    assert res.certified is False and res.clearance_bound_m == eps

@@ -173,10 +173,16 @@ def _levels(distances: PairDistances, grid: Grid, state: npt.NDArray[np.uint8], 
 
 
 def _attempt(levels: list[_Level], wraps: Sequence[bool], clearance: float, deadline: float | None,
-             t0: float) -> tuple[_Proof | None, str]:
-    """Flood each level pass by pass, one depth deeper each time: the proof, or why there is none."""
+             t0: float, failed: set[int] | None = None) -> tuple[_Proof | None, str]:
+    """Flood each level pass by pass, one depth deeper each time: the proof, or why there is none.
+
+    ``failed`` (levels that no refinement lets separate at this clearance) gains the levels
+    found so; they are skipped when given (a smaller clearance blocks fewer cells: they fail again).
+    """
     reason = "the bitmap does not separate start and goal"
     for lv in levels:
+        if failed is not None and lv.k in failed:
+            continue
         classes: dict[Node, int] = {}
         for depth in range(lv.measure.max_depth + 1):
             flood = adaptive_flood(lv.measure, classes, lv.blocked, lv.labels, lv.start, lv.goal, wraps[:lv.k],
@@ -187,14 +193,22 @@ def _attempt(levels: list[_Level], wraps: Sequence[bool], clearance: float, dead
             if flood.outcome == "separated" and flood.walls:  # (no walls cannot separate: never claim it)
                 return _Proof(lv, sorted(flood.walls), max(d for d, _ in flood.walls)), ""
             if flood.outcome == "timeout":
-                return None, "time ran out"
+                return None, (f"level {lv.k}: time ran out refining to {2 ** depth} splits per bitmap cell "
+                              f"({lv.measure.classified:,} cells measured)")
             if flood.outcome == "memory":
                 return None, f"level {lv.k}: the refinement tree outgrew its memory bound at depth {depth}"
             side = "goal" if lv.swapped else "start"
             reason = (f"level {lv.k}: mixed cells join the {side}'s side to the other down to "
                       f"{2 ** depth} splits per bitmap cell")
             if flood.deepest < depth:  # nothing was split this deep: a deeper pass would do the same
+                reason += (" (where they join, no finer cell could be blocked by the links of joints "
+                           f"1..{lv.k}: their witnesses are too shallow)")
+                if failed is not None:
+                    failed.add(lv.k)
                 break
+        else:
+            if failed is not None:
+                failed.add(lv.k)
     return None, reason
 
 
@@ -244,7 +258,8 @@ def certify_separation(distances: PairDistances, grid: Grid, state: npt.NDArray[
             tuple(float(x) for x in lv.measure.lower), tuple(int(n) for n in lv.blocked.shape),
             np.array([i for _, i in proof.walls], dtype=np.int64).reshape(len(proof.walls), lv.k),
             tuple(float(x) for x in step), depths)
-    proved, proved_widths = None, ()
+    proved: float | None = None
+    proved_widths: tuple[float, ...] = ()
     if fallback:
         proved, proved_widths, note = _clearance_ladder(levels, wraps, clearance, deadline, t0)
         if proved is not None:
@@ -264,11 +279,13 @@ def _clearance_ladder(levels: list[_Level], wraps: Sequence[bool], clearance: fl
     eps = 1.01 * top + 1e-4
     best: tuple[float | None, tuple[float, ...]] = (None, ())
     note = ""
+    failed: set[int] = set()  # levels that cannot prove a larger clearance cannot prove a smaller one
     while eps > max(clearance, MIN_CLEARANCE):
-        proof, why = _attempt(levels, wraps, eps, deadline, t0)
+        proof, why = _attempt(levels, wraps, eps, deadline, t0, failed)
         if proof is None:
             note = f" ({eps:.3g} m was not: {why})"
             break
         best = (eps, tuple(float(w) for w in proof.level.measure.step * 2.0 ** -proof.deepest))
+        levels = [proof.level] + [lv for lv in levels if lv is not proof.level]  # the last to prove goes first
         eps *= 0.5
     return best[0], best[1], note

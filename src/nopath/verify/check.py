@@ -218,7 +218,8 @@ def _verify_infeasible(world: _World, reader: _Reader, scene: Scene, eps: float)
 
     def where(q: np.ndarray) -> np.ndarray:  # in grid-cell units, wrapped
         u = (q[:k] - lower) / step
-        return np.clip(np.where(wraps, np.mod(u, shape), u), 0, shape)
+        out: np.ndarray = np.clip(np.where(wraps, np.mod(u, shape), u), 0, shape)
+        return out
 
     why = joined(cells, wraps, claims, where(scene.start), where(scene.goal))
     if why is not None:
