@@ -126,6 +126,56 @@ def test_a_two_joint_proof_with_a_band_cut_open_is_rejected(tmp_path, capsys):
     assert code == 1 and "join the start's cell" in out
 
 
+@pytest.fixture
+def coarse_ring(tmp_path):
+    """The ring at 12 cells per joint: its proof needs cells split down to a quarter of a bitmap cell."""
+    scene = _ring_scene(tmp_path)
+    scene.write_text(scene.read_text().replace("resolution: 36", "resolution: 12"))
+    cert = _write(tmp_path, scene, "cert")
+    depths = {b["depth"] for b in json.loads(cert.read_text())["blocked"]}
+    assert max(depths) >= 2, depths
+    return cert
+
+
+def test_a_proof_with_split_cells_is_accepted(coarse_ring, capsys):
+    code, out = _verify(coarse_ring, capsys)
+    assert code == 0 and out.startswith("ACCEPTED") and "splits per cell" in out, out
+
+
+def test_a_split_cell_claimed_at_its_parent_size_is_rejected(coarse_ring, capsys):
+    """The deepest claim moved up one depth (its parent, twice as wide): the bound outgrows the depth."""
+    def coarsen(d):
+        deepest = max(range(len(d["blocked"])), key=lambda i: d["blocked"][i]["depth"])
+        b = d["blocked"][deepest]
+        b["cell"], b["depth"] = [c // 2 for c in b["cell"]], b["depth"] - 1
+        d["blocked"] = [b] + [x for i, x in enumerate(d["blocked"]) if i != deepest]
+    _edit(coarse_ring, coarsen)
+    code, out = _verify(coarse_ring, capsys)
+    assert code == 1 and out.startswith("REJECTED: blocked cell 0") and "bound" in out, out
+
+
+def test_a_split_cell_left_out_is_rejected(coarse_ring, capsys):
+    """Every claim inside one bitmap cell of the band removed: the split cells no longer close it."""
+    def drop(d):
+        split = [b for b in d["blocked"] if b["depth"] > 0]
+        home = [c >> split[0]["depth"] for c in split[0]["cell"]]
+        d["blocked"] = [b for b in d["blocked"] if [c >> b["depth"] for c in b["cell"]] != home]
+    _edit(coarse_ring, drop)
+    code, out = _verify(coarse_ring, capsys)
+    assert code == 1 and "join the start's cell" in out, out
+
+
+def test_nested_claims_are_rejected(coarse_ring, capsys):
+    """A claim that holds another claim (its parent cell) is refused: the parent is not blocked
+    everywhere, and nested claims are no partition."""
+    def nest(d):
+        b = next(x for x in d["blocked"] if x["depth"] > 0)
+        d["blocked"].append({**b, "cell": [c // 2 for c in b["cell"]], "depth": b["depth"] - 1})
+    _edit(coarse_ring, nest)
+    code, out = _verify(coarse_ring, capsys)
+    assert code == 1 and "REJECTED" in out, out
+
+
 def _cube_stl(path: Path, half: tuple[float, float, float]) -> None:
     """An ASCII STL box of half-sizes ``half`` (m) centred at its origin."""
     tris = []
