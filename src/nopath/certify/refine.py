@@ -318,7 +318,7 @@ def adaptive_flood(measure: Measure, classes: dict[Node, int], blocked: BoolArra
             leaves.add(node)
             pushes.append(node)
 
-    batch = 64
+    batch = 16
     while True:
         if deadline is not None and time.perf_counter() > deadline:
             return Flood("timeout", flood.walls, flood.deepest)
@@ -349,7 +349,11 @@ def adaptive_flood(measure: Measure, classes: dict[Node, int], blocked: BoolArra
                 else:
                     resolve(node, c, [])
             continue
+        polled = 0
         while pushes:  # the cells around each new leaf of the region
+            polled += 1
+            if polled % 256 == 0 and deadline is not None and time.perf_counter() > deadline:
+                return Flood("timeout", flood.walls, flood.deepest)
             leaf = pushes.pop()
             near = box(leaf)
             seen: set[Node] = set()
@@ -371,4 +375,5 @@ def adaptive_flood(measure: Measure, classes: dict[Node, int], blocked: BoolArra
             classes[node] = c
             resolve(node, c, pending.pop(node))
         took = time.perf_counter() - t0
-        batch = int(min(1 << 14, max(16, batch * BATCH_S / max(took, 1e-6))))
+        # at most twice the last batch: a cell's cost can jump (clearance upper bounds of meshes)
+        batch = int(min(1 << 14, 2 * batch, max(4, batch * BATCH_S / max(took, 1e-6))))
