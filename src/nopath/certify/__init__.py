@@ -9,7 +9,9 @@
 * :mod:`~nopath.certify.cells`: certified-free, certified-blocked and mixed cells;
 * :mod:`~nopath.certify.segment`: the segment test for a continuously collision-free path;
 * :mod:`~nopath.certify.separation`: certified infeasibility, a layer of certified-blocked
-  cells inside a bitmap proof's blocked cells, refined where mixed cells leak;
+  cells inside a bitmap proof's blocked cells, refined where mixed cells leak, or the
+  smallest clearance proved when that is out of reach;
+* :mod:`~nopath.certify.refine`: the adaptive 2^k-tree flood that refines only the cells it meets;
 * :mod:`~nopath.certify.verdict`: certify a proof's verdict (``prove(..., certify=True)``,
   ``nopath check --certify``).
 """

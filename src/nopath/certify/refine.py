@@ -220,7 +220,6 @@ def adaptive_flood(measure: Measure, classes: dict[Node, int], blocked: BoolArra
     top = measure.max_depth
     period = [n << top if w else 0 for n, w in zip(shape, wraps)]
     offsets = list(itertools.product((-1, 0, 1), repeat=k))
-    bits = list(itertools.product((0, 1), repeat=k))
     region = np.zeros(shape, dtype=bool)      # whole bitmap cells in the region
     fresh = np.zeros(shape, dtype=bool)       # joined since their neighbours were last looked at
     leaves: set[Node] = set()                 # deeper nodes in the region
