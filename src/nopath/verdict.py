@@ -73,7 +73,9 @@ class Result:
         certify_reason: What was certified, or why not.
         finest_cell_width: Widths (rad / m) of the finest cells a certified proof used.
         distance_queries: Pair distances the certification measured.
-        clearance_bound_m: The clearance (m) a certified ``infeasible`` is about, when one was asked.
+        clearance_bound_m: The clearance (m) a certified ``infeasible`` is about, when one was asked;
+            with ``certified`` false, the smallest clearance ``EPS`` proved instead ("no path keeps
+            ``EPS`` from every obstacle"), when the certified ``infeasible`` was out of reach.
     """
 
     verdict: Verdict
