@@ -172,6 +172,10 @@ def _levels(distances: PairDistances, grid: Grid, state: npt.NDArray[np.uint8], 
     return out
 
 
+def _splits(depth: int) -> str:
+    return "the bitmap's own cells" if depth == 0 else f"{2 ** depth} splits per bitmap cell"
+
+
 def _attempt(levels: list[_Level], wraps: Sequence[bool], clearance: float, deadline: float | None,
              t0: float, failed: set[int] | None = None) -> tuple[_Proof | None, str]:
     """Flood each level pass by pass, one depth deeper each time: the proof, or why there is none.
@@ -193,13 +197,12 @@ def _attempt(levels: list[_Level], wraps: Sequence[bool], clearance: float, dead
             if flood.outcome == "separated" and flood.walls:  # (no walls cannot separate: never claim it)
                 return _Proof(lv, sorted(flood.walls), max(d for d, _ in flood.walls)), ""
             if flood.outcome == "timeout":
-                return None, (f"level {lv.k}: time ran out refining to {2 ** depth} splits per bitmap cell "
+                return None, (f"level {lv.k}: time ran out refining to {_splits(depth)} "
                               f"({lv.measure.classified:,} cells measured)")
             if flood.outcome == "memory":
                 return None, f"level {lv.k}: the refinement tree outgrew its memory bound at depth {depth}"
             side = "goal" if lv.swapped else "start"
-            reason = (f"level {lv.k}: mixed cells join the {side}'s side to the other down to "
-                      f"{2 ** depth} splits per bitmap cell")
+            reason = f"level {lv.k}: mixed cells join the {side}'s side to the other down to {_splits(depth)}"
             if flood.deepest < depth:  # nothing was split this deep: a deeper pass would do the same
                 reason += (" (where they join, no finer cell could be blocked by the links of joints "
                            f"1..{lv.k}: their witnesses are too shallow)")
