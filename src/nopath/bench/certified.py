@@ -67,7 +67,8 @@ def task_certified(name: str, budget: float) -> list[dict]:
     row = {"scene": name, "grid": list(plain.resolution), "verdict": plain.verdict.value,
            "plain_s": t1 - t0, "certified_verdict": certified.verdict.value, "certified": certified.certified,
            "certify_reason": certified.certify_reason, "finest_cell_width": list(certified.finest_cell_width),
-           "distance_queries": certified.distance_queries, "certified_s": t2 - t1}
+           "distance_queries": certified.distance_queries, "certified_s": t2 - t1,
+           "clearance_bound_m": certified.clearance_bound_m}
     if name in FEASIBLE_SCENES:
         row.update(_race_row(scene, budget, checker))
     return [row]
@@ -125,7 +126,7 @@ def suite_certified(plan: Plan, out: Path | None) -> SuiteResult:
         runs += rs
         r = rs[0]
         if r.get("verdict") == "error":
-            rows.append([name, "-", "error", "-", "-", "-", "-", "-", "-", "-", "-", "-", "-",
+            rows.append([name, "-", "error", "-", "-", "-", "-", "-", "-", "-", "-", "-", "-", "-",
                          r.get("error", "")[:80]])
             continue
         target = _target(name, r["plain_s"])
@@ -133,13 +134,15 @@ def suite_certified(plan: Plan, out: Path | None) -> SuiteResult:
                                                      (r["certified"], "-", r["finest_cell_width"],
                                                       r["distance_queries"], r["certified_s"]))
         finest = "-" if not widths else f"{min(widths):.3g}"
+        eps = None if certified else r.get("clearance_bound_m")
         within = bool(certified) if target is None else bool(certified and cert_s <= target)
         rows.append([name, tb.dims(r["grid"]), r["verdict"], tb.fmt(r["plain_s"]), r["certified_verdict"],
-                     "yes" if certified else "no", whose, finest, f"{queries:,}", tb.fmt(cert_s),
+                     "yes" if certified else "no", "-" if eps is None else f"{eps:.3g}", whose, finest,
+                     f"{queries:,}", tb.fmt(cert_s),
                      tb.ratio(cert_s, r["plain_s"]), "-" if "race_s" not in r else tb.fmt(r["race_s"]),
                      "path certified" if target is None else f"≤ {target:.3g} s", tb.met(within)])
-    md = tb.table(["scene", "grid", "verdict", "proof (s)", "certified run", "certified", "path certified by",
-                   "finest cell (rad / m)", "distance queries", "certified (s)", "certified / proof",
+    md = tb.table(["scene", "grid", "verdict", "proof (s)", "certified run", "certified", "clearance proved (m)",
+                   "path certified by", "finest cell (rad / m)", "distance queries", "certified (s)", "certified / proof",
                    "certified race (s)", "target", "met"], rows)
     reasons = "\n".join(_reasons(r) for r in runs)
     md += (f"\nThe runs of a row share one collision checker; each has a budget of {budget:g} s, and the "
@@ -148,7 +151,9 @@ def suite_certified(plan: Plan, out: Path | None) -> SuiteResult:
            "*path certified by* says whose path passed the segment test, the race's when it did (then *finest "
            "cell*, *distance queries* and *certified (s)* are the race's), else the detector's witness. *finest "
            "cell*: the smallest width of the cells a certified infeasible verdict used (its level's joints), or "
-           "the smallest of a certified path's largest joint steps. Why each verdict was or was not "
+           "the smallest of a certified path's largest joint steps. *clearance proved*: when a certified infeasible "
+           "was out of reach, the smallest EPS for which \"no path keeps EPS from every obstacle\" was proved "
+           "instead (every path comes within EPS of an obstacle). Why each verdict was or was not "
            "certified:\n\n"
            f"{reasons}\n")
     return SuiteResult("certified", "Certified verdicts: resolution-level proof against certified proof (issue 12)",
