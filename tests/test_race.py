@@ -328,3 +328,23 @@ def test_a_race_ends_its_own_worker_at_once_when_rrt_connect_wins(monkeypatch):
     res = race(scene, 30.0, seed=0)
     assert res.verdict is Verdict.FEASIBLE and res.winner == "rrt_connect" and res.detector is None
     assert threads == [1] and closed and res.stop_latency_s >= 0.0
+
+
+def test_a_sphere_cover_lets_its_checker_go():
+    """The race caches one sphere cover per checker, keyed weakly; a cover that held its
+    checker kept every checker an oracle ever built alive (its Pinocchio models and
+    collision pools: the full soak ran out of memory on S4 after a few thousand obstacle
+    changes)."""
+    import gc
+    import weakref
+
+    from nopath.planning.race import _COVERS, _cover
+
+    scene = load_scene(ROOT / "data" / "scenes" / "s2.yaml")
+    checker = scene.checker()
+    assert _cover(checker) is not None
+    gone = weakref.ref(checker)
+    del checker
+    gc.collect()
+    assert gone() is None
+    assert all(c() is not None for c in map(weakref.ref, _COVERS.keys()))

@@ -299,15 +299,18 @@ class SphereCover:
 
     Build one with :func:`sphere_cover`.
 
+    The cover keeps the checker's robot, not the checker: a cache keyed weakly by checker
+    (:func:`nopath.planning.race._cover`) must let an old checker go once the obstacles change.
+
     Attributes:
-        checker: The exact checker whose pairs the cover flags.
+        robot: The robot whose geometries the spheres cover.
         sphere_count: Spheres over every robot geometry.
     """
 
     def __init__(self, checker: LinkwiseChecker, joints: _Joints):
         robot = checker.robot
         geoms = robot.geometry.geometryObjects
-        self.checker = checker
+        self.robot = robot
         self._j = joints
         pairs = checker.collision_pairs()
         used = sorted({a for _, a, _ in pairs} | {b for kind, _, b in pairs if kind == "self"})
@@ -383,7 +386,7 @@ class SphereCover:
         A row without a flag is collision-free for the exact geometry (see the module docstring).
         """
         configs = np.atleast_2d(np.asarray(configs, dtype=float))
-        return self.flags_q(self.checker.robot.to_q(configs))
+        return self.flags_q(self.robot.to_q(configs))
 
     def flags_q(self, q: FloatArray) -> npt.NDArray[np.bool_]:
         """:meth:`flags` of Pinocchio configurations ``q`` (``(nq, m)``, as
@@ -398,7 +401,7 @@ class SphereCover:
     def sphere_centres(self, configs: npt.ArrayLike) -> FloatArray:
         """``(m, spheres, 3)`` world centres of the cover's spheres (m), for tests and plots."""
         configs = np.atleast_2d(np.asarray(configs, dtype=float))
-        q = np.ascontiguousarray(self.checker.robot.to_q(configs))
+        q = np.ascontiguousarray(self.robot.to_q(configs))
         j = self._j
         out = np.zeros((configs.shape[0], self.sphere_count, 3))
         _sphere_centres(q, j.parents, j.rotation, j.translation, j.kind, j.axis, j.idx_q, self._s[0], self._s[1], out)
