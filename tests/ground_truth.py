@@ -1,7 +1,8 @@
 """Independent, deliberately simple reference implementations for the tests.
 
-Nothing here shares code with nopath's own segmentation: components are found by a
-plain breadth-first search in Python over explicit neighbour tuples.
+Nothing here shares code with nopath's own segmentation: components are found by floods
+over whole numpy arrays (:func:`bfs_labels`), checked against a plain breadth-first
+search in Python over explicit neighbour tuples (:func:`bfs_labels_plain`) on small grids.
 """
 
 from __future__ import annotations
@@ -28,8 +29,9 @@ def neighbours(cell, shape, wraps):
             yield tuple(out)
 
 
-def bfs_labels(free: np.ndarray, wraps) -> np.ndarray:
-    """Component labels (0 = blocked) by breadth-first search."""
+def bfs_labels_plain(free: np.ndarray, wraps) -> np.ndarray:
+    """Component labels (0 = blocked) by a plain breadth-first search in Python, one cell at a
+    time (slow: the check of :func:`bfs_labels` on small grids)."""
     lab = np.zeros(free.shape, dtype=np.int64)
     k = 0
     for cell in itertools.product(*(range(n) for n in free.shape)):
@@ -45,6 +47,46 @@ def bfs_labels(free: np.ndarray, wraps) -> np.ndarray:
                     lab[nb] = k
                     queue.append(nb)
     return lab
+
+
+def _min_of_three(a: np.ndarray, axis: int, wraps: bool, fill: int) -> np.ndarray:
+    """Each entry's minimum with its two neighbours along ``axis`` (``fill`` past a non-wrapping end)."""
+    before, after = np.roll(a, 1, axis), np.roll(a, -1, axis)
+    if not wraps:
+        first, last = [slice(None)] * a.ndim, [slice(None)] * a.ndim
+        first[axis], last[axis] = 0, -1
+        before[tuple(first)] = fill
+        after[tuple(last)] = fill
+    return np.minimum(a, np.minimum(before, after))
+
+
+def bfs_labels(free: np.ndarray, wraps) -> np.ndarray:
+    """Component labels (0 = blocked), numbered like :func:`bfs_labels_plain`: in the C order of
+    each component's first cell.
+
+    Breadth-first floods from every free cell at once, whole arrays per step: each free
+    cell starts with its own flat index as its label and, per round, takes the smallest
+    label of its 3^n neighbourhood (free cells only; the 3^n minimum is one minimum over
+    three cells per axis in turn), then the label of the cell its label names (a cell of
+    the same component), until no label changes. Every label is then its component's
+    smallest index.
+    """
+    shape, size = free.shape, free.size
+    lab = np.where(free, np.arange(size).reshape(shape), size)
+    while True:
+        low = lab
+        for axis in range(free.ndim):
+            low = _min_of_three(low, axis, bool(wraps[axis]), size)
+        low = np.where(free, low, size)
+        flat = low.reshape(-1)
+        on = flat < size
+        flat[on] = flat[flat[on]]
+        if np.array_equal(low, lab):
+            break
+        lab = low
+    out = np.zeros(shape, dtype=np.int64)
+    out[free] = np.searchsorted(np.unique(lab[free]), lab[free]) + 1
+    return out
 
 
 def connected(free: np.ndarray, wraps, start, goal) -> bool:

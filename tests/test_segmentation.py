@@ -3,7 +3,7 @@ import itertools
 import numpy as np
 import pytest
 
-from ground_truth import bfs_labels
+from ground_truth import bfs_labels, bfs_labels_plain
 from nopath.proof.segmentation import RunSegmenter, component_labels, grid_path, scipy_connected
 
 
@@ -26,6 +26,19 @@ CASES = [
     ((3, 3, 4, 3), (True, True, False, True)),
     ((4, 3, 3, 3, 3), (False, True, True, False, True)),
 ]
+
+
+@pytest.mark.parametrize("shape", [(7,), (2, 9), (5, 1), (4, 5, 3), (3, 2, 4, 3)])
+def test_the_array_flood_reference_equals_a_plain_bfs(shape):
+    """tests/ground_truth.py's whole-array labels are the plain BFS's, numbering included, in
+    every wrap mix; the snake (one free path folded through the grid) needs the most rounds."""
+    rng = np.random.default_rng(sum(shape))
+    snake = np.zeros(shape, dtype=bool)
+    snake.reshape(-1, shape[-1])[::2] = True
+    snake.reshape(-1, shape[-1])[1::4, -1] = snake.reshape(-1, shape[-1])[3::4, 0] = True
+    for wraps in itertools.product((False, True), repeat=len(shape)):
+        for free in [snake, ~snake] + [rng.random(shape) < d for d in (0.2, 0.45, 0.7, 1.0)]:
+            assert np.array_equal(bfs_labels(free, wraps), bfs_labels_plain(free, wraps)), (wraps, free)
 
 
 @pytest.mark.parametrize("shape,wraps", CASES)

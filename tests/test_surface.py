@@ -6,6 +6,8 @@ bitmap with brute force: no free cell is ever blocked, and the bitmap never
 separates start and goal when the complete grid connects them.
 """
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -172,8 +174,8 @@ def test_big_grid_schedule_matches_brute_force(seed):
 @pytest.mark.parametrize("name,cells", [("wall4", 16), ("two_link_torus", 24)])
 def test_separating_surface_counts_the_blocked_cells_next_to_each_side(name, cells):
     """nopath.bench.baselines.separating_surface against the reference BFS labels and an explicit
-    neighbour walk (the torus wraps around; wall4 has joint limits)."""
-    from ground_truth import bfs_labels, neighbours
+    neighbour walk, one neighbour offset at a time (the torus wraps around; wall4 has joint limits)."""
+    from ground_truth import bfs_labels
     from nopath.bench.baselines import separating_surface
 
     scene = load_scene(__import__("nopath.bench.harness", fromlist=["SCENES_DIR"]).SCENES_DIR / f"{name}.yaml")
@@ -185,9 +187,18 @@ def test_separating_surface_counts_the_blocked_cells_next_to_each_side(name, cel
     labels = bfs_labels(free, grid.wraps)
     want = []
     for end in (sc, gc):
-        touching = {nb for cell in map(tuple, np.argwhere(labels == labels[end]))
-                    for nb in neighbours(cell, grid.shape, grid.wraps) if not free[nb]}
-        want.append(len(touching))
+        cells = np.argwhere(labels == labels[end])
+        touching = np.zeros(grid.shape, dtype=bool)
+        for offset in itertools.product((-1, 0, 1), repeat=grid.ndim):
+            nb = cells + offset
+            inside = np.ones(len(nb), dtype=bool)
+            for axis, (n, wraps) in enumerate(zip(grid.shape, grid.wraps)):
+                if wraps:
+                    nb[:, axis] %= n
+                else:
+                    inside &= (nb[:, axis] >= 0) & (nb[:, axis] < n)
+            touching[tuple(nb[inside].T)] = True
+        want.append(int(np.count_nonzero(touching & ~free)))
     assert (got.start_side, got.goal_side) == tuple(want)
     assert got.separated == (labels[sc] != labels[gc])
     assert got.smaller > 0
