@@ -22,13 +22,11 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.fixture(scope="module")
-def tiny(tmp_path_factory):
-    out = tmp_path_factory.mktemp("bench")
-    err = io.StringIO()
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
-        code = main(["bench", "--tiny", "--out", str(out)])
-    assert code == 0, err.getvalue()
-    return out
+def tiny(tiny_bench):
+    """The folder of the session's ``nopath bench --tiny --out DIR`` run (tests/conftest.py)."""
+    assert tiny_bench.code == 0, tiny_bench.stderr
+    assert set(tiny_bench.results) == set(SUITES)  # every suite ran, through the harness
+    return tiny_bench.out
 
 
 def test_every_suite_writes_a_markdown_table(tiny):
@@ -144,8 +142,8 @@ def test_a_later_run_of_one_suite_keeps_the_other_suites_runs(tiny, tmp_path):
     out = tmp_path / "again"
     shutil.copytree(tiny, out)
     with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-        assert main(["bench", "--tiny", "--suite", "parallel", "--out", str(out)]) == 0
+        assert main(["bench", "--tiny", "--suite", "certified", "--out", str(out)]) == 0
     data = json.loads((out / "runs.json").read_text(encoding="utf-8"))
     assert set(data["suites"]) == set(SUITES)
-    assert "--suite parallel" in data["suites"]["parallel"]["command"]
+    assert "--suite certified" in data["suites"]["certified"]["command"]
     assert "--suite" not in data["suites"]["table1"]["command"]  # still the first run's entry

@@ -16,7 +16,10 @@ from nopath.planning.oracle import Oracle
 
 
 @pytest.fixture(scope="module")
-def soak():
+def soak(request):
+    """The tiny soak run: the session's all-suites run's (tests/test_bench.py runs it anyway), or one of its own."""
+    if any("tiny_bench" in item.fixturenames for item in request.session.items):
+        return request.getfixturevalue("tiny_bench").results["soak"]
     return suite_soak(PLANS["tiny"], None)
 
 
