@@ -83,12 +83,16 @@ def test_variants_are_found_by_name_and_do_not_join_the_bundled_list():
 def test_a_delta_star_finer_than_any_grid_is_still_estimated_and_cached():
     """ur5_table_hole's delta* (about 0.14 deg) asks for more cells than a grid can index; the
     estimate used to fail there and was never cached, so every `nopath check` of the scene
-    spent the rest of its budget estimating it again (issue 14's 5 s target)."""
+    spent the rest of its budget estimating it again (issue 14's 5 s target). 8 points per
+    face instead of `nopath check`'s 50 (a sixth of the time) give a delta* as fine: its
+    grid would still need more cells than an int64 index counts."""
     from nopath.resolution.check import compare
 
     scene = _scene("ur5_table_hole")
-    first = compare(scene, scene.grid())
+    first = compare(scene, scene.grid(), samples=8)
     assert first is not None and first.delta_deg is not None and 0 < first.delta_deg < 1.0
     assert first.too_coarse
-    again = compare(scene, scene.grid(), deadline=0.0)  # a deadline already past reads the cache only
+    spans = [np.degrees(j.upper - j.lower) for j in scene.robot.joints]
+    assert np.prod([np.ceil(span / first.delta_deg) for span in spans]) > 2.0**63
+    again = compare(scene, scene.grid(), samples=8, deadline=0.0)  # a deadline already past reads the cache only
     assert again is not None and again.cached and again.delta_deg == first.delta_deg
