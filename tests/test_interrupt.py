@@ -55,62 +55,26 @@ def _orphan_servers() -> set[int]:
     return pids
 
 
-def _start(group: bool) -> subprocess.Popen:
-    """``nopath solve`` on wall4 at 120^4: neither side decides within the longest delay, even on a quiet machine."""
+@pytest.mark.parametrize("group", [False, True], ids=["parent", "terminal"])
+@pytest.mark.parametrize("delay", [0.5, 0.8, 1.5, 3.0, 4.5, 6.0, 10.0])
+def test_ctrl_c_prints_one_line_and_cleans_up(delay, group):
+    """``terminal``: SIGINT to the whole process group, as Ctrl-C at a terminal sends it (the
+    fork server and the worker get it too); ``parent``: to the nopath process alone."""
+    before, servers = _shm_blocks(), _orphan_servers()
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    return subprocess.Popen([sys.executable, "-m", "nopath.cli", "solve", str(WALL4), "--resolution", "120"],
+    # wall4 at 120^4: neither side decides within the longest delay, even on a quiet machine
+    proc = subprocess.Popen([sys.executable, "-m", "nopath.cli", "solve", str(WALL4), "--resolution", "120"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, cwd=ROOT,
                             start_new_session=group)
-
-
-def _interrupt(proc: subprocess.Popen, group: bool) -> None:
+    time.sleep(delay)
     assert proc.poll() is None, "the run ended before the interrupt: the test needs a slower query"
     if group:
         os.killpg(proc.pid, signal.SIGINT)
     else:
         proc.send_signal(signal.SIGINT)
-
-
-def _assert_one_line_and_130(proc: subprocess.Popen, group: bool) -> None:
     out, err = proc.communicate(timeout=60)
-    assert err.decode() == "nopath: interrupted\n", (GROUPS[group], err.decode())
-    assert proc.returncode == 130 and out == b"", GROUPS[group]
-
-
-def _assert_cleaned_up(before: set[str], servers: set[int]) -> None:
+    assert err.decode() == "nopath: interrupted\n", err.decode()
+    assert proc.returncode == 130 and out == b""
     time.sleep(0.2)
     assert not _leaked(_shm_blocks() - before)
-    assert not (_orphan_servers() - servers)  # the runs' fork servers ended with them
-
-
-#: ``terminal``: SIGINT to the whole process group, as Ctrl-C at a terminal sends it (the
-#: fork server and the worker get it too); ``parent``: to the nopath process alone.
-GROUPS = {False: "parent", True: "terminal"}
-
-
-@pytest.mark.parametrize("group", list(GROUPS), ids=list(GROUPS.values()))
-@pytest.mark.parametrize("delay", [0.5, 0.8])
-def test_ctrl_c_in_the_start_up_prints_one_line_and_cleans_up(delay, group):
-    """One run at a time: a second process starting beside it would slow the start-up these delays probe."""
-    before, servers = _shm_blocks(), _orphan_servers()
-    proc = _start(group)
-    time.sleep(delay)
-    _interrupt(proc, group)
-    _assert_one_line_and_130(proc, group)
-    _assert_cleaned_up(before, servers)
-
-
-@pytest.mark.parametrize("delay", [1.5, 3.0, 4.5, 6.0, 10.0])
-def test_ctrl_c_later_prints_one_line_and_cleans_up(delay):
-    """Past the start-up, through the fork server's start and the race: the parent-only and the
-    process-group run side by side, each interrupted ``delay`` s after its start."""
-    before, servers = _shm_blocks(), _orphan_servers()
-    procs, started = {}, {}
-    for group in GROUPS:
-        procs[group], started[group] = _start(group), time.perf_counter()
-    for group in GROUPS:
-        time.sleep(max(0.0, started[group] + delay - time.perf_counter()))
-        _interrupt(procs[group], group)
-    for group, proc in procs.items():
-        _assert_one_line_and_130(proc, group)
-    _assert_cleaned_up(before, servers)
+    assert not (_orphan_servers() - servers)  # the run's fork server ended with it
