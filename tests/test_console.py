@@ -5,6 +5,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 
 from bundled import ROOT, TORUS
 
@@ -38,3 +39,35 @@ def test_the_console_keeps_the_exit_code_of_bad_input(tmp_path):
     assert out.returncode == 2 and out.stdout == ""
     assert out.stderr.startswith("nopath: error: ") and out.stderr.count("\n") == 1
     assert marker.read_text() == "exit handlers ran"
+
+
+_SWALLOWED = r"""
+import os, signal, sys, time
+import nopath.cli as cli
+
+class Finalised:
+    def __del__(self):
+        os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C arrives while a finaliser runs
+        for _ in range(100000):
+            pass
+
+def run(argv):
+    Finalised()
+    time.sleep(5)  # the command goes on: only a delivered interrupt ends it early
+    print("finished")
+    return 0
+
+cli._run = run
+sys.exit(cli.main([]))
+"""
+
+
+def test_a_ctrl_c_swallowed_by_a_finaliser_still_interrupts():
+    """A KeyboardInterrupt raised inside ``__del__`` (llvmlite's, while numba loads) is
+    printed as "Exception ignored" and lost; the CLI delivers it again."""
+    t0 = time.perf_counter()
+    p = subprocess.run([sys.executable, "-c", _SWALLOWED], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 130, p.stderr
+    assert p.stderr == "nopath: interrupted\n"
+    assert "finished" not in p.stdout
+    assert time.perf_counter() - t0 < 4.5

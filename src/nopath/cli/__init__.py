@@ -86,6 +86,9 @@ def _parser(only: str | None = None) -> argparse.ArgumentParser:
 
 _interrupted = threading.Event()
 
+#: Delay before a Ctrl-C swallowed by a finaliser is sent again (s).
+REDELIVER_S = 0.01
+
 
 def _interrupt(signum: int, frame: FrameType | None) -> None:
     """The first Ctrl-C raises ``KeyboardInterrupt``; later ones are ignored (the clean-up runs).
@@ -96,6 +99,19 @@ def _interrupt(signum: int, frame: FrameType | None) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _interrupted.set()
     raise KeyboardInterrupt
+
+
+def _unraisable(info: "sys.UnraisableHookArgs") -> None:
+    """A Ctrl-C that lands in a finaliser (``__del__``: llvmlite's run while numba loads) is
+    swallowed there, with an "Exception ignored" traceback: send it again a moment later, once
+    the finaliser has returned, so that it reaches :func:`main` and the clean-up runs (one that
+    lands in a finaliser again comes back here). Anything else goes to the usual hook."""
+    if (info.exc_type is not None and issubclass(info.exc_type, KeyboardInterrupt) and _interrupted.is_set()
+            and threading.current_thread() is threading.main_thread()):
+        signal.signal(signal.SIGINT, _interrupt)
+        threading.Timer(REDELIVER_S, os.kill, (os.getpid(), signal.SIGINT)).start()
+        return
+    sys.__unraisablehook__(info)
 
 
 def _run(argv: list[str]) -> int:
@@ -128,6 +144,9 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGINT, _interrupt) if main_thread else None
+    previous_hook = sys.unraisablehook
+    if main_thread:
+        sys.unraisablehook = _unraisable
     _interrupted.clear()
     try:
         return _run(argv)
@@ -137,6 +156,7 @@ def main(argv: list[str] | None = None) -> int:
         print("nopath: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     finally:
+        sys.unraisablehook = previous_hook
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
 
