@@ -23,6 +23,7 @@ RANK = {
     "verify": 2.5,  # the independent verifier: scene loading and nothing later (see the test below)
     "proof": 3,
     "certify": 4,
+    "levels": 5,  # the quotient ladder's levels: reduction, options, reports (nopath.quotient runs them)
     "quotient": 5,
     "prove": 6,
     "resolution": 7,

@@ -20,6 +20,10 @@ once:
   is taken out of what :meth:`~nopath.proof.detector.Detector.run` gets, and every
   ladder level is included. A collision checker passed in was built before the
   budget started (``nopath check`` builds it during start-up).
+
+The ladder rule and the memory check are defined in :mod:`nopath.levels` and re-exported
+here: the race's parent process asks them before it hands the proof to its worker process,
+without importing the detector that this module brings.
 """
 
 from __future__ import annotations
@@ -29,64 +33,18 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from nopath.cspace.bitmap import Bitmap
 from nopath.certify.verdict import certify_verdict
 from nopath.cspace.grid import Grid
-from nopath.exceptions import OptionsError
+from nopath.levels import LADDER_ABOVE, check_memory, uses_ladder
 from nopath.model.obstacles import Obstacle
 from nopath.model.robot import Robot
 from nopath.model.scene import Scene
 from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import Detector, Options
-from nopath.proof.strategies import strategy_class
-from nopath.quotient import LadderOptions, LevelReport, first_level, ladder_problem, sub_grid
+from nopath.quotient import LadderOptions, LevelReport, ladder_problem, sub_grid
 from nopath.verdict import Result, Verdict
 
 __all__ = ["LADDER_ABOVE", "check_memory", "prove", "prove_problem", "uses_ladder"]
-
-#: Robots with more active joints than this are proved with the quotient ladder
-#: (a 6-D bitmap at 36 cells per joint is 2 GB).
-LADDER_ABOVE = 5
-
-
-def uses_ladder(ndim: int, ladder: bool | None = None, max_k: int | None = None) -> bool:
-    """Whether a proof on ``ndim`` active joints runs the quotient ladder.
-
-    Args:
-        ndim: Active joints of the robot.
-        ladder: ``True`` or ``False`` forces the choice; ``None`` applies the rule
-            (more than :data:`LADDER_ABOVE` joints, or a ``max_k`` given).
-        max_k: Highest ladder level asked for; giving one asks for the ladder.
-
-    Raises:
-        OptionsError: ``ladder=False`` together with a ``max_k``.
-    """
-    if max_k is not None and ladder is False:
-        raise OptionsError("max_k runs the quotient ladder; it cannot be combined with ladder=False",
-                           field="max_k", value=max_k)
-    if ladder is not None:
-        return bool(ladder)
-    return max_k is not None or ndim > LADDER_ABOVE
-
-
-def check_memory(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, options: Options = Options(), *,
-                 ladder: bool | None = None, max_k: int | None = None, state: np.ndarray | None = None) -> None:
-    """Refuse, before any work, a proof whose first bitmap cannot be allocated.
-
-    Without the ladder: the full grid's state (unless ``state`` is given), one passable
-    mask and the strategy's structures, as :class:`~nopath.proof.detector.Detector`
-    counts them. With the ladder: the first level that can block a cell
-    (:func:`~nopath.quotient.first_level`).
-
-    Raises:
-        GridTooLargeError: It does not fit in memory (the message names the grid and the GB).
-    """
-    if not uses_ladder(grid.ndim, ladder, max_k):
-        state_bytes = Bitmap.BYTES_PER_CELL if state is None else 0
-        grid.check_fits(state_bytes + 1 + strategy_class(options.strategy).BYTES_PER_CELL)
-        return
-    first_level(robot, obstacles, grid, LadderOptions(max_k=max_k, timeout=options.timeout, detector=options))
-
 
 def prove_problem(robot: Robot, obstacles: Sequence[Obstacle], grid: Grid, start: np.ndarray, goal: np.ndarray,
                   options: Options = Options(), *, ladder: bool | None = None, max_k: int | None = None,

@@ -123,8 +123,8 @@ def proof_grid(scene: Scene, args: argparse.Namespace, options: Options, *, ladd
                max_k: int | None = None) -> Grid:
     """The grid of ``--resolution`` / ``--step``, refused (exit 2) before any work when its first
     bitmap cannot be allocated: the full grid (named by its option), or with the quotient
-    ``ladder`` its first level that can block a cell (:func:`nopath.prove.check_memory`)."""
-    from nopath.prove import check_memory
+    ``ladder`` its first level that can block a cell (:func:`nopath.levels.check_memory`)."""
+    from nopath.levels import check_memory
 
     grid = grid_from_args(scene, args, check_memory=not ladder)
     check_memory(scene.robot, scene.obstacles, grid, options, ladder=ladder, max_k=max_k)

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, add_grid_args, proof_grid
 from nopath.exceptions import NopathError
-from nopath.proof.detector import Options
+from nopath.proof.options import Options
 from nopath.verdict import Verdict
 
 if TYPE_CHECKING:
@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise NopathError(str(exc)) from exc
     scene = load_scene(args.scene)
-    from nopath.prove import uses_ladder
+    from nopath.levels import uses_ladder
 
     # a robot with more than five joints races the quotient ladder: its full grid is never allocated
     ladder = uses_ladder(scene.robot.ndim)
@@ -140,9 +140,10 @@ def render(scene: str, res: RaceResult) -> list[str]:
             lines.append(f"  ladder:        {steps or 'no level ran'}"
                          + ("" if d.proved_at is None else f" (proved at k = {d.proved_at})"))
     lines.append(f"  RRT-Connect collisions sent to the detector: {res.hints:,}")
-    from nopath.planning.certified_race import CertifiedRace
-
-    if isinstance(res, CertifiedRace):
+    # a CertifiedRace exists only once its module is loaded: a plain race does not import it
+    # (it brings the certifier and the OMPL planner)
+    certified_race = sys.modules.get("nopath.planning.certified_race")
+    if certified_race is not None and isinstance(res, certified_race.CertifiedRace):
         whose = f", {res.certified_side}'s path" if res.certified_side else ""
         lines.append(f"  certified:     {'yes' if res.certified else 'no'}{whose}: {res.certify_reason} "
                      f"({res.distance_queries:,} distance queries)")

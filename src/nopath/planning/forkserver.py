@@ -30,9 +30,11 @@ __all__ = ["PRELOAD", "context", "server_pid", "set_priming", "shutdown", "warm_
 
 log = logging.getLogger(__name__)
 
-#: Modules the server imports before it forks its first child (the last one loads every
-#: detector kernel: see :func:`set_priming`).
-PRELOAD = ("nopath.planning.worker", "nopath.model.scene", "nopath.planning.worker_preload")
+#: Modules the server imports before it forks its first child: the worker, the scene and
+#: the ladder with the detector (which the worker imports only when it proves, so that a
+#: race's parent does not load them); the last one loads every detector kernel (see
+#: :func:`set_priming`).
+PRELOAD = ("nopath.planning.worker", "nopath.model.scene", "nopath.quotient", "nopath.planning.worker_preload")
 
 _CONTEXT: ForkServerContext | None = None
 _PRIMING = True

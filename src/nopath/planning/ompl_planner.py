@@ -42,7 +42,6 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 from ompl import base as ob
-from ompl import util as ou
 
 from nopath.certify.distance import PairDistances
 from nopath.certify.verdict import Certification, certify_verdict
@@ -51,6 +50,7 @@ from nopath.cspace.grid import Grid
 from nopath.exceptions import ConfigurationError, OptionsError
 from nopath.model.obstacles import Obstacle
 from nopath.model.robot import Robot
+from nopath.planning.ompl_log import quiet_ompl
 from nopath.planning.ompl_space import JointSpace
 from nopath.model.collision import LinkwiseChecker
 from nopath.proof.detector import Options
@@ -79,11 +79,6 @@ _VERDICT_CODE: dict[Verdict, str] = {Verdict.INFEASIBLE: "0", Verdict.FEASIBLE: 
 
 class _UnsupportedGoal(Exception):
     """The problem definition's goal is not a single goal state."""
-
-
-def quiet_ompl() -> None:
-    """Silence OMPL's info messages (warnings and errors still print)."""
-    ou.setLogLevel(ou.LogLevel.LOG_WARN)
 
 
 def _status(name: str) -> ob.PlannerStatus:

@@ -57,15 +57,15 @@ from ompl import geometric as og
 
 from nopath.cspace.bitmap import UNKNOWN
 from nopath.cspace.grid import Grid
+from nopath.levels import uses_ladder
 from nopath.model.scene import Scene
-from nopath.planning.ompl_planner import quiet_ompl
+from nopath.planning.ompl_log import quiet_ompl
 from nopath.planning.ompl_space import JointSpace
 from nopath.planning.sphere_cover import SphereCover, sphere_cover
 from nopath.planning.worker import DetectorWorker, WorkerError, check_bitmap_fits, is_decisive
 from nopath.model.collision import LinkwiseChecker
-from nopath.proof.detector import Options
+from nopath.proof.options import Options
 from nopath.proof.ends import check_ends
-from nopath.prove import prove_problem, uses_ladder
 from nopath.verdict import Result, Verdict
 
 __all__ = ["NOPATH", "RANGE_FRACTION", "RRT", "RaceResult", "race", "rrt_connect", "rrt_range"]
@@ -318,7 +318,13 @@ class _Query:
 
 def _detector_slice(q: _Query, state: np.ndarray, timeout: float, hints: Callable[[], np.ndarray] | None = None,
                     stop: Callable[[], bool] | None = None) -> Result:
-    """Algorithm 1 in this process on ``state`` for up to ``timeout`` s (or until ``stop``)."""
+    """Algorithm 1 in this process on ``state`` for up to ``timeout`` s (or until ``stop``).
+
+    The detector is imported here, not with this module: a race on the quotient ladder runs
+    none in this process (its worker does), and does not load it.
+    """
+    from nopath.prove import prove_problem
+
     return prove_problem(q.scene.robot, q.scene.obstacles, q.grid, q.start, q.goal,
                          dataclasses.replace(q.options, timeout=timeout), ladder=False, checker=q.checker,
                          state=state, hints=hints, stop=stop)
@@ -478,8 +484,10 @@ def race(scene: Scene, time_limit: float, *, grid: Grid | None = None, options: 
     start = np.asarray(scene.start if start is None else start, dtype=float)
     goal = np.asarray(scene.goal if goal is None else goal, dtype=float)
     own = worker is None
-    t0 = time.perf_counter()
     ladder = uses_ladder(grid.ndim)
+    if own and not ladder:  # the head start runs the detector here: load it before the clock starts
+        from nopath.prove import prove_problem  # noqa: F401
+    t0 = time.perf_counter()
     # With the ladder only RRT-Connect checks here (the detector runs in its worker): one
     # thread, as the worker has; a second one would take the worker's core.
     checker = checker or scene.checker(1 if ladder else None)

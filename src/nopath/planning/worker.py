@@ -40,7 +40,7 @@ from nopath.model.obstacles import Obstacle
 from nopath.model.scene import RebuildArgs, Scene, rebuild_scene
 from nopath.planning.forkserver import context as _context
 from nopath.planning.forkserver import warm_up
-from nopath.proof.detector import Options
+from nopath.proof.options import Options
 from nopath.verdict import Result, Verdict
 
 __all__ = ["DetectorWorker", "HintRing", "WorkerError", "check_bitmap_fits", "is_decisive", "wait_until", "warm_up"]
@@ -362,7 +362,7 @@ class DetectorWorker:
 
     def __init__(self, scene: Scene, grid: Grid, options: Options = Options(), state: np.ndarray | None = None,
                  reduce: bool | None = None):
-        from nopath.prove import uses_ladder
+        from nopath.levels import uses_ladder
 
         if options.threads is None:
             options = dataclasses.replace(options, threads=1)

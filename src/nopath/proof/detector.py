@@ -20,13 +20,14 @@ being lost to a coarse grid (the paper's equivalence conditions 3 and 4).
 
 Which cells an iteration checks and how connectivity is checked is the strategy's
 (:mod:`nopath.proof.strategies`): ``Options.strategy`` names one of :data:`STRATEGIES`.
+:class:`Options`, :class:`DefaultTuning` and :data:`STRATEGIES` live in
+:mod:`nopath.proof.options` (which imports none of this machinery) and are re-exported here.
 """
 
 from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -34,66 +35,19 @@ import numpy.typing as npt
 
 from nopath.cspace.bitmap import BLOCKED, Bitmap
 from nopath.cspace.grid import Grid
-from nopath.exceptions import GridTooLargeError, OptionsError
+from nopath.exceptions import GridTooLargeError
 from nopath.model.collision import LinkwiseChecker
 from nopath.proof.ends import check_ends
 from nopath.proof.sampling import CobstacleSampler, SampleStats
-from nopath.proof.strategies import STRATEGIES, DefaultTuning, RunState, Strategy, strategy_class
+from nopath.proof.options import STRATEGIES, DefaultTuning, Options
+from nopath.proof.options import check_timeout as _check_timeout
+from nopath.proof.strategies import RunState, Strategy, strategy_class
 from nopath.proof.witness import RepairLimits, witness_path
 from nopath.verdict import Result, Verdict
 
 __all__ = ["DefaultTuning", "Detector", "Options", "STRATEGIES"]
 
 log = logging.getLogger(__name__)
-
-
-@dataclass(frozen=True)
-class Options:
-    """Parameters of Algorithm 1.
-
-    Attributes:
-        ns: C-obstacle samples per iteration (paper: 100; the default strategy draws a
-            quarter of them, :attr:`DefaultTuning.random_share`).
-        d: Random neighbours checked around each colliding sample (paper: 5).
-        seed: Seed of the ``numpy.random.Generator``.
-        timeout: Time budget (s); the verdict is ``unknown`` past it.
-        strategy: One of :data:`STRATEGIES`.
-        threads: Threads for batch collision checks (default: all cores); a whole number
-            from 1. More than the cores (or than the collision pools' memory allows) are
-            capped with a warning by :class:`~nopath.model.collision.LinkwiseChecker`.
-        speedup: Apply SpeedUp (Algorithm 3).
-        tuning: The default strategy's tuning constants (the paper strategy ignores them).
-    """
-
-    ns: int = 100
-    d: int = 5
-    seed: int = 0
-    timeout: float = 60.0
-    strategy: str = "default"
-    threads: int | None = None
-    speedup: bool = True
-    tuning: DefaultTuning = field(default_factory=DefaultTuning)
-
-    def __post_init__(self) -> None:
-        if int(self.ns) != self.ns or self.ns < 1:
-            raise OptionsError(f"ns must be a positive integer, got {self.ns!r}", field="ns", value=self.ns)
-        if int(self.d) != self.d or self.d < 0:
-            raise OptionsError(f"d must be a non-negative integer, got {self.d!r}", field="d", value=self.d)
-        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or not 0 <= self.seed < 2**63:
-            raise OptionsError(f"seed must be a whole number from 0 to 2^63 - 1, got {self.seed!r}", field="seed",
-                               value=self.seed)
-        _check_timeout(self.timeout)
-        threads = self.threads
-        if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer))
-                                    or threads < 1):
-            raise OptionsError(f"threads must be a whole number from 1 (or None: all cores), got {self.threads!r}",
-                               field="threads", value=self.threads)
-        if self.strategy not in STRATEGIES:
-            raise OptionsError(f"unknown strategy '{self.strategy}'; choose one of: {', '.join(STRATEGIES)}",
-                               field="strategy", value=self.strategy)
-        if not isinstance(self.tuning, DefaultTuning):
-            raise OptionsError(f"tuning must be nopath.proof.detector.DefaultTuning, got {type(self.tuning).__name__}",
-                               field="tuning", value=self.tuning)
 
 
 #: The default strategy's former ``Detector`` class constants -> their
@@ -103,11 +57,6 @@ _MOVED_TO_TUNING = {"STEADY_ITERATIONS": "steady_iterations", "BUDGET_GROWTH": "
                     "MAX_SHEET_LINES": "max_sheet_lines", "MAX_BUDGET": "max_budget",
                     "PREFIX_SWEEP_CELLS": "prefix_sweep_cells", "RANDOM_SHARE": "random_share",
                     "COMPLETE_CELLS": "complete_cells", "SHARE_EXPONENT": "share_exponent"}
-
-
-def _check_timeout(timeout: float) -> None:
-    if not timeout > 0:
-        raise OptionsError(f"timeout must be positive (s), got {timeout!r}", field="timeout", value=timeout)
 
 
 class Detector:

@@ -1,7 +1,8 @@
 """Strategies of Algorithm 1: which cells an iteration checks and how connectivity is checked.
 
 :class:`~nopath.proof.detector.Detector` runs the loop; ``Options.strategy`` names the
-:class:`Strategy` that fills it in (:data:`STRATEGIES`, :func:`strategy_class`):
+:class:`Strategy` that fills it in (:func:`strategy_class`; the names and their descriptions are
+:data:`~nopath.proof.options.STRATEGIES`, re-exported here):
 
 * ``paper`` (:class:`PaperStrategy`): the paper's Algorithms 1-3.
 * ``default`` (:class:`DefaultStrategy`, tuned by :class:`DefaultTuning`): prefix
@@ -12,17 +13,17 @@
 from __future__ import annotations
 
 from nopath.exceptions import OptionsError
+from nopath.proof.options import STRATEGIES, DefaultTuning
 from nopath.proof.strategies.base import RunState, Strategy
-from nopath.proof.strategies.default import DefaultStrategy, DefaultTuning
+from nopath.proof.strategies.default import DefaultStrategy
 from nopath.proof.strategies.paper import PaperStrategy
 
 __all__ = ["STRATEGIES", "DefaultStrategy", "DefaultTuning", "PaperStrategy", "RunState", "Strategy",
            "strategy_class"]
 
+#: Strategy name -> its class: one for each name of :data:`~nopath.proof.options.STRATEGIES`
+#: (names and descriptions live there, so that options are checked without importing these).
 _CLASSES: dict[str, type[Strategy]] = {cls.name: cls for cls in (DefaultStrategy, PaperStrategy)}
-
-#: Strategy name -> what it does.
-STRATEGIES: dict[str, str] = {name: cls.description for name, cls in _CLASSES.items()}
 
 
 def strategy_class(name: str) -> type[Strategy]:

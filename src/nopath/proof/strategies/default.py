@@ -1,4 +1,4 @@
-"""nopath's default strategy and its tuning.
+"""nopath's default strategy (its tuning, :class:`DefaultTuning`, is in :mod:`nopath.proof.options`).
 
 Before Algorithm 1's loop it sweeps the small first-``k``-joints grids (SpeedUp on
 each of their cells, :meth:`DefaultStrategy.prepare`) and checks grids of at most
@@ -15,14 +15,13 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from nopath.cspace.bitmap import FREE, UNKNOWN
-from nopath.exceptions import OptionsError
 from nopath.proof.flood import FloodPair
+from nopath.proof.options import STRATEGIES, DefaultTuning
 from nopath.proof.sampling import SampleStats
 from nopath.proof.segmentation import RunSegmenter, grid_distances
 from nopath.proof.strategies.base import RunState, Strategy
@@ -49,84 +48,6 @@ CLOSING_MARGIN_S = 0.1
 END_SEGMENT_S = 0.2
 
 
-@dataclass(frozen=True)
-class DefaultTuning:
-    """Tuning of the default strategy (``Options(tuning=DefaultTuning(...))``); the
-    paper strategy ignores it. Counts are cells or collision checks.
-
-    Attributes:
-        steady_iterations: The first iterations keep the paper's rhythm (``ns (1 + d)``
-            checks per flood, a segmentation every iteration); most pocket proofs end there.
-        budget_growth: After those, the floods' and the tracers' budget grows by this
-            factor per iteration, and the full bitmap is segmented only when a traced
-            surface closed or the checks doubled, so the number of segmentations grows
-            only with the logarithm of the checks a proof needs.
-        schedule_cells: Grids above this many cells follow the schedule from the first
-            iteration (a 72^4 segmentation takes about 50 ms, more than most iterations' checks).
-        full_segment_cells: Grids above this many cells are segmented in full only after
-            a grid-sized share of checks (a 72^5 relabel takes seconds), their
-            first-k-joints bitmaps every iteration; their SpeedUp boxes strided across
-            the state array wait until a full segmentation needs them.
-        max_sheet_lines: Most lines (cells of the first ``n - 1`` joints) for the sheet
-            tracer, whose per-line arrays take about 40 bytes a line; larger grids go without it.
-        max_budget: Most checks per flood and for the tracers in one iteration.
-        prefix_sweep_cells: Every cell of each first-``k``-joints grid of at most this many
-            cells, or the square root of the grid's cells if that is more, is checked
-            before the loop with only the groups those joints move; ``0`` turns the sweep off.
-        random_share: Share of ``ns`` sampled at random per iteration (a quarter: S4 at
-            72^4 then needs 22,000 checks instead of 29,000, the feasible scenes half).
-        complete_cells: Grids of at most this many cells are checked in full after the
-            prefix sweep; ``0`` sends every grid through the loop.
-        share_exponent: A flood's or tracer's share of an iteration's checks is
-            ``front^-share_exponent`` (normalised); see :meth:`DefaultStrategy.grow`.
-        guide_cells: The floods are ordered by distances on the deepest
-            first-``k``-joints bitmap of at most this many cells
-            (:meth:`DefaultStrategy.guide_floods`); ``0`` keeps the Chebyshev distance.
-    """
-
-    steady_iterations: int = 5
-    budget_growth: float = 1.5
-    schedule_cells: int = 1 << 22
-    full_segment_cells: int = 64_000_000
-    max_sheet_lines: int = 4_000_000
-    max_budget: int = 1 << 20
-    prefix_sweep_cells: int = 8192
-    random_share: float = 0.25
-    complete_cells: int = 1 << 15
-    share_exponent: float = 2.0
-    guide_cells: int = 1 << 20
-
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if f.type == "int":
-                _check_count(f.name, value, minimum=1 if f.name == "max_budget" else 0)
-            else:
-                _check_number(f.name, value)
-        if not self.budget_growth >= 1.0:
-            raise OptionsError(f"tuning.budget_growth must be at least 1, got {self.budget_growth!r}",
-                               field="tuning.budget_growth", value=self.budget_growth)
-        if not 0.0 < self.random_share <= 1.0:
-            raise OptionsError(f"tuning.random_share must lie in (0, 1], got {self.random_share!r}",
-                               field="tuning.random_share", value=self.random_share)
-        if not self.share_exponent >= 0.0:
-            raise OptionsError(f"tuning.share_exponent must not be negative, got {self.share_exponent!r}",
-                               field="tuning.share_exponent", value=self.share_exponent)
-
-
-def _check_count(name: str, value: object, minimum: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise OptionsError(f"tuning.{name} must be a whole number of at least {minimum}, got {value!r}",
-                           field=f"tuning.{name}", value=value)
-
-
-def _check_number(name: str, value: object) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-            or not math.isfinite(value):
-        raise OptionsError(f"tuning.{name} must be a finite number, got {value!r}", field=f"tuning.{name}",
-                           value=value)
-
-
 class DefaultStrategy(Strategy):
     """Prefix sweep, complete check of small grids, floods, surface and sheet tracers, a
     budget schedule for the full segmentation and first-``k``-joints bitmaps.
@@ -141,11 +62,7 @@ class DefaultStrategy(Strategy):
     """
 
     name = "default"
-    description = ("a sweep of the small first-k-joints grids, then random C-obstacle sampling with "
-                   "SpeedUp, lazy floods from start and goal, surface and sheet tracing along the known "
-                   "C-obstacle, link groups' answers remembered per joint prefix, first-k-joints bitmaps, "
-                   "run-length union-find connectivity (numba) on a schedule; grids of at most 2^15 cells "
-                   "are checked in full")
+    description = STRATEGIES[name]
     #: The floods' bytes plus one byte each for the surface and the sheet tracers' marks
     #: and one for the union-find's scratch.
     BYTES_PER_CELL = 1 + FloodPair.BYTES_PER_CELL + SurfaceTracer.BYTES_PER_CELL + SheetTracer.BYTES_PER_CELL

@@ -20,6 +20,7 @@ from __future__ import annotations
 import time
 from typing import TYPE_CHECKING
 
+from nopath.proof.options import STRATEGIES
 from nopath.proof.sampling import SampleStats
 from nopath.proof.segmentation import scipy_connected
 from nopath.proof.strategies.base import RunState, Strategy
@@ -39,7 +40,7 @@ class PaperStrategy(Strategy):
     """Algorithm 1 with random sampling, SpeedUp and a full scipy relabel every iteration."""
 
     name = "paper"
-    description = "the paper's Algorithms 1-3: random sampling, SpeedUp, full scipy relabel every iteration"
+    description = STRATEGIES[name]
     #: scipy's ``int32`` labels of the full grid.
     BYTES_PER_CELL = 4
     remember = False
