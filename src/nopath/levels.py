@@ -170,6 +170,15 @@ def reduced_scene(scene: Scene, k: int) -> Scene:
                    start=project(scene.start, k), goal=project(scene.goal, k), resolution=res, spec=None)
 
 
+def project_cells(flat: np.ndarray, grid: Grid, k: int) -> np.ndarray:
+    """Flat cell indices of ``grid`` onto flat indices of :func:`sub_grid` ``(grid, k)``."""
+    flat = np.asarray(flat, dtype=np.int64)
+    if flat.size == 0:
+        return flat
+    idx = np.unravel_index(flat, grid.shape)
+    return np.ravel_multi_index(idx[:k], grid.shape[:k]).astype(np.int64)
+
+
 # -- which levels can prove anything --------------------------------------------------------------
 def _revolute(model: pin.Model, joint_id: int) -> bool:
     return bool(model.joints[joint_id].shortname().startswith("JointModelR"))
@@ -241,15 +250,6 @@ def _ball_touches(radius: float, centre: np.ndarray, obstacles: Sequence[Obstacl
                         coal.Transform3s(placement.rotation, placement.translation), request, result):
             return True
     return False
-
-
-def project_cells(flat: np.ndarray, grid: Grid, k: int) -> np.ndarray:
-    """Flat cell indices of ``grid`` onto flat indices of :func:`sub_grid` ``(grid, k)``."""
-    flat = np.asarray(flat, dtype=np.int64)
-    if flat.size == 0:
-        return flat
-    idx = np.unravel_index(flat, grid.shape)
-    return np.ravel_multi_index(idx[:k], grid.shape[:k]).astype(np.int64)
 
 
 # -- the ladder's options and reports -----------------------------------------------------------
