@@ -17,7 +17,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "nopath"
 
 #: Stage of each top-level module or subpackage, in pipeline order.
 RANK = {
-    "exceptions": 0, "verdict": 0, "version": 0,
+    "exceptions": 0, "verdict": 0, "version": 0, "cache": 0,
     "cspace": 1,
     "model": 2,
     "verify": 2.5,  # the independent verifier: scene loading and nothing later (see the test below)

@@ -46,9 +46,11 @@ if TYPE_CHECKING:
     from nopath.planning.ompl_space import JointSpace
     from nopath.planning.oracle import Oracle
     from nopath.planning.race import RaceResult, race
-    from nopath.proof.detector import STRATEGIES, DefaultTuning, Detector, Options
+    from nopath.proof.detector import Detector
+    from nopath.proof.options import STRATEGIES, DefaultTuning, Options
     from nopath.prove import LADDER_ABOVE, prove, prove_problem, uses_ladder
-    from nopath.quotient import LadderOptions, LadderResult, LevelReport, LevelVerdict, ladder
+    from nopath.levels import LadderOptions, LadderResult, LevelReport, LevelVerdict
+    from nopath.quotient import ladder
     from nopath.resolution import DeltaOptions, DeltaReport, delta_star
     from nopath.verdict import Result, Verdict
 
@@ -118,9 +120,11 @@ _LAZY = {
     "Oracle": "nopath.planning.oracle",
     "RaceResult": "nopath.planning.race",
     "race": "nopath.planning.race",
-    **{name: "nopath.proof.detector" for name in ("STRATEGIES", "DefaultTuning", "Detector", "Options")},
+    "Detector": "nopath.proof.detector",
+    **{name: "nopath.proof.options" for name in ("STRATEGIES", "DefaultTuning", "Options")},
     **{name: "nopath.prove" for name in ("LADDER_ABOVE", "prove", "prove_problem", "uses_ladder")},
-    **{name: "nopath.quotient" for name in ("LadderOptions", "LadderResult", "LevelReport", "LevelVerdict", "ladder")},
+    **{name: "nopath.levels" for name in ("LadderOptions", "LadderResult", "LevelReport", "LevelVerdict")},
+    "ladder": "nopath.quotient",
     **{name: "nopath.resolution" for name in ("DeltaOptions", "DeltaReport", "delta_star")},
     "Result": "nopath.verdict",
     "Verdict": "nopath.verdict",

@@ -40,7 +40,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from nopath.model.collision import LinkwiseChecker
-from nopath.resolution.check import cached_json
+from nopath.cache import cached_json
 
 __all__ = ["COVER_FORMAT", "MAX_SPHERES", "PAD", "SphereCover", "mesh_spheres", "primitive_spheres", "sphere_cover"]
 
@@ -211,7 +211,7 @@ def _mesh_cover(geometry: Any) -> dict[str, Any]:
 
 def _geometry_spheres(obj: Any) -> Spheres | None:
     """Spheres enclosing a robot geometry object's shape: a mesh's triangles (its cover is
-    kept in nopath's cache, :func:`nopath.resolution.check.cache_dir`, keyed by
+    kept in nopath's cache, :func:`nopath.cache.cache_dir`, keyed by
     :func:`_mesh_key`: reading a triangle list from coal costs about 10 us a triangle),
     or a primitive."""
     geometry = obj.geometry

@@ -31,12 +31,11 @@ import hashlib
 import json
 import logging
 import math
-import os
 import time
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable
 
+from nopath.cache import cache_dir, cached_json
 from nopath.cspace.grid import Grid
 from nopath.exceptions import NopathError
 from nopath.resolution.algorithm4 import algorithm4
@@ -99,15 +98,6 @@ class ResolutionCheck:
                 "coarser_than_delta_star": [name for name, _ in self.coarse], "delta_star_skipped": None}
 
 
-def cache_dir() -> Path:
-    """Folder of the delta* cache (see the module docstring)."""
-    if os.environ.get("NOPATH_CACHE_DIR"):
-        return Path(os.environ["NOPATH_CACHE_DIR"])
-    if os.environ.get("XDG_CACHE_HOME"):
-        return Path(os.environ["XDG_CACHE_HOME"]) / "nopath"
-    return Path.home() / ".cache" / "nopath"
-
-
 def cache_key(scene: Scene, **extra: Any) -> str | None:
     """A file name for what a scene (its spec, folder and obstacles) and ``extra`` decide,
     or ``None`` for a scene built in code (no spec to key on)."""
@@ -127,28 +117,6 @@ CACHE_FORMAT = 3
 
 def _key(scene: Scene, samples: int, seed: int) -> str | None:
     return cache_key(scene, format=CACHE_FORMAT, samples=samples, seed=seed)
-
-
-def cached_json(kind: str, key: str | None, compute: Callable[[], dict[str, Any]]) -> tuple[dict[str, Any], bool]:
-    """``compute()``'s dict, kept as ``<cache>/<kind>/<key>.json``: ``(value, from the cache?)``.
-
-    ``key=None`` (nothing to key on) always computes; an unreadable or unwritable cache
-    is skipped silently.
-    """
-    path = cache_dir() / kind / f"{key}.json" if key else None
-    if path is not None and path.is_file():
-        try:
-            return json.loads(path.read_text(encoding="utf-8")), True
-        except (OSError, ValueError):
-            pass
-    value = compute()
-    if path is not None:
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(value), encoding="utf-8")
-        except OSError as exc:
-            log.debug("%s cache not written (%s)", kind, exc)
-    return value, False
 
 
 def _estimate(scene: Scene, samples: int, seed: int, stop: Callable[[], bool] | None) -> tuple[float, str, bool]:

@@ -1,0 +1,51 @@
+"""nopath's disk cache: JSON values keyed by what they depend on.
+
+Kept in ``$NOPATH_CACHE_DIR``, else ``$XDG_CACHE_HOME/nopath``, else ``~/.cache/nopath``,
+one folder per kind (the key of a scene's value: :func:`nopath.resolution.check.cache_key`) (``delta``: delta* estimates, :mod:`nopath.resolution.check`;
+``covers``: mesh sphere covers, :mod:`nopath.planning.sphere_cover`). An unreadable or
+unwritable cache is skipped silently. This module imports only the standard library, so
+that a cold ``nopath solve`` can read a cover without importing the delta* machinery.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+from pathlib import Path
+from typing import Any, Callable
+
+__all__ = ["cache_dir", "cached_json"]
+
+log = logging.getLogger(__name__)
+
+
+def cache_dir() -> Path:
+    """Folder of the cache (see the module docstring)."""
+    if os.environ.get("NOPATH_CACHE_DIR"):
+        return Path(os.environ["NOPATH_CACHE_DIR"])
+    if os.environ.get("XDG_CACHE_HOME"):
+        return Path(os.environ["XDG_CACHE_HOME"]) / "nopath"
+    return Path.home() / ".cache" / "nopath"
+
+
+def cached_json(kind: str, key: str | None, compute: Callable[[], dict[str, Any]]) -> tuple[dict[str, Any], bool]:
+    """``compute()``'s dict, kept as ``<cache>/<kind>/<key>.json``: ``(value, from the cache?)``.
+
+    ``key=None`` (nothing to key on) always computes; an unreadable or unwritable cache
+    is skipped silently.
+    """
+    path = cache_dir() / kind / f"{key}.json" if key else None
+    if path is not None and path.is_file():
+        try:
+            return json.loads(path.read_text(encoding="utf-8")), True
+        except (OSError, ValueError):
+            pass
+    value = compute()
+    if path is not None:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(value), encoding="utf-8")
+        except OSError as exc:
+            log.debug("%s cache not written (%s)", kind, exc)
+    return value, False
