@@ -35,10 +35,12 @@ __all__ = ["CERTIFIED_SCENES", "FEASIBLE_SCENES", "suite_certified", "task_certi
 
 #: The bundled scenes of the suite, infeasible ones first.
 CERTIFIED_SCENES = ("two_link_torus", "s1", "s2", "s3", "s4", "s5", "s6", "s7", "s8", "thin4", "wall4",
-                    "s3_feasible", "s4_feasible", "s6_feasible", "sphere_delta", "longway3")
+                    "s3_feasible", "s4_feasible", "s6_feasible", "s7_feasible", "s8_feasible", "sphere_delta",
+                    "longway3", "longway4")
 
-#: The feasible scenes among them: their paths must be certified.
-FEASIBLE_SCENES = ("s3_feasible", "s4_feasible", "s6_feasible", "sphere_delta", "longway3")
+#: The feasible scenes among them (every bundled one): their paths must be certified.
+FEASIBLE_SCENES = ("s3_feasible", "s4_feasible", "s6_feasible", "s7_feasible", "s8_feasible", "sphere_delta",
+                   "longway3", "longway4")
 
 #: Mode -> (scenes, budget of each proof in s).
 _PLAN = {
@@ -111,7 +113,7 @@ def _target(name: str, plain_s: float | None) -> float | None:
     """Issue 12's time target for a scene (s), or ``None`` for a feasible one (its path must be certified)."""
     if name in ("s1", "s4", "thin4", "wall4"):
         return 120.0
-    if name.endswith("_feasible") or name in ("sphere_delta", "longway3"):
+    if name in FEASIBLE_SCENES:
         return None
     return max(10.0 * (plain_s or 0.0), 30.0)
 
