@@ -38,7 +38,7 @@ import numpy.typing as npt
 from nopath.certify.distance import PairDistances
 from nopath.cspace.grid import Grid
 
-__all__ = ["BATCH_S", "MAX_NODES", "Flood", "Measure", "Node", "adaptive_flood"]
+__all__ = ["BATCH_S", "MAX_NODES", "Flood", "Measure", "Node", "adaptive_flood", "dilate"]
 
 #: A tree node: ``(depth, index on that depth's grid)``.
 Node = tuple[int, tuple[int, ...]]
@@ -183,8 +183,11 @@ class Flood:
     deepest: int = 0
 
 
-def _dilate(mask: BoolArray, wraps: Sequence[bool]) -> BoolArray:
-    """``mask`` grown by one cell in every direction (3^k), wrapping where ``wraps``."""
+def dilate(mask: BoolArray, wraps: Sequence[bool]) -> BoolArray:
+    """``mask`` grown by one cell in every direction (the 3^n neighbourhood), wrapping where ``wraps``.
+
+    The 3^n box is the product of three-cell segments, so it is one pass per axis.
+    """
     out: BoolArray = mask.copy()
     for axis, wrap in enumerate(wraps):
         grown: BoolArray = out.copy()
@@ -192,9 +195,11 @@ def _dilate(mask: BoolArray, wraps: Sequence[bool]) -> BoolArray:
             grown |= np.roll(out, 1, axis=axis)
             grown |= np.roll(out, -1, axis=axis)
         else:
-            src, dst = np.moveaxis(out, axis, 0), np.moveaxis(grown, axis, 0)
-            dst[1:] |= src[:-1]
-            dst[:-1] |= src[1:]
+            lo = [slice(None)] * out.ndim
+            hi = [slice(None)] * out.ndim
+            lo[axis], hi[axis] = slice(1, None), slice(None, -1)
+            grown[tuple(lo)] |= out[tuple(hi)]
+            grown[tuple(hi)] |= out[tuple(lo)]
         out = grown
     return out
 
@@ -333,7 +338,7 @@ def adaptive_flood(measure: Measure, classes: dict[Node, int], blocked: BoolArra
         if fresh.any():  # the bitmap cells around whole region cells, at once
             new = fresh.copy()
             fresh[:] = False  # resolving the met cells may join more
-            met = _dilate(new, wraps) & ~region
+            met = dilate(new, wraps) & ~region
             joins.update(int(x) for x in np.unique(labels[met & ~blocked]))
             for cell in map(tuple, np.argwhere(met & blocked).tolist()):
                 node = (0, cell)

@@ -39,7 +39,7 @@ import numpy as np
 import numpy.typing as npt
 
 from nopath.certify.distance import PairDistances
-from nopath.certify.refine import Measure, Node, adaptive_flood
+from nopath.certify.refine import Measure, Node, adaptive_flood, dilate
 from nopath.cspace.grid import BLOCKED, Grid
 from nopath.proof.segmentation import component_labels
 
@@ -91,29 +91,6 @@ class SeparationCertificate:
     depths: npt.NDArray[np.int64] | None = None
     proved_clearance_m: float | None = None
     proved_widths: tuple[float, ...] = ()
-
-
-def dilate(mask: BoolArray, wraps: Sequence[bool]) -> BoolArray:
-    """``mask`` grown by one cell in every direction (the 3^n neighbourhood), wrapping where ``wraps``.
-
-    The 3^n box is the product of three-cell segments, so it is one pass per axis.
-    """
-    out: BoolArray = mask.copy()
-    for axis, wrap in enumerate(wraps):
-        grown: BoolArray = out.copy()
-        if wrap:
-            grown |= np.roll(out, 1, axis=axis)
-            grown |= np.roll(out, -1, axis=axis)
-        else:
-            lo = [slice(None)] * out.ndim
-            hi = [slice(None)] * out.ndim
-            lo[axis], hi[axis] = slice(1, None), slice(None, -1)
-            grown[tuple(lo)] |= out[tuple(hi)]
-            grown[tuple(hi)] |= out[tuple(lo)]
-        out = grown
-    return out
-
-
 
 
 #: Deepest refinement: a bitmap cell is halved at most this many times per joint (64 splits).
