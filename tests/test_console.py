@@ -71,3 +71,14 @@ def test_a_ctrl_c_swallowed_by_a_finaliser_still_interrupts():
     assert p.stderr == "nopath: interrupted\n"
     assert "finished" not in p.stdout
     assert time.perf_counter() - t0 < 4.5
+
+
+def test_a_fresh_solve_loads_the_detector_kernels_before_its_time_limit():
+    """A race on a small robot runs its first detector slice (0.3 s) in the solve process.
+    Its numba kernels are start-up, as for check: loaded inside the slice, they took 1.5 to
+    1.9 s of a 2 s limit, and S2 came back unknown."""
+    p = subprocess.run([sys.executable, "-m", "nopath.cli", "solve", str(ROOT / "data" / "scenes" / "s2.yaml"),
+                        "--time-limit", "1", "--json"], capture_output=True, text=True, timeout=120)
+    answer = json.loads(p.stdout)
+    assert (answer["verdict"], answer["winner"]) == ("infeasible", "nopath"), answer["reason"]
+    assert answer["head_start_s"] < 0.6

@@ -23,7 +23,7 @@ import sys
 import time
 from typing import TYPE_CHECKING
 
-from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, Progress, add_grid_args, proof_grid
+from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, Progress, add_grid_args, load_kernels, proof_grid
 from nopath.exceptions import NopathError
 from nopath.proof.detector import STRATEGIES, Options
 from nopath.prove import uses_ladder
@@ -98,21 +98,6 @@ def process_age() -> float | None:
         return None
 
 
-#: Kernels for bitmaps of up to this many joints are loaded during start-up (6- and 7-D
-#: ones load on first use: priming them takes seconds, and such levels are large anyway).
-PRIME_MAX_NDIM = 5
-
-
-def _load_kernels(grid: Grid) -> None:
-    """Load the detector's compiled numba kernels for ``grid``'s rank and its prefixes
-    (:func:`nopath.planning.priming.prime`, about 1 s) before the budget starts: they are
-    code, like the imports, and would otherwise load during the first iteration."""
-    from nopath.planning.priming import prime
-
-    n = min(grid.ndim, PRIME_MAX_NDIM)
-    prime(ndims=(n,), cells=(8 if grid.cells[-1] % 8 == 0 else 6,))
-
-
 def _threads(requested: int | None) -> int | None:
     """``--threads``, capped at the cores this process may use (with a warning).
 
@@ -157,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
     use_ladder = uses_ladder(n, False if args.no_ladder else None, args.max_k)
     grid = proof_grid(scene, args, options, ladder=use_ladder, max_k=args.max_k)
     checker = scene.checker(options.threads)  # the scene's collision model: start-up, like its meshes
-    _load_kernels(grid)
+    load_kernels(grid)
     t_budget, startup = time.perf_counter(), process_age()  # the budget starts here
     compare_delta = not (args.no_delta_check or args.resolution == "auto")
     # a deadline already past reads the cache only: a cached warning comes before the proof

@@ -17,7 +17,7 @@ if TYPE_CHECKING:
     from nopath.quotient import LevelReport
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_DECIDED", "EXIT_UNKNOWN", "Progress", "add_grid_args", "detector_bytes_per_cell",
-           "grid_from_args", "proof_grid"]
+           "PRIME_MAX_NDIM", "grid_from_args", "load_kernels", "proof_grid"]
 
 #: 0 a verdict (infeasible or feasible), 2 bad input, 3 unknown (time ran out).
 EXIT_DECIDED, EXIT_BAD_INPUT, EXIT_UNKNOWN = 0, 2, 3
@@ -129,3 +129,18 @@ def proof_grid(scene: Scene, args: argparse.Namespace, options: Options, *, ladd
     grid = grid_from_args(scene, args, check_memory=not ladder)
     check_memory(scene.robot, scene.obstacles, grid, options, ladder=ladder, max_k=max_k)
     return grid
+
+
+#: Kernels for bitmaps of up to this many joints are loaded during start-up (6- and 7-D
+#: ones load on first use: priming them takes seconds, and such levels are large anyway).
+PRIME_MAX_NDIM = 5
+
+
+def load_kernels(grid: Grid) -> None:
+    """Load the detector's compiled numba kernels for ``grid``'s rank and its prefixes
+    (:func:`nopath.planning.priming.prime`, about 1 s) before the budget starts: they are
+    code, like the imports, and would otherwise load during the first iteration."""
+    from nopath.planning.priming import prime
+
+    n = min(grid.ndim, PRIME_MAX_NDIM)
+    prime(ndims=(n,), cells=(8 if grid.cells[-1] % 8 == 0 else 6,))

@@ -16,7 +16,7 @@ import math
 import sys
 from typing import TYPE_CHECKING, Any
 
-from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, add_grid_args, proof_grid
+from nopath.cli.common import EXIT_DECIDED, EXIT_UNKNOWN, add_grid_args, load_kernels, proof_grid
 from nopath.exceptions import NopathError
 from nopath.proof.options import Options
 from nopath.verdict import Verdict
@@ -74,6 +74,10 @@ def run(args: argparse.Namespace) -> int:
     # a robot with more than five joints races the quotient ladder: its full grid is never allocated
     ladder = uses_ladder(scene.robot.ndim)
     grid = proof_grid(scene, args, options, ladder=ladder)
+    if not ladder:
+        # the race's first detector slice runs in this process (nopath.planning.race): its
+        # kernels are start-up, as for check, or they would eat the slice and the time limit
+        load_kernels(grid)
     res: RaceResult
     try:
         if args.certify:
