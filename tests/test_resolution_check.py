@@ -10,6 +10,8 @@ import time
 
 import pytest
 
+import nopath
+
 from nopath.model.scene import load_scene
 from nopath.resolution import DeltaOptions, IKOptions, ResolutionCheck, algorithm4, cache_dir, cache_key, cached_json, compare
 from nopath.resolution.ik import ChainKinematics, EstimateStopped
@@ -29,7 +31,8 @@ def test_coarse_grid_is_named_and_nothing_changes_a_logger(monkeypatch, caplog):
     scene = one_link_scene([slab(), slab("far", x=(4.0, 4.3))])
     with caplog.at_level(logging.DEBUG):
         check = compare(scene, scene.grid(36), samples=50)
-    assert not [c for c in changed if f"{os.sep}nopath{os.sep}" in c[0]], changed
+    package = os.path.dirname(nopath.__file__) + os.sep  # not any folder named nopath (a clone's)
+    assert not [c for c in changed if c[0].startswith(package)], changed
     assert isinstance(check, ResolutionCheck) and check.limiting == "slab" and not check.cached
     assert check.too_coarse and [name for name, _ in check.coarse] == list(scene.grid(36).names)
     assert check.coarse[0][1] == pytest.approx(10.0) and check.delta_deg < 10.0
