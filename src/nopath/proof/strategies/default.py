@@ -312,15 +312,17 @@ class DefaultStrategy(Strategy):
             closed = self._closures() > self._closed_seen and gap >= min_gap
             now = time.perf_counter()
             ending = stats.stopped or stats.timed_out or now >= run.deadline
-            # a full segmentation must not overrun the budget: the last one before the
-            # deadline starts while it can still end by it, and one after the deadline
-            # runs only if it takes a moment (else the run answers unknown)
+            # a full segmentation must not overrun the budget: a periodic one runs only if it
+            # can end by the deadline, the last one before the deadline starts while it can
+            # still end by it, and one after the deadline runs only if it takes a moment
+            # (else the run answers unknown)
             expected = self._full_segment_s()
             closing = (not ending and not big and not self._closing_done
                        and now >= run.deadline - expected - CLOSING_MARGIN_S)
             self._closing_done |= closing
-            full = closed or (checks >= 2 * self._checks_at_full and gap >= (min_gap if big else 0)) \
-                or closing or (ending and not big and expected <= END_SEGMENT_S)
+            periodic = closed or (checks >= 2 * self._checks_at_full and gap >= (min_gap if big else 0))
+            fits = not ending and now + expected <= run.deadline
+            full = (periodic and fits) or closing or (ending and not big and expected <= END_SEGMENT_S)
             give_up = ending and (big or not full)
         if full:
             self._checks_at_full = checks
