@@ -78,3 +78,63 @@ def test_ctrl_c_prints_one_line_and_cleans_up(delay, group):
     time.sleep(0.2)
     assert not _leaked(_shm_blocks() - before)
     assert not (_orphan_servers() - servers)  # the run's fork server ended with it
+
+
+def _run_script(code: str, *args: str) -> subprocess.CompletedProcess:
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    return subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, env=env,
+                          timeout=60)
+
+
+_DURING_IMPORT = """
+import os, signal, sys, time
+from nopath import cli
+sys.path.insert(0, sys.argv[1])
+signal.signal(signal.SIGINT, cli._interrupt)
+try:
+    import slow_module
+    print("imported", slow_module.DONE)
+    time.sleep(5)
+    print("not interrupted")
+except KeyboardInterrupt:
+    print("interrupted after", sys.modules.get("slow_module") is not None)
+"""
+
+
+def test_ctrl_c_during_an_import_waits_for_the_import(tmp_path):
+    """A SIGINT that arrives while a module's body runs is raised once the import has returned
+    (inside OMPL's nanobind initialisation a raise aborts the process), and not lost."""
+    (tmp_path / "slow_module.py").write_text(
+        "import os, signal, time\n"
+        "os.kill(os.getpid(), signal.SIGINT)\n"
+        "end = time.perf_counter() + 0.2\n"
+        "while time.perf_counter() < end:\n"
+        "    pass\n"
+        "DONE = True\n")
+    run = _run_script(_DURING_IMPORT, str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split("\n")[:2] == ["imported True", "interrupted after True"], run.stdout
+
+
+_DURING_OMPL = """
+import os, signal, sys, threading
+import numpy, pinocchio
+from nopath import cli
+signal.signal(signal.SIGINT, cli._interrupt)
+threading.Timer(float(sys.argv[1]), os.kill, (os.getpid(), signal.SIGINT)).start()
+try:
+    import ompl.base, ompl.geometric
+    threading.Event().wait(5)
+    print("not interrupted")
+except KeyboardInterrupt:
+    print("interrupted")
+"""
+
+
+@pytest.mark.parametrize("delay", [0.004, 0.01, 0.016, 0.022, 0.028, 0.034])
+def test_ctrl_c_during_the_ompl_import(delay):
+    """The real case: OMPL's import takes about 40 ms here; a SIGINT raised inside its module
+    initialisation used to end the process with ``terminate called after throwing an instance
+    of 'nanobind::python_error'``."""
+    run = _run_script(_DURING_OMPL, str(delay))
+    assert run.returncode == 0 and run.stdout == "interrupted\n", (run.returncode, run.stdout, run.stderr[-500:])

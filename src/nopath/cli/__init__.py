@@ -11,8 +11,11 @@ Ctrl-C at any moment prints one line, ``nopath: interrupted``, and exits with 13
 while the command line is still importing (run as the ``nopath`` script or
 ``python -m nopath.cli``) the process just exits; afterwards the first Ctrl-C
 raises ``KeyboardInterrupt`` and later ones are ignored, so that the clean-up (child
-processes, shared memory) completes. Child processes ignore Ctrl-C
-(:mod:`nopath.planning.forkserver`).
+processes, shared memory) completes. A Ctrl-C that lands while a module is being
+imported (the subcommands import OMPL, numba and Pinocchio lazily) is held back until the
+import has returned: raised inside an extension module's initialisation (OMPL's nanobind
+module runs Python code while it builds its enums) it aborts the process with a C++
+``terminate``. Child processes ignore Ctrl-C (:mod:`nopath.planning.forkserver`).
 """
 
 from __future__ import annotations
@@ -85,17 +88,41 @@ def _parser(only: str | None = None) -> argparse.ArgumentParser:
 
 
 _interrupted = threading.Event()
+_redelivery = threading.Lock()  # held while a Ctrl-C waits to be sent again
 
-#: Delay before a Ctrl-C swallowed by a finaliser is sent again (s).
+#: Delay before a Ctrl-C held back (an import) or swallowed (a finaliser) is sent again (s).
 REDELIVER_S = 0.01
+
+
+def _importing(frame: FrameType | None) -> bool:
+    """Whether the main thread, stopped at ``frame``, is inside an import statement."""
+    while frame is not None:
+        if frame.f_code.co_filename.startswith("<frozen importlib"):
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _redeliver() -> None:
+    """Send SIGINT to this process again in :data:`REDELIVER_S` (once, however many arrive)."""
+    if _redelivery.acquire(blocking=False):
+        def again() -> None:
+            _redelivery.release()
+            os.kill(os.getpid(), signal.SIGINT)
+        threading.Timer(REDELIVER_S, again).start()
 
 
 def _interrupt(signum: int, frame: FrameType | None) -> None:
     """The first Ctrl-C raises ``KeyboardInterrupt``; later ones are ignored (the clean-up runs).
 
-    Raised inside compiled code the exception may come out wrapped (numba's dispatcher
-    turns it into a ``SystemError``), so :func:`main` also looks at :data:`_interrupted`.
+    During an import it is held back and sent again a moment later (see the module's
+    docstring). Raised inside compiled code the exception may come out wrapped (numba's
+    dispatcher turns it into a ``SystemError``), so :func:`main` also looks at
+    :data:`_interrupted`.
     """
+    if _importing(frame):
+        _redeliver()
+        return
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _interrupted.set()
     raise KeyboardInterrupt
@@ -109,7 +136,7 @@ def _unraisable(info: "sys.UnraisableHookArgs") -> None:
     if (info.exc_type is not None and issubclass(info.exc_type, KeyboardInterrupt) and _interrupted.is_set()
             and threading.current_thread() is threading.main_thread()):
         signal.signal(signal.SIGINT, _interrupt)
-        threading.Timer(REDELIVER_S, os.kill, (os.getpid(), signal.SIGINT)).start()
+        _redeliver()
         return
     sys.__unraisablehook__(info)
 
@@ -149,10 +176,14 @@ def main(argv: list[str] | None = None) -> int:
         sys.unraisablehook = _unraisable
     _interrupted.clear()
     try:
-        return _run(argv)
-    except BaseException:  # KeyboardInterrupt, raised once at most (see _interrupt), or wrapped
-        if not _interrupted.is_set():
-            raise
+        try:
+            code = _run(argv)
+        except BaseException:  # KeyboardInterrupt, raised once at most (see _interrupt), or wrapped
+            if not _interrupted.is_set():
+                raise
+        else:
+            if not _interrupted.is_set():  # else a library's bare ``except:`` swallowed it
+                return code
         print("nopath: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     finally:
