@@ -376,7 +376,7 @@ class LadderResult:
         the level-``n`` witness when the verdict is ``feasible``.
         """
         ran = [lv.result for lv in self.levels if lv.result is not None]
-        total = {key: sum(getattr(r, key) for r in ran) for key in
+        total: dict[str, Any] = {key: sum(getattr(r, key) for r in ran) for key in
                  ("collision_checks", "speedup_blocked", "iterations", "sampling_time_s", "segmentation_time_s")}
         last = ran[-1] if ran else None
         feasible = self.verdict == Verdict.FEASIBLE and last is not None  # so last is a Result when feasible

@@ -65,7 +65,8 @@ def _sphere_faces(o: Obstacle, d: np.ndarray, rng: np.random.Generator) -> tuple
         v = rng.normal(size=(count, 3))
         v /= np.linalg.norm(v, axis=1, keepdims=True)
         v *= np.where(v @ d * sign >= 0, 1.0, -1.0)[:, None]
-        return c + r * v
+        points: np.ndarray = c + r * v
+        return points
 
     return (c - r * d, *_facing(hemisphere))
 

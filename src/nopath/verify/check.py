@@ -131,8 +131,9 @@ class _World:
 
     def clearances(self, poses: list[pin.SE3], eps: float) -> np.ndarray:
         """Lower bounds (m) of every checked pair's distance, less ``eps``."""
-        return np.array([distance(*self.end(a, True, poses, True), *self.end(b, own, poses, True))
-                         for a, b, own in self.pairs]) - DISTANCE_TOL - eps
+        d: np.ndarray = np.array([distance(*self.end(a, True, poses, True), *self.end(b, own, poses, True))
+                                  for a, b, own in self.pairs]) - DISTANCE_TOL - eps
+        return d
 
 
 def _cell_claim(world: _World, reader: _Reader, i: int, entry: Any, centre: np.ndarray, half: np.ndarray,

@@ -276,7 +276,8 @@ class DefaultStrategy(Strategy):
         if weights.sum() == 0:
             return None
         weights /= weights.sum()
-        return np.maximum((2 * budget * weights).astype(np.int64), 1)
+        shares: np.ndarray = np.maximum((2 * budget * weights).astype(np.int64), 1)
+        return shares
 
     def decided(self, run: RunState) -> Result | None:
         """``feasible`` when the floods met, ``infeasible`` when one of them closed alone."""
