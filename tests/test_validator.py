@@ -1,11 +1,16 @@
 """RRT-Connect's batch motion validator and its sphere cover (issue 14): never more
 permissive than the exact per-state check, and equal to it on whole motions."""
 
+import json
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from nopath import load_scene
+from nopath import Obstacle, load_scene
 from nopath.planning.motion_validator import BatchMotionValidator, bisection_order, motion_points
 from nopath.planning.ompl_space import JointSpace
 from nopath.planning.race import rrt_connect
@@ -32,11 +37,12 @@ def scene_checker_cover(request):
     return scene, checker, cover
 
 
-def test_the_cover_flags_every_pair_the_exact_geometry_finds_in_collision(scene_checker_cover):
+@pytest.mark.parametrize("kernels", ["numba", "numpy"])
+def test_the_cover_flags_every_pair_the_exact_geometry_finds_in_collision(scene_checker_cover, kernels):
     scene, checker, cover = scene_checker_cover
     rng = np.random.default_rng(1)
     configs = _random(scene.grid(), rng, 400)
-    flags = cover.flags(configs)
+    flags = cover.flags(configs, kernels)
     gm, data, gdata = checker._single_model()
     hits = 0
     for i, c in enumerate(configs):
@@ -285,3 +291,59 @@ def test_the_per_state_validator_still_plans():
     status, path, _ = rrt_connect(scene, 10.0, goal=[1.2, -0.5], checker=checker, seed=2, batch_motions=False)
     assert status == "EXACT_SOLUTION"
     assert not checker.in_collision(scene.grid().densify(path)).any()
+
+
+def _every_primitive(scene):
+    """The scene with one obstacle of each primitive kind added near the robot, turned."""
+    extra = [Obstacle("ball", "sphere", radius=0.08, position=(0.3, 0.1, 0.4)),
+             Obstacle("can", "cylinder", radius=0.05, length=0.3, position=(-0.2, 0.3, 0.3), rpy=(0.4, 0.2, 0.0)),
+             Obstacle("pill", "capsule", radius=0.04, length=0.25, position=(0.1, -0.3, 0.5), rpy=(0.0, 1.0, 0.3)),
+             Obstacle("slab", "box", size=(0.3, 0.05, 0.2), position=(0.25, 0.25, 0.2), rpy=(0.3, 0.0, 0.7))]
+    return scene.with_obstacles(list(scene.obstacles) + extra)
+
+
+@pytest.mark.parametrize("name", ["s8_feasible", "s7_feasible", "s1", "s2", "two_link_torus", "s3"])
+def test_the_numpy_and_the_compiled_kernels_flag_the_same_pairs(name):
+    """Revolute (bounded and continuous) and prismatic joints, self pairs, and obstacles of
+    every primitive: the NumPy kernels a cold planning process uses are the compiled ones."""
+    scene = _every_primitive(load_scene(ROOT / "data" / "scenes" / f"{name}.yaml"))
+    cover = sphere_cover(scene.checker())
+    rng = np.random.default_rng(11)
+    grid = scene.grid()
+    configs = _random(grid, rng, 300)
+    # and motions: runs of nearby configurations, as the motion validator batches them
+    starts = _random(grid, rng, 20)
+    runs = np.vstack([a + np.linspace(0, 1, 15)[:, None] * 0.2 * rng.standard_normal(grid.ndim) for a in starts])
+    for batch in (configs, runs, configs[:1]):
+        numpy_flags = cover.flags(batch, "numpy")
+        assert numpy_flags.shape == (len(batch), cover.pair_count)
+        assert np.array_equal(numpy_flags, cover.flags(batch, "numba"))
+    assert cover.flags(configs, "numpy").any() and not cover.flags(configs, "numpy").all()
+
+
+def test_the_cover_refuses_unknown_kernels():
+    cover = sphere_cover(load_scene(TORUS).checker())
+    with pytest.raises(ValueError, match="numpy"):
+        cover.flags(np.zeros((1, 2)), "cuda")
+
+
+_COLD_PLANNER = """
+import json, sys
+from nopath.cli import main
+code = main(["solve", sys.argv[1], "--json", "--time-limit", "30"])
+import nopath.planning.sphere_cover as sc
+print(json.dumps({"code": code, "numba": "numba" in sys.modules, "numpy_s": sc._numpy_s, "switch_s": sc.SWITCH_S}))
+"""
+
+
+def test_a_cold_race_on_a_seven_joint_arm_plans_without_loading_numba_until_it_pays():
+    """On a 6/7-joint arm the race's detector runs in its own process; this process only plans,
+    with the NumPy kernels, and loads numba only once they have taken SWITCH_S."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    run = subprocess.run([sys.executable, "-c", _COLD_PLANNER, str(S8F)], capture_output=True, text=True, env=env,
+                         timeout=120)
+    report = json.loads(run.stdout.strip().splitlines()[-1])
+    answer = json.loads(run.stdout.strip().splitlines()[-2])
+    assert report["code"] == 0 and answer["verdict"] == "feasible", run.stdout + run.stderr
+    assert report["numpy_s"] > 0  # the NumPy kernels ran
+    assert report["numba"] == (report["numpy_s"] >= report["switch_s"]), report

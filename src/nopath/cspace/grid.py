@@ -13,7 +13,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nopath.cspace.kernels import neighbour_offsets
 from nopath.exceptions import ConfigurationError, GridTooLargeError
 
 __all__ = ["Grid", "available_memory_bytes"]
@@ -181,6 +180,8 @@ class Grid:
     def neighbour_offsets(self) -> np.ndarray:
         """All ``3^n - 1`` offsets of the full neighbourhood, as an ``(3^n - 1, n)`` array (cells;
         :func:`nopath.cspace.kernels.neighbour_offsets`)."""
+        from nopath.cspace.kernels import neighbour_offsets  # numba: not for a process that only plans
+
         return neighbour_offsets(self.ndim)
 
     def shift(self, index: np.ndarray, offset: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

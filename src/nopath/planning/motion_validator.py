@@ -11,7 +11,7 @@ cell the bitmap needs (``nopath bench --suite rrt`` prints both counts).
 1. takes the points of the motion every half cell at most (the same points
    :meth:`~nopath.cspace.grid.Grid.densify` gives, which the race's final check of a
    path uses);
-2. computes, for all of them in one compiled call, which collision pairs their sphere
+2. computes, for all of them in one call, which collision pairs their sphere
    covers touch (:class:`~nopath.planning.sphere_cover.SphereCover`, conservative: a
    point with no flagged pair is collision-free for the exact geometry);
 3. checks the flagged points with the exact geometry on their flagged pairs: the first
@@ -28,10 +28,10 @@ reports its states, so the detector's hints keep coming.
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 from typing import Callable
 
-import numba
 import numpy as np
 import numpy.typing as npt
 from ompl import base as ob
@@ -52,32 +52,12 @@ def motion_points(a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], half: 
     Wrapping joints take the short way round and stay in ``[-pi, pi)``; the same points
     as :meth:`~nopath.cspace.grid.Grid.densify` on ``[a, b]``, without ``a``.
     """
-    out: npt.NDArray[np.float64] = _motion_points(np.asarray(a, dtype=float), np.asarray(b, dtype=float),
-                                                  np.asarray(half, dtype=float), np.asarray(wraps, dtype=np.bool_))
-    return out
-
-
-@numba.njit(cache=True)
-def _motion_points(a: np.ndarray, b: np.ndarray, half: np.ndarray, wraps: np.ndarray) -> np.ndarray:  # pragma: no cover
-    n = a.shape[0]
-    delta = np.empty(n)
-    steps = 1
-    for i in range(n):
-        d = b[i] - a[i]
-        if wraps[i]:
-            d = (d + np.pi) % (2 * np.pi) - np.pi
-        delta[i] = d
-        k = int(np.ceil(abs(d) / half[i]))
-        if k > steps:
-            steps = k
-    out = np.empty((steps, n))
-    for j in range(steps):
-        t = (j + 1) / steps
-        for i in range(n):
-            v = a[i] + t * delta[i]
-            if wraps[i]:
-                v = (v + np.pi) % (2 * np.pi) - np.pi
-            out[j, i] = v
+    a = np.asarray(a, dtype=float)
+    delta = np.asarray(b, dtype=float) - a
+    delta = np.where(wraps, (delta + np.pi) % (2 * np.pi) - np.pi, delta)
+    steps = max(1, math.ceil(float(np.max(np.abs(delta) / half))))
+    pts = a + (np.arange(1, steps + 1) / steps)[:, None] * delta
+    out: npt.NDArray[np.float64] = np.where(wraps, (pts + np.pi) % (2 * np.pi) - np.pi, pts)
     return out
 
 

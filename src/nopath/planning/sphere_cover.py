@@ -5,8 +5,8 @@ against box, about 2 us a pair, 100 pairs on a Panda in a cage). Most of its sta
 are far from most obstacles, and a few spheres per link show that at once. A
 :class:`SphereCover` replaces each robot geometry by spheres that enclose it and each
 obstacle by its primitive (a mesh obstacle by its bounding box), and computes, for a
-batch of configurations in one compiled call (forward kinematics included), every
-collision pair whose covers touch.
+batch of configurations in one call (forward kinematics included), every collision
+pair whose covers touch.
 
 **Conservative.** Each sphere holds every vertex of the triangles assigned to it, so
 (a ball being convex) the whole triangles; a primitive is cut into slabs, each inside
@@ -22,6 +22,14 @@ covers every arm and planar robot nopath loads; :func:`sphere_cover` returns ``N
 for a model with any other joint (a free-flyer, a mimic joint), and a robot geometry
 with no cover (a shape other than mesh, box, sphere, cylinder, capsule) flags each of
 its pairs always.
+
+**Kernels.** The flags come from compiled kernels (:mod:`nopath.planning.cover_kernels`,
+numba) when numba is already loaded in the process (a detector runs here, or an earlier
+query loaded them), and otherwise from NumPy (:mod:`nopath.planning.cover_numpy`): numba's
+import and first call cost about 0.8 s of a cold process, which a cold ``nopath solve``
+on a 6/7-joint arm (its detector runs in another process) would pay before planning.
+Once the NumPy kernels have taken :data:`SWITCH_S` in the process, the compiled ones are
+loaded (so a long run pays at most about twice the better choice). Both give the same flags.
 """
 
 from __future__ import annotations
@@ -30,19 +38,26 @@ import hashlib
 import json
 import logging
 import math
+import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numba
 import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
 from nopath.model.collision import LinkwiseChecker
 from nopath.cache import cached_json
+from nopath.planning.cover_numpy import (ALWAYS as _ALWAYS, BOX as _BOX, CAPSULE as _CAPSULE, CYLINDER as _CYLINDER,
+                                         OBSTACLE_PAIR as _OBSTACLE_PAIR, PRISMATIC as _PRISMATIC,
+                                         REVOLUTE as _REVOLUTE, REVOLUTE_UNBOUNDED as _REVOLUTE_UNBOUNDED,
+                                         SELF_PAIR as _SELF_PAIR, SPHERE as _SPHERE, kinematics, pair_tables,
+                                         world_points)
 
-__all__ = ["COVER_FORMAT", "MAX_SPHERES", "PAD", "SphereCover", "mesh_spheres", "primitive_spheres", "sphere_cover"]
+__all__ = ["COVER_FORMAT", "KERNELS", "MAX_SPHERES", "PAD", "SWITCH_S", "SphereCover", "mesh_spheres",
+           "primitive_spheres", "sphere_cover"]
 
 log = logging.getLogger(__name__)
 
@@ -50,12 +65,12 @@ log = logging.getLogger(__name__)
 PAD = 1e-4
 #: Most spheres per robot geometry.
 MAX_SPHERES = 8
-#: Joint kinds of the compiled forward kinematics.
-_FIXED, _REVOLUTE, _REVOLUTE_UNBOUNDED, _PRISMATIC = 0, 1, 2, 3
-#: Obstacle kinds of the compiled tests.
-_BOX, _SPHERE, _CYLINDER, _CAPSULE = 0, 1, 2, 3
-#: Pair kinds: robot geometry against obstacle, against robot geometry, or always flagged.
-_OBSTACLE_PAIR, _SELF_PAIR, _ALWAYS = 0, 1, 2
+#: Time (s) the NumPy kernels may take in a process before the compiled ones are loaded:
+#: about what loading numba costs a cold process here.
+SWITCH_S = 0.25
+#: The kernels :meth:`SphereCover.flags` may be asked for: automatic choice, or one of the two.
+KERNELS = ("auto", "numpy", "numba")
+_numpy_s = 0.0  # time the NumPy kernels took in this process (s)
 
 FloatArray = npt.NDArray[np.float64]
 Spheres = tuple[FloatArray, FloatArray]  # (k, 3) centres (m), (k,) radii (m)
@@ -370,6 +385,9 @@ class SphereCover:
                    np.array([o[3] for o in obstacles], dtype=float).reshape(-1, 3),
                    np.array(o_centre, dtype=float).reshape(-1, 3), np.array(o_radius, dtype=float))
         self._p = (np.array(p_kind, dtype=np.int64), np.array(p_a, dtype=np.int64), np.array(p_b, dtype=np.int64))
+        self._tables = pair_tables(*self._p, self._g[0], self._o[0])
+        self._kinematics = kinematics(joints.parents, joints.rotation, joints.translation, joints.kind, joints.axis,
+                                      joints.idx_q)
         self.sphere_count = len(s_radius)
 
     @property
@@ -377,35 +395,47 @@ class SphereCover:
         """Collision pairs the cover flags (those of the checker)."""
         return len(self._p[0])
 
-    def flags(self, configs: npt.ArrayLike) -> npt.NDArray[np.bool_]:
+    def flags(self, configs: npt.ArrayLike, kernels: str = "auto") -> npt.NDArray[np.bool_]:
         """``(m, pairs)`` bool: the collision pairs each configuration's covers touch.
 
         Args:
             configs: ``(m, n)`` configurations (rad / m, active-joint order).
+            kernels: ``"auto"`` (see the module docstring), ``"numpy"`` or ``"numba"``.
 
         A row without a flag is collision-free for the exact geometry (see the module docstring).
         """
         configs = np.atleast_2d(np.asarray(configs, dtype=float))
-        return self.flags_q(self.robot.to_q(configs))
+        return self.flags_q(self.robot.to_q(configs), kernels)
 
-    def flags_q(self, q: FloatArray) -> npt.NDArray[np.bool_]:
+    def flags_q(self, q: FloatArray, kernels: str = "auto") -> npt.NDArray[np.bool_]:
         """:meth:`flags` of Pinocchio configurations ``q`` (``(nq, m)``, as
         :meth:`~nopath.model.robot.Robot.to_q` gives them)."""
-        q = np.ascontiguousarray(q)
-        out = np.zeros((q.shape[1], self.pair_count), dtype=np.bool_)
+        global _numpy_s
+        if kernels not in KERNELS:
+            raise ValueError(f"kernels must be one of {', '.join(KERNELS)}, got {kernels!r}")
+        q = np.ascontiguousarray(q, dtype=float)
         j = self._j
-        _flag_pairs(q, j.parents, j.rotation, j.translation, j.kind, j.axis, j.idx_q, *self._s, *self._g, *self._o,
-                    *self._p, out)
-        return out
+        if kernels == "numba" or (kernels == "auto" and _compiled_ready()):
+            from nopath.planning.cover_kernels import flag_pairs
+
+            out = np.zeros((q.shape[1], self.pair_count), dtype=np.bool_)
+            flag_pairs(q, j.parents, j.rotation, j.translation, j.kind, j.axis, j.idx_q, *self._s, *self._g,
+                       *self._o, *self._p, out)
+            return out
+        t0 = time.perf_counter()
+        rot, trans = self._kinematics(q)
+        sw = world_points(rot, trans, self._s[0], self._s[1])
+        gw = world_points(rot, trans, self._g[1], self._g[2])
+        flags = self._tables.flags(sw, self._s[2], gw, self._g[3], *self._o)
+        if kernels == "auto":
+            _numpy_s += time.perf_counter() - t0
+        return flags
 
     def sphere_centres(self, configs: npt.ArrayLike) -> FloatArray:
         """``(m, spheres, 3)`` world centres of the cover's spheres (m), for tests and plots."""
         configs = np.atleast_2d(np.asarray(configs, dtype=float))
-        q = np.ascontiguousarray(self.robot.to_q(configs))
-        j = self._j
-        out = np.zeros((configs.shape[0], self.sphere_count, 3))
-        _sphere_centres(q, j.parents, j.rotation, j.translation, j.kind, j.axis, j.idx_q, self._s[0], self._s[1], out)
-        return out
+        rot, trans = self._kinematics(np.ascontiguousarray(self.robot.to_q(configs)))
+        return np.ascontiguousarray(world_points(rot, trans, self._s[0], self._s[1]).transpose(1, 0, 2))
 
     @property
     def radii(self) -> FloatArray:
@@ -423,159 +453,7 @@ def sphere_cover(checker: LinkwiseChecker) -> SphereCover | None:
     return SphereCover(checker, joints)
 
 
-# -- compiled kernels ---------------------------------------------------------------------------
-@numba.njit(cache=True)
-def _forward(q: Any, k: int, parents: Any, jrot: Any, jtrans: Any, jkind: Any, jaxis: Any, jidx: Any,
-             rot: Any, trans: Any, pr: Any, pt: Any, m: Any) -> None:  # pragma: no cover - compiled
-    """World rotation and translation of every joint frame at configuration column ``k`` of ``q``
-    (``pr``, ``pt``, ``m``: scratch, 3x3, 3 and 3x3)."""
-    nj = parents.shape[0]
-    for a in range(3):
-        for b in range(3):
-            rot[0, a, b] = 1.0 if a == b else 0.0
-        trans[0, a] = 0.0
-    for i in range(1, nj):
-        p = parents[i]
-        for a in range(3):
-            pt[a] = trans[p, a]
-            for b in range(3):
-                acc = 0.0
-                for c in range(3):
-                    acc += rot[p, a, c] * jrot[i, c, b]
-                pr[a, b] = acc
-            for c in range(3):
-                pt[a] += rot[p, a, c] * jtrans[i, c]
-        kind = jkind[i]
-        if kind == 1 or kind == 2:
-            ang = q[jidx[i], k] if kind == 1 else math.atan2(q[jidx[i] + 1, k], q[jidx[i], k])
-            x, y, z = jaxis[i, 0], jaxis[i, 1], jaxis[i, 2]
-            cs, sn = math.cos(ang), math.sin(ang)
-            t = 1.0 - cs
-            m[0, 0], m[0, 1], m[0, 2] = t * x * x + cs, t * x * y - sn * z, t * x * z + sn * y
-            m[1, 0], m[1, 1], m[1, 2] = t * x * y + sn * z, t * y * y + cs, t * y * z - sn * x
-            m[2, 0], m[2, 1], m[2, 2] = t * x * z - sn * y, t * y * z + sn * x, t * z * z + cs
-            for a in range(3):
-                for b in range(3):
-                    s2 = 0.0
-                    for c2 in range(3):
-                        s2 += pr[a, c2] * m[c2, b]
-                    rot[i, a, b] = s2
-                trans[i, a] = pt[a]
-        else:
-            d = q[jidx[i], k] if kind == 3 else 0.0
-            for a in range(3):
-                for b in range(3):
-                    rot[i, a, b] = pr[a, b]
-                s3 = pt[a]
-                for c in range(3):
-                    s3 += pr[a, c] * jaxis[i, c] * d
-                trans[i, a] = s3
-
-
-@numba.njit(cache=True, inline="always")
-def _to_world(rot: Any, trans: Any, joint: int, local: Any, i: int, out: Any, o: int) -> None:  # pragma: no cover
-    """``out[o] = rot[joint] @ local[i] + trans[joint]``."""
-    for a in range(3):
-        out[o, a] = (trans[joint, a] + rot[joint, a, 0] * local[i, 0] + rot[joint, a, 1] * local[i, 1]
-                     + rot[joint, a, 2] * local[i, 2])
-
-
-@numba.njit(cache=True, inline="always")
-def _fk_buffers(nj: int) -> Any:  # pragma: no cover - compiled
-    """Work arrays of :func:`_forward` for ``nj`` joints: rotations, translations and scratch."""
-    return np.empty((nj, 3, 3)), np.empty((nj, 3)), np.empty((3, 3)), np.empty(3), np.empty((3, 3))
-
-
-@numba.njit(cache=True, inline="always")
-def _dist2(a: Any, i: int, b: Any, j: int) -> Any:  # pragma: no cover - compiled
-    """Squared distance (m^2) between 3-D points ``a[i]`` and ``b[j]``."""
-    dd = 0.0
-    for c in range(3):
-        e = a[i, c] - b[j, c]
-        dd += e * e
-    return dd
-
-
-@numba.njit(cache=True, inline="always")
-def _obstacle_gap(kind: int, orot: Any, otrans: Any, param: Any, b: int, p: Any, s: int) -> Any:  # pragma: no cover
-    """Distance (m) from world point ``p[s]`` to primitive obstacle ``b`` (0 inside)."""
-    x = y = z = 0.0
-    for c in range(3):
-        d = p[s, c] - otrans[b, c]
-        x += orot[b, c, 0] * d
-        y += orot[b, c, 1] * d
-        z += orot[b, c, 2] * d
-    if kind == 0:
-        dx = max(abs(x) - param[b, 0], 0.0)
-        dy = max(abs(y) - param[b, 1], 0.0)
-        dz = max(abs(z) - param[b, 2], 0.0)
-        return math.sqrt(dx * dx + dy * dy + dz * dz)
-    if kind == 1:
-        return max(math.sqrt(x * x + y * y + z * z) - param[b, 0], 0.0)
-    dz = max(abs(z) - param[b, 1], 0.0)
-    if kind == 2:
-        dr = max(math.sqrt(x * x + y * y) - param[b, 0], 0.0)
-        return math.sqrt(dr * dr + dz * dz)
-    return max(math.sqrt(x * x + y * y + dz * dz) - param[b, 0], 0.0)
-
-
-@numba.njit(cache=True)
-def _flag_pairs(q: Any, parents: Any, jrot: Any, jtrans: Any, jkind: Any, jaxis: Any, jidx: Any,
-                s_joint: Any, s_centre: Any, s_radius: Any, g_range: Any, g_joint: Any, g_centre: Any, g_radius: Any,
-                o_kind: Any, o_rot: Any, o_trans: Any, o_param: Any, o_centre: Any, o_radius: Any,
-                p_kind: Any, p_a: Any, p_b: Any, out: Any) -> None:  # pragma: no cover - compiled
-    """``out[k, p]``: whether the covers of pair ``p`` touch at configuration column ``k``."""
-    rot, trans, pr, pt, m3 = _fk_buffers(parents.shape[0])
-    ns = s_radius.shape[0]
-    ng = g_radius.shape[0]
-    sw = np.empty((ns, 3))
-    gw = np.empty((ng, 3))
-    for k in range(q.shape[1]):
-        _forward(q, k, parents, jrot, jtrans, jkind, jaxis, jidx, rot, trans, pr, pt, m3)
-        for s in range(ns):
-            _to_world(rot, trans, s_joint[s], s_centre, s, sw, s)
-        for g in range(ng):
-            _to_world(rot, trans, g_joint[g], g_centre, g, gw, g)
-        for p in range(p_kind.shape[0]):
-            kind = p_kind[p]
-            if kind == 2:
-                out[k, p] = True
-                continue
-            a = p_a[p]
-            b = p_b[p]
-            if kind == 0:
-                if math.sqrt(_dist2(gw, a, o_centre, b)) > g_radius[a] + o_radius[b]:
-                    continue
-                for s in range(g_range[a, 0], g_range[a, 1]):
-                    r = s_radius[s] + o_radius[b]
-                    if _dist2(sw, s, o_centre, b) > r * r:
-                        continue
-                    if _obstacle_gap(o_kind[b], o_rot, o_trans, o_param, b, sw, s) <= s_radius[s]:
-                        out[k, p] = True
-                        break
-            else:
-                if math.sqrt(_dist2(gw, a, gw, b)) > g_radius[a] + g_radius[b]:
-                    continue
-                hit = False
-                for s in range(g_range[a, 0], g_range[a, 1]):
-                    r = s_radius[s] + g_radius[b]
-                    if _dist2(sw, s, gw, b) > r * r:  # this sphere is clear of all of b's
-                        continue
-                    for t in range(g_range[b, 0], g_range[b, 1]):
-                        r = s_radius[s] + s_radius[t]
-                        if _dist2(sw, s, sw, t) <= r * r:
-                            hit = True
-                            break
-                    if hit:
-                        break
-                out[k, p] = hit
-
-
-@numba.njit(cache=True)
-def _sphere_centres(q: Any, parents: Any, jrot: Any, jtrans: Any, jkind: Any, jaxis: Any, jidx: Any,
-                    s_joint: Any, s_centre: Any, out: Any) -> None:  # pragma: no cover - compiled
-    rot, trans, pr, pt, m3 = _fk_buffers(parents.shape[0])
-    for k in range(q.shape[1]):
-        _forward(q, k, parents, jrot, jtrans, jkind, jaxis, jidx, rot, trans, pr, pt, m3)
-        for s in range(s_joint.shape[0]):
-            _to_world(rot, trans, s_joint[s], s_centre, s, out[k], s)
+def _compiled_ready() -> bool:
+    """Whether :meth:`SphereCover.flags_q` takes the compiled kernels: numba is loaded in this
+    process already, or the NumPy kernels have taken :data:`SWITCH_S` here."""
+    return "numba" in sys.modules or _numpy_s >= SWITCH_S
