@@ -4,7 +4,7 @@ over a batch of configurations.
 They compute what the compiled kernels (:mod:`nopath.planning.cover_kernels`) compute,
 without numba: a cold process that plans (``nopath solve`` on a 6/7-joint arm, whose
 detector runs in another process) saves numba's import and first call, about 0.8 s here,
-and pays about 0.1 ms more per motion. :class:`~nopath.planning.sphere_cover.SphereCover`
+and pays a few tenths of a millisecond more per motion checked. :class:`~nopath.planning.sphere_cover.SphereCover`
 chooses between the two.
 
 The flags are those of the compiled kernels: pair ``p`` (robot geometry ``a`` against
