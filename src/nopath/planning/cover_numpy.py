@@ -171,8 +171,8 @@ class PairTables:
         if self.o_pair.size:
             near = _meeting(gw[self.o_geometry] - o_centre[self.o_obstacle][:, None, :],
                             g_radius[self.o_geometry] + o_radius[self.o_obstacle])
-            if near.size:
-                rows = _rows(self.o_rows[near])
+            rows = _rows(self.o_rows[near])
+            if rows.size:
                 owner = np.repeat(near, self.o_rows[near, 1] - self.o_rows[near, 0])
                 spheres, obstacles = self.o_sphere[rows], self.o_obstacle[owner]
                 local = (sw[spheres] - o_trans[obstacles][:, None, :]) @ o_rot[obstacles]  # obstacle frame
@@ -186,8 +186,8 @@ class PairTables:
                 out[:, self.o_pair[who]] = hit.T
         if self.s_pair.size:
             near = _meeting(gw[self.s_first] - gw[self.s_second], g_radius[self.s_first] + g_radius[self.s_second])
-            if near.size:
-                rows = _rows(self.s_rows[near])
+            rows = _rows(self.s_rows[near])
+            if rows.size:
                 owner = np.repeat(near, self.s_rows[near, 1] - self.s_rows[near, 0])
                 a, b = self.s_a[rows], self.s_b[rows]
                 e = sw[a] - sw[b]
