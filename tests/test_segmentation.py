@@ -168,3 +168,53 @@ def test_full_lines_joined_through_diagonals_only():
     assert RunSegmenter(free.shape, (True, True, False)).connected(free, (0, 0, 3), (2, 2, 5)) is False
     free[3, 3] = True  # (3, 3) touches (0, 0) across both seams
     assert RunSegmenter(free.shape, (True, True, False)).connected(free, (0, 0, 3), (2, 2, 5))
+
+
+@pytest.mark.parametrize("shape,wraps", [((7, 6), (True, False)), ((5, 4, 6), (False, True, True)),
+                                         ((3, 4, 3, 3, 3, 4), (True,) * 6)])
+def test_grid_paths_are_shortest_neighbour_walks_and_a_bounded_search_gives_up(shape, wraps):
+    """Each step of a grid path is one neighbour step (wrap-around included) through free
+    cells, its length is the BFS distance, and a search limited to fewer expansions than it
+    needs answers None (six axes: more than 255 neighbour offsets)."""
+    offsets = [o for o in itertools.product((-1, 0, 1), repeat=len(shape)) if any(o)]
+
+    def distance(free, s, g):  # plain breadth-first search, independent of nopath's
+        seen, frontier, d = {s}, [s], 0
+        while frontier:
+            if g in seen:
+                return d
+            nxt = []
+            for c in frontier:
+                for o in offsets:
+                    v = [c[i] + o[i] for i in range(len(shape))]
+                    if any(not wraps[i] and not 0 <= v[i] < shape[i] for i in range(len(shape))):
+                        continue
+                    t = tuple(v[i] % shape[i] for i in range(len(shape)))
+                    if free[t] and t not in seen:
+                        seen.add(t)
+                        nxt.append(t)
+            frontier, d = nxt, d + 1
+        return d if g in seen else -1
+
+    rng = np.random.default_rng(3)
+    cells = list(itertools.product(*(range(n) for n in shape)))
+    found = 0
+    for _ in range(20):
+        free = rng.random(shape) < 0.6
+        s, g = (cells[i] for i in rng.choice(len(cells), 2, replace=False))
+        free[s] = free[g] = True
+        path = grid_path(free, wraps, s, g)
+        dist = distance(free, s, g)
+        if dist < 0:
+            assert len(path) == 0
+            continue
+        found += 1
+        assert len(path) == dist + 1 and tuple(path[0]) == s and tuple(path[-1]) == g
+        for a, b in zip(path[:-1], path[1:]):
+            step = b - a
+            step = np.where(wraps, (step + np.array(shape) // 2) % np.array(shape) - np.array(shape) // 2, step)
+            assert np.abs(step).max() == 1 and free[tuple(b)]
+        assert np.array_equal(grid_path(free, wraps, s, g, max_expanded=free.size), path)
+        if dist > 1:
+            assert grid_path(free, wraps, s, g, max_expanded=1) is None
+    assert found > 5

@@ -189,9 +189,13 @@ def test_the_former_detector_constants_are_refused_with_a_pointer_to_the_tuning(
     assert not hasattr(Detector, "COMPLETE_CELLS")
 
 
-def test_no_full_segmentation_starts_after_the_deadline_when_it_would_overrun(monkeypatch):
-    """A full segmentation expected to take long is not started once the budget is spent: the
-    run answers unknown instead of overrunning (issue 13: s6_feasible overran by 1.3 s)."""
+@pytest.mark.parametrize("expected_s", [1e3, 0.3])
+def test_no_full_segmentation_starts_after_the_deadline_when_it_would_overrun(monkeypatch, expected_s):
+    """A full segmentation expected to take long is not started once the budget is spent, nor
+    the one reserved for the budget's end when it could not end by then: the run answers
+    unknown instead of overrunning (issue 13: s6_feasible overran by 1.3 s, then by 0.5 s with
+    its first segmentation, whose time had not been measured yet). One that fits runs before
+    the deadline."""
     import time
 
     from nopath.model.scene import load_scene
@@ -201,7 +205,7 @@ def test_no_full_segmentation_starts_after_the_deadline_when_it_would_overrun(mo
     tuning = DefaultTuning(schedule_cells=0, complete_cells=0, prefix_sweep_cells=0)
     grid = scene.grid(72)  # wall4 needs seconds at 72 cells per joint: the budget runs out
     det = Detector(scene.checker(1), grid, scene.start, scene.goal, Options(timeout=1.0, tuning=tuning))
-    monkeypatch.setattr(DefaultStrategy, "_full_segment_s", lambda self: 1e3)
+    monkeypatch.setattr(DefaultStrategy, "_full_segment_s", lambda self: expected_s)
     starts: list[float] = []
     original = det.strategy._segmenter.connected_state
 
@@ -222,6 +226,9 @@ def test_no_full_segmentation_starts_after_the_deadline_when_it_would_overrun(mo
 
     monkeypatch.setattr(detector_module, "RunState", Recorded)
     res = det.run()
-    assert res.verdict == "unknown"
-    assert starts, "the segmentation reserved for the end of the budget ran"
-    assert len(runs) == 1 and max(starts) < runs[0].deadline  # none after the deadline
+    assert res.verdict == "unknown" and len(runs) == 1
+    if expected_s > 1.0:  # longer than the whole budget
+        assert not starts
+    else:
+        assert starts, "the segmentation reserved for the end of the budget did not run"
+        assert max(starts) <= runs[0].deadline - expected_s + 0.2  # it could end by the deadline (+ END_SEGMENT_S)

@@ -116,3 +116,24 @@ def test_repair_limits_refuse_bad_values():
         RepairLimits(margin=-1.0)
     with pytest.raises(ValueError, match="replans"):
         RepairLimits(replans=-1)
+
+
+def test_no_witness_is_searched_past_the_deadline_and_none_beyond_it():
+    """A witness must not overrun the proof's budget (issue 13: s6_feasible's grid-path search
+    over 36^5 cells took seconds after the deadline): past it no search starts, and a search
+    whose time is up gives no path, while the verdict stays feasible."""
+    import time
+
+    _, (robot, obstacles, grid, free, start, goal, sc, gc) = PROBLEMS[0]
+    checker = LinkwiseChecker(robot, obstacles)
+    late = witness_path(checker, grid, free.copy(), sc, gc, start, goal, deadline=time.perf_counter() - 1.0)
+    assert late is not None and late.timed_out and late.path.shape == (0, grid.ndim) and not late.verified
+    in_time = witness_path(checker, grid, free.copy(), sc, gc, start, goal, deadline=time.perf_counter() + 60.0)
+    assert in_time is not None and not in_time.timed_out and in_time.verified
+
+    det = Detector(checker, grid, start, goal, Options())
+    res = det.run()
+    assert res.verdict == Verdict.FEASIBLE and res.path_verified
+    res.path, res.path_verified = None, False
+    det.witness(res, should_stop=lambda: False, deadline=time.perf_counter() - 1.0)
+    assert res.path is None and not res.path_verified and "time budget" in det.witness_note

@@ -211,7 +211,7 @@ class _LevelDetector(Detector):
     BUILDS_WITNESS = False
 
     def witness(self, res: Result, free: np.ndarray | None = None, *,
-                should_stop: Callable[[], bool] | None = None) -> None:
+                should_stop: Callable[[], bool] | None = None, deadline: float | None = None) -> None:
         """No witness: see the class docstring."""
 
 

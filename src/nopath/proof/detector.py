@@ -212,7 +212,7 @@ class Detector:
         if not full:
             return None
         if self.bitmap.unknown == 0:
-            self.witness(run.res, should_stop=run.should_stop)
+            self.witness(run.res, should_stop=run.should_stop, deadline=run.deadline)
             return self.finish(run, Verdict.FEASIBLE, "every cell is known and a path of free cells joins start and goal")
         if stats.stopped:
             return self.finish(run, Verdict.UNKNOWN, "stopped before a verdict")
@@ -233,16 +233,22 @@ class Detector:
         return res
 
     def witness(self, res: Result, free: np.ndarray | None = None, *,
-                should_stop: Callable[[], bool] | None = None) -> None:
+                should_stop: Callable[[], bool] | None = None, deadline: float | None = None) -> None:
         """Set ``res.path`` to a witness path from start to goal and ``res.path_verified``.
 
         The path is a grid path of free cells (``free``: the cells that may carry it,
         default :meth:`passable`), repaired until it is collision-free every half cell
         (:func:`~nopath.proof.witness.witness_path`: detours on a finer lattice around
         failing segments, re-plans without the steps that have none), within
-        :attr:`witness_limits` and until ``should_stop()`` is true. The verdict does not
-        depend on it: an unverified witness still stands for a path of free cells.
+        :attr:`witness_limits` and until ``should_stop()`` is true, and the searches for a
+        grid path within the time left before ``deadline`` (a ``time.perf_counter()`` value;
+        past it, no witness is searched). The verdict does not depend on it: an unverified
+        witness, or none, still stands for a path of free cells.
         """
+        if deadline is not None and time.perf_counter() >= deadline:
+            self.witness_note = "no witness path was searched: the time budget had run out"
+            log.info("feasible, but no witness path: the time budget had run out")
+            return
         try:
             self.grid.check_fits(Bitmap.BYTES_PER_CELL + 17, what="witness path search")
         except GridTooLargeError as exc:
@@ -255,10 +261,14 @@ class Detector:
             free[self.start_cell] = free[self.goal_cell] = True
         found = witness_path(self.checker, self.grid, free, self.start_cell, self.goal_cell, self.start, self.goal,
                              limits=self.witness_limits, should_stop=should_stop,
-                             proof_checks=res.collision_checks)
+                             proof_checks=res.collision_checks, deadline=deadline)
         if found is None:  # pragma: no cover - a feasible verdict always has a path of free cells
             log.warning("feasible, but no path of free cells was found for the witness")
             self.witness_note = "no path of free cells was found for the witness"
+            return
+        if found.timed_out:
+            log.info("feasible, but no witness path: the time budget ran out during its search")
+            self.witness_note = "no witness path: the time budget ran out during its search"
             return
         res.path, res.path_verified = found.path, found.verified
         self.witness_note = "" if found.verified else (

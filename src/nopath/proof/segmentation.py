@@ -422,16 +422,19 @@ def _paint(ptr, rs, re, roots, n_last):
 
 
 @numba.njit(cache=True)
-def _bfs(free_flat, shape, wraps, offsets, start, goal, forbidden):
-    # forbidden: sorted keys cell * len(offsets) + o of the steps (cell, offsets[o]) not to take
+def _bfs(free_flat, shape, wraps, offsets, start, goal, forbidden, max_expanded, came):
+    # forbidden: sorted keys cell * len(offsets) + o of the steps (cell, offsets[o]) not to take;
+    # max_expanded: most cells expanded (-1: no limit), beyond which [-1] is returned;
+    # came: per cell, the offset that first reached it (filled with its largest value: not
+    # reached); offsets come in pairs o, len - 1 - o of opposite steps
     n = shape.shape[0]
     k_off = offsets.shape[0]
     n_forbidden = forbidden.shape[0]
     size = free_flat.shape[0]
     nbh = Neighbourhood(shape, wraps, offsets)
-    parent = np.full(size, -1, dtype=np.int64)
+    unseen = came[start]
     queue = np.empty(size, dtype=np.int64)
-    parent[start] = start
+    came[start] = unseen - 1
     queue[0] = start
     head, tail = 0, 1
     idx = np.zeros(n, dtype=np.int64)
@@ -440,30 +443,34 @@ def _bfs(free_flat, shape, wraps, offsets, start, goal, forbidden):
         head += 1
         if cur == goal:
             break
+        if max_expanded >= 0 and head > max_expanded:
+            return np.full(1, -1, dtype=np.int64)
         unravel_into(cur, shape, idx)
         for o in range(offsets.shape[0]):
             flat = neighbour(nbh, idx, o)
-            if flat >= 0 and free_flat[flat] and parent[flat] < 0:
+            if flat >= 0 and free_flat[flat] and came[flat] == unseen:
                 if n_forbidden:
                     key = cur * k_off + o
                     at = np.searchsorted(forbidden, key)
                     if at < n_forbidden and forbidden[at] == key:
                         continue
-                parent[flat] = cur
+                came[flat] = o
                 queue[tail] = flat
                 tail += 1
-    if parent[goal] < 0:
+    if came[goal] == unseen:
         return np.empty(0, dtype=np.int64)
+    # walk back from the goal: the opposite of the step that reached each cell
     length = 1
     cur = goal
     while cur != start:
-        cur = parent[cur]
+        unravel_into(cur, shape, idx)
+        cur = neighbour(nbh, idx, k_off - 1 - came[cur])
+        queue[length] = cur
         length += 1
     path = np.empty(length, dtype=np.int64)
-    cur = goal
-    for k in range(length - 1, -1, -1):
-        path[k] = cur
-        cur = parent[cur]
+    path[length - 1] = goal
+    for k in range(1, length):
+        path[length - 1 - k] = queue[k]
     return path
 
 
@@ -650,7 +657,7 @@ def scipy_connected(free: np.ndarray, wraps: tuple[bool, ...], start: tuple[int,
 
 
 def grid_path(free: np.ndarray, wraps: tuple[bool, ...], start: tuple[int, ...], goal: tuple[int, ...],
-              forbidden: np.ndarray | None = None) -> np.ndarray:
+              forbidden: np.ndarray | None = None, max_expanded: int | None = None) -> np.ndarray | None:
     """A shortest path of cells (``(k, n)`` multi-indices) from ``start`` to ``goal``, by BFS.
 
     Args:
@@ -661,13 +668,19 @@ def grid_path(free: np.ndarray, wraps: tuple[bool, ...], start: tuple[int, ...],
         forbidden: ``(m, 2)`` flat cell indices ``(a, b)`` of neighbour steps the path
             must not take (in that direction; give both to forbid both); pairs that are
             not neighbours are ignored.
+        max_expanded: Most cells the search may expand (each visits its ``3^n - 1``
+            neighbours); ``None``: no limit.
 
-    Returns an empty ``(0, n)`` array when none exists. Costs 16 bytes per cell.
+    Returns an empty ``(0, n)`` array when none exists, ``None`` when the search reached
+    ``max_expanded`` first. Costs 9 bytes per cell (17 in 6 or more dimensions), of which
+    only 1 (2) is written in full.
     """
     if not (free[start] and free[goal]):
         return np.empty((0, free.ndim), dtype=np.int64)
     shape = np.array(free.shape, dtype=np.int64)
     offsets = neighbour_offsets(free.ndim)
+    came = np.full(free.size, np.iinfo(np.uint8).max if len(offsets) < 254 else np.iinfo(np.uint16).max,
+                   dtype=np.uint8 if len(offsets) < 254 else np.uint16)
     flat = _bfs(
         np.ascontiguousarray(free).reshape(-1),
         shape,
@@ -676,7 +689,11 @@ def grid_path(free: np.ndarray, wraps: tuple[bool, ...], start: tuple[int, ...],
         int(np.ravel_multi_index(start, free.shape)),
         int(np.ravel_multi_index(goal, free.shape)),
         _step_keys(forbidden, free.shape, wraps, offsets),
+        -1 if max_expanded is None else max(0, int(max_expanded)),
+        came,
     )
+    if flat.size == 1 and flat[0] < 0:
+        return None
     if flat.size == 0:
         return np.empty((0, free.ndim), dtype=np.int64)
     return np.stack(np.unravel_index(flat, free.shape), axis=-1)

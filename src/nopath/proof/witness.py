@@ -22,7 +22,10 @@ roadmap planner does:
    that step between the two cells forbidden, and only the new segments are checked.
 
 It stops at a verified path, or at a bound (:class:`RepairLimits`, the caller's stop);
-then the first grid path is returned unverified. Either way the verdict stays
+then the first grid path is returned unverified. With a deadline, each search for a grid
+path expands only as many cells as the time left allows (:data:`BFS_S_PER_STEP`): the
+breadth-first search over a 36^5 grid can take seconds, and a witness must not overrun
+the proof's budget; a first search cut short gives no path at all. Either way the verdict stays
 ``feasible``: it is the bitmap's, and the bitmap does not change.
 """
 
@@ -31,6 +34,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import logging
+import time
 from dataclasses import dataclass
 from typing import Callable
 
@@ -41,9 +45,15 @@ from nopath.cspace.kernels import neighbour_offsets
 from nopath.model.collision import LinkwiseChecker
 from nopath.proof.segmentation import grid_path
 
-__all__ = ["RepairLimits", "Witness", "witness_path"]
+__all__ = ["BFS_S_PER_CELL", "BFS_S_PER_STEP", "RepairLimits", "Witness", "witness_path"]
 
 log = logging.getLogger(__name__)
+
+#: Seconds per neighbour visit of the grid-path search, for its share of a deadline
+#: (a cell expanded visits ``3^n - 1`` neighbours; about three times what it takes here).
+BFS_S_PER_STEP = 10e-9
+#: Seconds per grid cell of the search's set-up (its one byte a cell, written in full).
+BFS_S_PER_CELL = 3e-9
 
 
 @dataclass(frozen=True)
@@ -95,6 +105,7 @@ class Witness:
         checks: Collision checks the search and repair made.
         detours: Segments replaced by a detour.
         replans: Times the grid path was searched again.
+        timed_out: The deadline passed before a first grid path was found (``path`` is empty).
     """
 
     path: np.ndarray
@@ -102,6 +113,7 @@ class Witness:
     checks: int = 0
     detours: int = 0
     replans: int = 0
+    timed_out: bool = False
 
 
 def _wrap(q: np.ndarray, wraps: np.ndarray) -> np.ndarray:
@@ -208,7 +220,8 @@ class _Repair:
 def witness_path(checker: LinkwiseChecker, grid: Grid, free: np.ndarray, start_cell: tuple[int, ...],
                  goal_cell: tuple[int, ...], start: np.ndarray, goal: np.ndarray, *,
                  limits: RepairLimits = RepairLimits(),
-                 should_stop: Callable[[], bool] | None = None, proof_checks: int | None = None) -> Witness | None:
+                 should_stop: Callable[[], bool] | None = None, proof_checks: int | None = None,
+                 deadline: float | None = None) -> Witness | None:
     """A witness path from ``start`` to ``goal`` through the ``free`` cells, repaired until
     it is collision-free every half cell (see the module docstring) or a bound is reached.
 
@@ -225,9 +238,11 @@ def witness_path(checker: LinkwiseChecker, grid: Grid, free: np.ndarray, start_c
         should_stop: Polled between checks; a true answer ends the repair (unverified).
         proof_checks: The checks the verdict took, for :attr:`RepairLimits.share`
             (``None``: only :attr:`RepairLimits.total_checks` bounds the repair).
+        deadline: ``time.perf_counter()`` value the search must end by (``None``: none).
 
     Returns:
-        The :class:`Witness`, or ``None`` when no path of ``free`` cells joins the ends.
+        The :class:`Witness` (``timed_out`` and no path when the deadline came first), or
+        ``None`` when no path of ``free`` cells joins the ends.
     """
     rep = _Repair(checker, grid, limits, should_stop, proof_checks)
     s_flat = int(np.ravel_multi_index(start_cell, grid.shape))
@@ -238,7 +253,12 @@ def witness_path(checker: LinkwiseChecker, grid: Grid, free: np.ndarray, start_c
     replans = 0
     while True:
         steps = np.array(sorted(forbidden), dtype=np.int64).reshape(-1, 2)
-        cells = grid_path(free, grid.wraps, start_cell, goal_cell, steps)
+        found = grid_path(free, grid.wraps, start_cell, goal_cell, steps, _expansions(deadline, grid))
+        if found is None:  # out of time
+            if first is None:
+                return Witness(np.empty((0, grid.ndim)), False, rep.checks, rep.detours, replans, timed_out=True)
+            break
+        cells = found
         if cells.shape[0] == 0:
             break
         configs = np.vstack([start, grid.centres(cells[1:-1]), goal])
@@ -274,3 +294,12 @@ def witness_path(checker: LinkwiseChecker, grid: Grid, free: np.ndarray, start_c
     log.info("witness path not verified after %d re-plans and %d checks: it clips the C-obstacle "
              "between cell centres", replans, rep.checks)
     return Witness(first, False, rep.checks, rep.detours, replans)
+
+
+def _expansions(deadline: float | None, grid: Grid) -> int | None:
+    """Cells a grid-path search may expand by ``deadline`` (:data:`BFS_S_PER_CELL`,
+    :data:`BFS_S_PER_STEP`), or ``None`` without one."""
+    if deadline is None:
+        return None
+    left = deadline - time.perf_counter() - BFS_S_PER_CELL * grid.size
+    return max(0, int(left / (BFS_S_PER_STEP * (3 ** grid.ndim - 1))))

@@ -206,7 +206,8 @@ class DefaultStrategy(Strategy):
                               "every cell checked: start and goal lie in different free components")
         res.collision_checks = det.checker.checks - run.checks0
         if det.BUILDS_WITNESS:  # the mask of a 6-D level is gigabytes: not built for a level with no witness
-            det.witness(res, state.reshape(det.grid.shape) == FREE, should_stop=run.should_stop)
+            det.witness(res, state.reshape(det.grid.shape) == FREE, should_stop=run.should_stop,
+                       deadline=run.deadline)
         return det.finish(run, Verdict.FEASIBLE, "every cell is known and a path of free cells joins start and goal")
 
     def _check_all_unknown(self, run: RunState) -> str | None:
@@ -285,7 +286,7 @@ class DefaultStrategy(Strategy):
         if floods.met:
             run.res.collision_checks = det.checker.checks - run.checks0
             if det.BUILDS_WITNESS:  # the mask of a 6-D level is gigabytes: not built for a level with no witness
-                det.witness(run.res, det.bitmap.state == FREE, should_stop=run.should_stop)
+                det.witness(run.res, det.bitmap.state == FREE, should_stop=run.should_stop, deadline=run.deadline)
             return det.finish(run, Verdict.FEASIBLE,
                               "the floods from start and goal met: a path of cells checked free joins them")
         if floods.separated:
@@ -315,11 +316,12 @@ class DefaultStrategy(Strategy):
             ending = stats.stopped or stats.timed_out or now >= run.deadline
             # a full segmentation must not overrun the budget: a periodic one runs only if it
             # can end by the deadline, the last one before the deadline starts while it can
-            # still end by it, and one after the deadline runs only if it takes a moment
-            # (else the run answers unknown)
+            # still end by it (or within END_SEGMENT_S of it: a run that reaches that moment
+            # later, or whose budget is shorter than one segmentation, skips it), and one after
+            # the deadline runs only if it takes a moment (else the run answers unknown)
             expected = self._full_segment_s()
             closing = (not ending and not big and not self._closing_done
-                       and now >= run.deadline - expected - CLOSING_MARGIN_S)
+                       and run.deadline - expected - CLOSING_MARGIN_S <= now <= run.deadline - expected + END_SEGMENT_S)
             self._closing_done |= closing
             periodic = closed or (checks >= 2 * self._checks_at_full and gap >= (min_gap if big else 0))
             fits = not ending and now + expected <= run.deadline
