@@ -110,3 +110,29 @@ def test_an_open_mesh_gets_no_axis_balls():
     verts = np.asarray([mesh.vertex(i) for i in range(mesh.num_vertices)])
     centres, radii = mesh_axis_balls(mesh, verts)
     assert len(radii) == 0
+
+
+def test_cached_mesh_balls_are_the_balls_and_a_damaged_entry_is_found_afresh(tmp_path, monkeypatch):
+    """PairDistances keeps a robot mesh's witness balls in nopath's cache: a second build reads
+    them (the same balls, to the last bit), and a damaged entry is replaced by fresh ones."""
+    from nopath.certify.distance import PairDistances
+    from nopath.model.scene import load_scene
+    from nopath.model.scenes import bundled_scene
+
+    monkeypatch.setenv("NOPATH_CACHE_DIR", str(tmp_path))
+    scene = load_scene(bundled_scene("s3"))  # the Kinova: mesh links
+    fresh = PairDistances(scene.robot, scene.obstacles)
+    files = sorted((tmp_path / "balls").glob("*.json"))
+    assert files  # one per mesh
+    meshes = [g for g, obj in enumerate(scene.robot.geometry.geometryObjects) if hasattr(obj.geometry, "num_tris")]
+    cached = PairDistances(scene.robot, scene.obstacles)
+    for g in meshes:
+        for a, b in zip(cached.balls(g), fresh.balls(g)):
+            assert np.array_equal(a, b)
+    assert any(len(fresh.balls(g)[0]) for g in meshes)
+    for f in files:
+        f.write_text('{"centres": [[1, 2]], "radii": "x"}')
+    rebuilt = PairDistances(scene.robot, scene.obstacles)
+    for g in meshes:
+        for a, b in zip(rebuilt.balls(g), fresh.balls(g)):
+            assert np.array_equal(a, b)

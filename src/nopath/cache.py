@@ -1,21 +1,24 @@
 """nopath's disk cache: JSON values keyed by what they depend on.
 
 Kept in ``$NOPATH_CACHE_DIR``, else ``$XDG_CACHE_HOME/nopath``, else ``~/.cache/nopath``,
-one folder per kind (the key of a scene's value: :func:`nopath.resolution.check.cache_key`) (``delta``: delta* estimates, :mod:`nopath.resolution.check`;
-``covers``: mesh sphere covers, :mod:`nopath.planning.sphere_cover`). An unreadable or
+one folder per kind (the key of a scene's value: :func:`nopath.resolution.check.cache_key`;
+of a mesh's: :func:`file_key`) (``delta``: delta* estimates, :mod:`nopath.resolution.check`;
+``covers``: mesh sphere covers, :mod:`nopath.planning.sphere_cover`; ``balls``: the
+witness balls inside robot meshes, :mod:`nopath.certify.distance`). An unreadable or
 unwritable cache is skipped silently. This module imports only the standard library, so
 that a cold ``nopath solve`` can read a cover without importing the delta* machinery.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import os
 from pathlib import Path
 from typing import Any, Callable
 
-__all__ = ["cache_dir", "cached_json"]
+__all__ = ["cache_dir", "cached_json", "file_key"]
 
 log = logging.getLogger(__name__)
 
@@ -49,3 +52,20 @@ def cached_json(kind: str, key: str | None, compute: Callable[[], dict[str, Any]
         except OSError as exc:
             log.debug("%s cache not written (%s)", kind, exc)
     return value, False
+
+
+def file_key(path: str | Path, parts: list[Any], data: bytes = b"") -> str | None:
+    """Cache key of a value computed from a file: the file (resolved path, size, modification
+    time), the JSON-able ``parts`` (the method's parameters) and ``data`` (the file's content
+    as loaded, e.g. a mesh's vertices); ``None`` when ``path`` is not a file."""
+    path = Path(str(path))
+    try:
+        if not path.is_file():
+            return None
+        st = path.stat()
+    except OSError:
+        return None
+    h = hashlib.sha256()
+    h.update(json.dumps([str(path.resolve()), st.st_size, st.st_mtime_ns, *parts]).encode())
+    h.update(data)
+    return h.hexdigest()[:32]

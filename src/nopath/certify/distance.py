@@ -32,7 +32,9 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
+from nopath.cache import cached_json, file_key
 from nopath.certify.bounds import DisplacementBounds
+from nopath.certify import sdf
 from nopath.certify.sdf import inner_balls, signed_distance, supports_sdf
 from nopath.model.obstacles import Obstacle
 from nopath.model.robot import Robot
@@ -95,7 +97,7 @@ class PairDistances:
         for req in self._gdata.distanceRequests:
             req.enable_signed_distance = True
         # which geometry's balls go into which geometry's solid, per pair (or None)
-        self._balls = [inner_balls(obj.geometry) for obj in geoms]  # the shapes themselves, not hulls
+        self._balls = [_robot_balls(obj) for obj in geoms]  # the shapes themselves, not hulls
         self._depth_plan = [self._plan(p) for p in self.pairs]
         self._pair_a = np.array([p.a for p in self.pairs], dtype=np.int64)
         self._pair_b = np.array([p.b if p.self_pair else -1 for p in self.pairs], dtype=np.int64)
@@ -234,3 +236,34 @@ class PairDistances:
         """``(pairs,)``: each pair's motion bound (m) within a cell of ``widths`` (rad / m) around its centre."""
         row: FloatArray = self.motion(0.5 * np.asarray(widths, dtype=float))[0]
         return row
+
+
+#: Bumped whenever :func:`~nopath.certify.sdf.inner_balls` changes, so that no cached balls outlive it.
+BALLS_FORMAT = 1
+
+
+def _robot_balls(obj: pin.GeometryObject) -> tuple[FloatArray, FloatArray]:
+    """:func:`~nopath.certify.sdf.inner_balls` of a robot geometry; a mesh's are kept in nopath's
+    cache (``balls``, keyed by its file and vertices): reading its triangles from coal and the
+    winding numbers take about a second for the Kinova's links."""
+    geometry = obj.geometry
+    key = None
+    if isinstance(geometry, coal.BVHModelBase) and geometry.num_vertices > 0:
+        key = file_key(getattr(obj, "meshPath", ""),
+                       [np.asarray(obj.meshScale).tolist(), int(geometry.num_tris), BALLS_FORMAT, sdf.AXIS_POINTS,
+                        sdf.MESH_POINTS, sdf.BALL_MARGIN],
+                       np.ascontiguousarray(geometry.vertices(), dtype=float).tobytes())
+
+    def compute() -> dict[str, list[list[float]] | list[float]]:
+        centres, radii = inner_balls(geometry)
+        return {"centres": centres.tolist(), "radii": radii.tolist()}
+
+    value, _ = cached_json("balls", key, compute)
+    try:
+        centres = np.asarray(value["centres"], dtype=float).reshape(-1, 3)
+        radii = np.asarray(value["radii"], dtype=float).reshape(-1)
+        if len(centres) != len(radii):
+            raise ValueError("centres and radii differ in number")
+    except (KeyError, TypeError, ValueError):  # a damaged cache entry: find them afresh
+        return inner_balls(geometry)
+    return centres, radii

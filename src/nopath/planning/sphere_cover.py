@@ -34,14 +34,11 @@ loaded (so a long run pays at most about twice the better choice). Both give the
 
 from __future__ import annotations
 
-import hashlib
-import json
 import logging
 import math
 import sys
 import time
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -49,7 +46,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from nopath.model.collision import LinkwiseChecker
-from nopath.cache import cached_json
+from nopath.cache import cached_json, file_key
 from nopath.planning.cover_numpy import (ALWAYS as _ALWAYS, BOX as _BOX, CAPSULE as _CAPSULE, CYLINDER as _CYLINDER,
                                          OBSTACLE_PAIR as _OBSTACLE_PAIR, PRISMATIC as _PRISMATIC,
                                          REVOLUTE as _REVOLUTE, REVOLUTE_UNBOUNDED as _REVOLUTE_UNBOUNDED,
@@ -201,19 +198,10 @@ COVER_FORMAT = 1
 def _mesh_key(obj: Any) -> str | None:
     """Cache key of a robot mesh's cover: its file (path, size, modification time), scale,
     vertices and triangle count, and the cover's method; ``None`` for a mesh from no file."""
-    path = Path(str(getattr(obj, "meshPath", "")))
-    try:
-        st = path.stat()
-    except OSError:
-        return None
-    if not path.is_file():
-        return None
     geometry = obj.geometry
-    h = hashlib.sha256()
-    h.update(json.dumps([str(path.resolve()), st.st_size, st.st_mtime_ns, np.asarray(obj.meshScale).tolist(),
-                         int(geometry.num_tris), COVER_FORMAT, MAX_SPHERES, PAD]).encode())
-    h.update(np.ascontiguousarray(geometry.vertices(), dtype=float).tobytes())
-    return h.hexdigest()[:32]
+    return file_key(getattr(obj, "meshPath", ""),
+                    [np.asarray(obj.meshScale).tolist(), int(geometry.num_tris), COVER_FORMAT, MAX_SPHERES, PAD],
+                    np.ascontiguousarray(geometry.vertices(), dtype=float).tobytes())
 
 
 def _mesh_cover(geometry: Any) -> dict[str, Any]:
