@@ -138,3 +138,68 @@ def test_ctrl_c_during_the_ompl_import(delay):
     of 'nanobind::python_error'``."""
     run = _run_script(_DURING_OMPL, str(delay))
     assert run.returncode == 0 and run.stdout == "interrupted\n", (run.returncode, run.stdout, run.stderr[-500:])
+
+
+_DURING_LLVMLITE = """
+import importlib.util, os, signal, sys, time
+from nopath import cli
+spec = importlib.util.spec_from_file_location("part", sys.argv[1])
+part = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(part)
+signal.signal(signal.SIGINT, cli._interrupt)
+try:
+    done = part.build()
+    print("built", done)
+    time.sleep(5)
+    print("not interrupted")
+except KeyboardInterrupt:
+    print("interrupted after", part.STATE)
+"""
+
+
+def test_ctrl_c_in_llvmlite_or_numba_code_waits_for_it_to_return(tmp_path):
+    """Raised inside llvmlite (numba loading a kernel) the interrupt left a half-made object
+    whose finaliser printed a traceback (CI, 0.5-parent): it is held back until that code
+    returns. A module whose path holds ``/llvmlite/`` stands in for it."""
+    folder = tmp_path / "llvmlite"
+    folder.mkdir()
+    (folder / "part.py").write_text(
+        "import os, signal, time\n"
+        "STATE = 'started'\n"
+        "def build():\n"
+        "    global STATE\n"
+        "    os.kill(os.getpid(), signal.SIGINT)\n"
+        "    end = time.perf_counter() + 0.2\n"
+        "    while time.perf_counter() < end:\n"
+        "        pass\n"
+        "    STATE = 'finished'\n"
+        "    return True\n")
+    run = _run_script(_DURING_LLVMLITE, str(folder / "part.py"))
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split("\n")[:2] == ["built True", "interrupted after finished"], run.stdout
+
+
+def test_after_ctrl_c_finalisers_print_nothing(capsys):
+    """What a finaliser reports after the interrupt (an object it left half-made) is not
+    printed; before it, the usual hook prints it."""
+    from nopath import cli
+
+    class HalfMade:
+        def __del__(self):
+            raise AttributeError("'PassBuilder' object has no attribute '_as_parameter_'")
+
+    caught = []
+    hook, sys.unraisablehook = sys.unraisablehook, caught.append
+    try:
+        HalfMade()  # its finaliser runs at once: the hook gets the interpreter's own record
+    finally:
+        sys.unraisablehook = hook
+    (info,) = caught
+    cli._interrupted.set()
+    try:
+        cli._unraisable(info)
+    finally:
+        cli._interrupted.clear()
+    assert capsys.readouterr().err == ""
+    cli._unraisable(info)
+    assert "_as_parameter_" in capsys.readouterr().err

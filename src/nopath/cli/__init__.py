@@ -12,10 +12,13 @@ while the command line is still importing (run as the ``nopath`` script or
 ``python -m nopath.cli``) the process just exits; afterwards the first Ctrl-C
 raises ``KeyboardInterrupt`` and later ones are ignored, so that the clean-up (child
 processes, shared memory) completes. A Ctrl-C that lands while a module is being
-imported (the subcommands import OMPL, numba and Pinocchio lazily) is held back until the
-import has returned: raised inside an extension module's initialisation (OMPL's nanobind
-module runs Python code while it builds its enums) it aborts the process with a C++
-``terminate``. Child processes ignore Ctrl-C (:mod:`nopath.planning.forkserver`).
+imported (the subcommands import OMPL, numba and Pinocchio lazily), or while numba or
+llvmlite code runs (loading a compiled kernel), is held back until that code has
+returned: raised inside an extension module's initialisation (OMPL's nanobind module runs
+Python code while it builds its enums) it aborts the process with a C++ ``terminate``, and
+inside llvmlite it leaves half-made objects whose finalisers print tracebacks. Once
+interrupted, what finalisers still report is not printed. Child processes ignore Ctrl-C
+(:mod:`nopath.planning.forkserver`).
 """
 
 from __future__ import annotations
@@ -94,10 +97,18 @@ _redelivery = threading.Lock()  # held while a Ctrl-C waits to be sent again
 REDELIVER_S = 0.01
 
 
-def _importing(frame: FrameType | None) -> bool:
-    """Whether the main thread, stopped at ``frame``, is inside an import statement."""
+#: Code an exception must not be raised into (see the module docstring): imports, and the
+#: numba and llvmlite packages.
+_HOLD_IN = ("<frozen importlib",)
+_HOLD_PACKAGES = (f"{os.sep}numba{os.sep}", f"{os.sep}llvmlite{os.sep}")
+
+
+def _held(frame: FrameType | None) -> bool:
+    """Whether the main thread, stopped at ``frame``, is inside an import statement or inside
+    numba or llvmlite code (a Ctrl-C is then held back)."""
     while frame is not None:
-        if frame.f_code.co_filename.startswith("<frozen importlib"):
+        name = frame.f_code.co_filename
+        if name.startswith(_HOLD_IN) or any(p in name for p in _HOLD_PACKAGES):
             return True
         frame = frame.f_back
     return False
@@ -115,12 +126,12 @@ def _redeliver() -> None:
 def _interrupt(signum: int, frame: FrameType | None) -> None:
     """The first Ctrl-C raises ``KeyboardInterrupt``; later ones are ignored (the clean-up runs).
 
-    During an import it is held back and sent again a moment later (see the module's
-    docstring). Raised inside compiled code the exception may come out wrapped (numba's
+    During an import, or in numba or llvmlite code, it is held back and sent again a moment
+    later (see the module's docstring). Raised inside compiled code the exception may come out wrapped (numba's
     dispatcher turns it into a ``SystemError``), so :func:`main` also looks at
     :data:`_interrupted`.
     """
-    if _importing(frame):
+    if _held(frame):
         _redeliver()
         return
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -132,11 +143,15 @@ def _unraisable(info: "sys.UnraisableHookArgs") -> None:
     """A Ctrl-C that lands in a finaliser (``__del__``: llvmlite's run while numba loads) is
     swallowed there, with an "Exception ignored" traceback: send it again a moment later, once
     the finaliser has returned, so that it reaches :func:`main` and the clean-up runs (one that
-    lands in a finaliser again comes back here). Anything else goes to the usual hook."""
+    lands in a finaliser again comes back here). After the interrupt, what other finalisers
+    report (objects the interrupt left half-made) is not printed: the run ends with one
+    line. Anything else goes to the usual hook."""
     if (info.exc_type is not None and issubclass(info.exc_type, KeyboardInterrupt) and _interrupted.is_set()
             and threading.current_thread() is threading.main_thread()):
         signal.signal(signal.SIGINT, _interrupt)
         _redeliver()
+        return
+    if _interrupted.is_set():
         return
     sys.__unraisablehook__(info)
 
