@@ -178,3 +178,17 @@ def test_cli_refuses_a_grid_that_cannot_be_allocated_before_any_work(capsys, mon
     assert main(["check", str(SCENES / scene), "--resolution", cells, "--no-delta-check"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("nopath: error:") and "GB" in err and "Traceback" not in err
+
+
+def test_the_budgets_suite_runs_the_certified_race_and_labels_its_rows():
+    """``solve --certify`` is a mode whose certificate shares the time limit: the suite holds it
+    to the same rule, and its rows say whether the answer was certified."""
+    from nopath.bench.budgets import SOLVE_ROWS, _row
+
+    assert any("--certify" in extra for _, _, extra in SOLVE_ROWS["quick"])
+    run = {"scene": "s3", "budget_s": 10.0, "args": ["--certify"], "verdict": "infeasible", "certified": False,
+           "answer_s": 12.0, "after_startup_s": 10.2, "overrun_s": 0.2, "exit_overrun_s": 0.3, "startup_used_s": 1.8}
+    row = _row(run, " *")
+    assert row[0] == "s3 --certify" and row[2] == "infeasible, not certified" and row[-1] == "yes"
+    plain = _row({"scene": "s2", "budget_s": 2.0, "verdict": "infeasible", "certified": False})
+    assert plain[0] == "s2" and plain[2] == "infeasible"

@@ -23,13 +23,14 @@ What is measured, per row (s), from just before the process is spawned
   the overrun is, if anything, overstated.
 
 Target: no overrun above :data:`TARGET_OVERRUN_S`. A few ``nopath solve --time-limit T``
-rows (the race) follow; ``solve`` reports no start-up of its own, so they subtract the
-median start-up of the same scene's ``check`` rows (marked as such), and its answer is
-only flushed at its exit.
+rows (the race, and the certified race: ``--certify``, whose certificate shares the
+limit) follow; ``solve`` reports no start-up of its own, so they subtract the median
+start-up of the same scene's ``check`` rows (marked as such), and its answer is only
+flushed at its exit.
 
-Modes: ``tiny`` one scene at 0.5 s; ``quick`` every bundled scene at 0.5 and 2 s and
-two ``solve`` rows (a few minutes on 2 cores); full every bundled scene at 0.5, 2 and
-10 s and four ``solve`` rows.
+Modes: ``tiny`` one scene at 0.5 s; ``quick`` every bundled scene at 0.5 and 2 s, two
+``solve`` rows and three ``solve --certify`` rows (a few minutes on 2 cores); full every
+bundled scene at 0.5, 2 and 10 s, four ``solve`` rows and the same ``--certify`` rows.
 """
 
 from __future__ import annotations
@@ -58,18 +59,23 @@ log = logging.getLogger(__name__)
 TARGET_OVERRUN_S = 0.5
 #: mode -> the budgets (s) every scene runs with.
 BUDGETS: dict[str, tuple[float, ...]] = {"tiny": (0.5,), "quick": (0.5, 2.0), "full": (0.5, 2.0, 10.0)}
-#: mode -> ``nopath solve`` rows: (scene, time limit in s).
-SOLVE_ROWS: dict[str, tuple[tuple[str, float], ...]] = {
+#: The certified race's rows: an infeasible proof it certifies, a feasible path it certifies,
+#: and a proof it cannot certify in time (it must stop at the limit all the same).
+_CERTIFY_ROWS = (("s3", 10.0, ("--certify",)), ("s4_feasible", 10.0, ("--certify",)),
+                 ("wall4", 10.0, ("--certify",)))
+#: mode -> ``nopath solve`` rows: (scene, time limit in s, more arguments).
+SOLVE_ROWS: dict[str, tuple[tuple[str, float, tuple[str, ...]], ...]] = {
     "tiny": (),
-    "quick": (("s2", 2.0), ("s3", 2.0)),
-    "full": (("s2", 2.0), ("s3", 2.0), ("s2", 10.0), ("s3_feasible", 10.0)),
+    "quick": (("s2", 2.0, ()), ("s3", 2.0, ())) + _CERTIFY_ROWS,
+    "full": (("s2", 2.0, ()), ("s3", 2.0, ()), ("s2", 10.0, ()), ("s3_feasible", 10.0, ())) + _CERTIFY_ROWS,
 }
 #: A child that has not answered this long after its budget is stopped and reported (s).
 _GRACE_S = 180.0
 
 
-def run_cold(command: str, scene: Path, budget: float) -> dict:
-    """One fresh ``nopath check|solve`` process on ``scene`` with ``budget`` (s) and an empty delta* cache.
+def run_cold(command: str, scene: Path, budget: float, extra: tuple[str, ...] = ()) -> dict:
+    """One fresh ``nopath check|solve`` process on ``scene`` with ``budget`` (s), more arguments
+    ``extra``, and an empty delta* cache.
 
     Returns the run: its JSON answer's verdict, ``startup_s``, ``time_s`` and delta*
     fields, the exit code, and the harness's times from just before the spawn (s):
@@ -77,8 +83,9 @@ def run_cold(command: str, scene: Path, budget: float) -> dict:
     ``error`` when the child failed or printed no JSON.
     """
     flag = "--timeout" if command == "check" else "--time-limit"
-    argv = [sys.executable, "-m", "nopath.cli", command, str(scene), flag, repr(budget), "--json"]
-    run: dict = {"suite": "budgets", "command": command, "scene": scene.stem, "budget_s": budget}
+    argv = [sys.executable, "-m", "nopath.cli", command, str(scene), flag, repr(budget), *extra, "--json"]
+    run: dict = {"suite": "budgets", "command": command, "scene": scene.stem, "budget_s": budget,
+                 "args": list(extra)}
     lines: list[tuple[float, str]] = []
     with tempfile.TemporaryDirectory(prefix="nopath-budget-") as cache, \
             tempfile.TemporaryFile("w+", encoding="utf-8") as err:
@@ -110,7 +117,7 @@ def run_cold(command: str, scene: Path, budget: float) -> dict:
         run.setdefault("error", f"{command} {scene.stem} {flag} {budget:g}: exit {proc.returncode}: {tail}")
         return run
     run["answer_s"], answer = answers[-1][0], json.loads(answers[-1][1])
-    for key in ("verdict", "reason", "startup_s", "time_s", "delta_star_deg", "delta_star_skipped"):
+    for key in ("verdict", "reason", "startup_s", "time_s", "delta_star_deg", "delta_star_skipped", "certified"):
         run[key] = answer.get(key)
     return run
 
@@ -134,7 +141,10 @@ def _delta(run: dict) -> str:
 def _row(run: dict, startup_note: str = "") -> list:
     over = run.get("overrun_s")
     ok = None if over is None else over <= TARGET_OVERRUN_S
-    return [run["scene"], f"{run['budget_s']:g}", run.get("verdict", "error"),
+    verdict = run.get("verdict", "error")
+    if "--certify" in run.get("args", ()) and "certified" in run:
+        verdict += ", certified" if run["certified"] else ", not certified"
+    return [" ".join([run["scene"], *run.get("args", ())]), f"{run['budget_s']:g}", verdict,
             tb.fmt(run.get("startup_used_s", run.get("startup_s"))) + startup_note,
             tb.fmt(run.get("answer_s")), tb.fmt(run.get("after_startup_s")), tb.fmt(over),
             tb.fmt(run.get("exit_overrun_s")),
@@ -160,8 +170,8 @@ def suite_budgets(plan: Plan, out: Path | None) -> SuiteResult:
             runs.append(run)
             rows.append(_row(run))
     solve_rows = []
-    for name, limit in SOLVE_ROWS[plan.mode]:
-        run = run_cold("solve", scenes_dir() / f"{name}.yaml", limit)
+    for name, limit, extra in SOLVE_ROWS[plan.mode]:
+        run = run_cold("solve", scenes_dir() / f"{name}.yaml", limit, extra)
         startup = tb.median(startups.get(name, []))
         if startup is None:  # the scene had no check row: a check of its own gives the start-up
             probe = run_cold("check", scenes_dir() / f"{name}.yaml", 0.5)
@@ -182,8 +192,9 @@ def suite_budgets(plan: Plan, out: Path | None) -> SuiteResult:
           "the compiled kernels); overrun = answer - start-up - T.\n\n"
           + tb.table(head, rows))
     if solve_rows:
-        md += ("\n`nopath solve SCENE --time-limit T --json` (the race), cold; * start-up is the median of the "
-               "same scene's `check` rows (`solve` reports none of its own).\n\n" + tb.table(head, solve_rows))
+        md += ("\n`nopath solve SCENE --time-limit T [--certify] --json` (the race; with `--certify` the certified "
+               "race, whose certificate shares the limit), cold; * start-up is the median of the same scene's "
+               "`check` rows (`solve` reports none of its own).\n\n" + tb.table(head, solve_rows))
     if worst is not None:
         md += (f"\nWorst overrun: {worst['overrun_s']:+.2f} s ({worst['command']} {worst['scene']}, "
                f"T = {worst['budget_s']:g} s); target at most {TARGET_OVERRUN_S:g} s: "
