@@ -14,8 +14,9 @@ same checker, with the same seed and budget:
 The table gives, per scene and run: paths found, median time of RRT-Connect's
 ``solve`` (an unsolved run counts at its budget, so the median is then a lower bound,
 marked ``≥``), the ratios old / batch and old / new, and the states checked per motion. The one-off
-set-up of the new validator (building the sphere cover, loading its compiled kernels)
-is its own column: it is paid once per checker. Every path found is re-checked every
+set-up of the new validator (building the sphere cover, and its first flags: the compiled
+kernels' loading when numba is loaded in the process, else the NumPy kernels' first call,
+:mod:`nopath.planning.sphere_cover`) is its own column: it is paid once per checker. Every path found is re-checked every
 half cell with the exact geometry (both ways; a failure would be status
 ``INVALID_PATH``).
 
@@ -69,7 +70,7 @@ def task_rrt(path: str, seeds: tuple[int, ...], budget: float) -> list[dict[str,
     t0 = time.perf_counter()
     cover = _cover(checker)
     if cover is not None:
-        cover.flags(start[None])  # loads the compiled kernel
+        cover.flags(start[None])  # the first flags: the compiled kernels load here when numba is loaded
     setup_s = time.perf_counter() - t0
     runs = []
     for seed in seeds:
