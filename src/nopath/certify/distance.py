@@ -32,7 +32,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from nopath.cache import cached_json, file_key
+from nopath.cache import cached_balls, mesh_key
 from nopath.certify.bounds import DisplacementBounds
 from nopath.certify import sdf
 from nopath.certify.sdf import inner_balls, signed_distance, supports_sdf
@@ -247,23 +247,7 @@ def _robot_balls(obj: pin.GeometryObject) -> tuple[FloatArray, FloatArray]:
     cache (``balls``, keyed by its file and vertices): reading its triangles from coal and the
     winding numbers take about a second for the Kinova's links."""
     geometry = obj.geometry
-    key = None
-    if isinstance(geometry, coal.BVHModelBase) and geometry.num_vertices > 0:
-        key = file_key(getattr(obj, "meshPath", ""),
-                       [np.asarray(obj.meshScale).tolist(), int(geometry.num_tris), BALLS_FORMAT, sdf.AXIS_POINTS,
-                        sdf.MESH_POINTS, sdf.BALL_MARGIN],
-                       np.ascontiguousarray(geometry.vertices(), dtype=float).tobytes())
-
-    def compute() -> dict[str, list[list[float]] | list[float]]:
-        centres, radii = inner_balls(geometry)
-        return {"centres": centres.tolist(), "radii": radii.tolist()}
-
-    value, _ = cached_json("balls", key, compute)
-    try:
-        centres = np.asarray(value["centres"], dtype=float).reshape(-1, 3)
-        radii = np.asarray(value["radii"], dtype=float).reshape(-1)
-        if len(centres) != len(radii):
-            raise ValueError("centres and radii differ in number")
-    except (KeyError, TypeError, ValueError):  # a damaged cache entry: find them afresh
+    if not (isinstance(geometry, coal.BVHModelBase) and geometry.num_vertices > 0):
         return inner_balls(geometry)
-    return centres, radii
+    key = mesh_key(obj, [BALLS_FORMAT, sdf.AXIS_POINTS, sdf.MESH_POINTS, sdf.BALL_MARGIN])
+    return cached_balls("balls", key, lambda: inner_balls(geometry))

@@ -46,7 +46,7 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from nopath.model.collision import LinkwiseChecker
-from nopath.cache import cached_json, file_key
+from nopath.cache import cached_balls, mesh_key
 from nopath.planning.cover_numpy import (ALWAYS as _ALWAYS, BOX as _BOX, CAPSULE as _CAPSULE, CYLINDER as _CYLINDER,
                                          OBSTACLE_PAIR as _OBSTACLE_PAIR, PRISMATIC as _PRISMATIC,
                                          REVOLUTE as _REVOLUTE, REVOLUTE_UNBOUNDED as _REVOLUTE_UNBOUNDED,
@@ -68,6 +68,7 @@ SWITCH_S = 0.25
 #: The kernels :meth:`SphereCover.flags` may be asked for: automatic choice, or one of the two.
 KERNELS = ("auto", "numpy", "numba")
 _numpy_s = 0.0  # time the NumPy kernels took in this process (s)
+_flag_pairs: Any = None  # the compiled kernel, once loaded
 
 FloatArray = npt.NDArray[np.float64]
 Spheres = tuple[FloatArray, FloatArray]  # (k, 3) centres (m), (k,) radii (m)
@@ -198,18 +199,14 @@ COVER_FORMAT = 1
 def _mesh_key(obj: Any) -> str | None:
     """Cache key of a robot mesh's cover: its file (path, size, modification time), scale,
     vertices and triangle count, and the cover's method; ``None`` for a mesh from no file."""
-    geometry = obj.geometry
-    return file_key(getattr(obj, "meshPath", ""),
-                    [np.asarray(obj.meshScale).tolist(), int(geometry.num_tris), COVER_FORMAT, MAX_SPHERES, PAD],
-                    np.ascontiguousarray(geometry.vertices(), dtype=float).tobytes())
+    return mesh_key(obj, [COVER_FORMAT, MAX_SPHERES, PAD])
 
 
-def _mesh_cover(geometry: Any) -> dict[str, Any]:
+def _mesh_cover(geometry: Any) -> Spheres:
     tri = geometry.tri_indices
     triangles = np.array([(t[0], t[1], t[2]) for t in map(tri, range(int(geometry.num_tris)))],
                          dtype=np.int64).reshape(-1, 3)
-    centres, radii = mesh_spheres(np.asarray(geometry.vertices(), dtype=float), triangles)
-    return {"centres": centres.tolist(), "radii": radii.tolist()}
+    return mesh_spheres(np.asarray(geometry.vertices(), dtype=float), triangles)
 
 
 def _geometry_spheres(obj: Any) -> Spheres | None:
@@ -219,12 +216,7 @@ def _geometry_spheres(obj: Any) -> Spheres | None:
     or a primitive."""
     geometry = obj.geometry
     if hasattr(geometry, "tri_indices") and hasattr(geometry, "num_tris"):
-        value, _ = cached_json("covers", _mesh_key(obj), lambda: _mesh_cover(geometry))
-        try:
-            return np.asarray(value["centres"], dtype=float).reshape(-1, 3), np.asarray(value["radii"], dtype=float)
-        except (KeyError, TypeError, ValueError):  # a damaged cache entry: build afresh
-            value = _mesh_cover(geometry)
-            return np.asarray(value["centres"], dtype=float).reshape(-1, 3), np.asarray(value["radii"], dtype=float)
+        return cached_balls("covers", _mesh_key(obj), lambda: _mesh_cover(geometry))
     return primitive_spheres(geometry)
 
 
@@ -403,9 +395,8 @@ class SphereCover:
             raise ValueError(f"kernels must be one of {', '.join(KERNELS)}, got {kernels!r}")
         q = np.ascontiguousarray(q, dtype=float)
         j = self._j
-        if kernels == "numba" or (kernels == "auto" and _compiled_ready()):
-            from nopath.planning.cover_kernels import flag_pairs
-
+        flag_pairs = _compiled(kernels)
+        if flag_pairs is not None:
             out = np.zeros((q.shape[1], self.pair_count), dtype=np.bool_)
             flag_pairs(q, j.parents, j.rotation, j.translation, j.kind, j.axis, j.idx_q, *self._s, *self._g,
                        *self._o, *self._p, out)
@@ -441,7 +432,14 @@ def sphere_cover(checker: LinkwiseChecker) -> SphereCover | None:
     return SphereCover(checker, joints)
 
 
-def _compiled_ready() -> bool:
-    """Whether :meth:`SphereCover.flags_q` takes the compiled kernels: numba is loaded in this
-    process already, or the NumPy kernels have taken :data:`SWITCH_S` here."""
-    return "numba" in sys.modules or _numpy_s >= SWITCH_S
+def _compiled(kernels: str) -> Any:
+    """The compiled ``flag_pairs`` when :meth:`SphereCover.flags_q` takes it: asked for, or
+    (``"auto"``) numba is loaded in this process already, or the NumPy kernels have taken
+    :data:`SWITCH_S` here; else ``None``."""
+    global _flag_pairs
+    if _flag_pairs is None and (kernels == "numba" or (
+            kernels == "auto" and ("numba" in sys.modules or _numpy_s >= SWITCH_S))):
+        from nopath.planning.cover_kernels import flag_pairs
+
+        _flag_pairs = flag_pairs
+    return None if kernels == "numpy" else _flag_pairs

@@ -679,8 +679,8 @@ def grid_path(free: np.ndarray, wraps: tuple[bool, ...], start: tuple[int, ...],
         return np.empty((0, free.ndim), dtype=np.int64)
     shape = np.array(free.shape, dtype=np.int64)
     offsets = neighbour_offsets(free.ndim)
-    came = np.full(free.size, np.iinfo(np.uint8).max if len(offsets) < 254 else np.iinfo(np.uint16).max,
-                   dtype=np.uint8 if len(offsets) < 254 else np.uint16)
+    kind = np.uint8 if len(offsets) < 254 else np.uint16  # offsets and two markers: unseen, start
+    came = np.full(free.size, np.iinfo(kind).max, dtype=kind)
     flat = _bfs(
         np.ascontiguousarray(free).reshape(-1),
         shape,

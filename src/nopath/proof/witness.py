@@ -253,12 +253,11 @@ def witness_path(checker: LinkwiseChecker, grid: Grid, free: np.ndarray, start_c
     replans = 0
     while True:
         steps = np.array(sorted(forbidden), dtype=np.int64).reshape(-1, 2)
-        found = grid_path(free, grid.wraps, start_cell, goal_cell, steps, _expansions(deadline, grid))
-        if found is None:  # out of time
+        cells = grid_path(free, grid.wraps, start_cell, goal_cell, steps, _expansions(deadline, grid))
+        if cells is None:  # out of time
             if first is None:
                 return Witness(np.empty((0, grid.ndim)), False, rep.checks, rep.detours, replans, timed_out=True)
             break
-        cells = found
         if cells.shape[0] == 0:
             break
         configs = np.vstack([start, grid.centres(cells[1:-1]), goal])
